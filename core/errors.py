@@ -1,0 +1,41 @@
+"""The exceptions of diffobs: one base, a few subclasses that read like the built-ins.
+
+The CLI turns each into one ``Error: ...`` line and the exit code it carries
+(DESIGN §4: 1 a check failed or a run diverged, 2 bad input).
+"""
+
+from __future__ import annotations
+
+
+class DiffobsError(Exception):
+    """Base of every error diffobs raises on purpose."""
+
+    exit_code = 2
+
+
+class SpecError(DiffobsError, ValueError):
+    """A spec (file, key or ``--set`` value) is not acceptable.
+
+    ``where`` is ``file:line`` (or ``--set``), ``key`` the dotted key, ``reason`` what is wrong
+    and what would be accepted.
+    """
+
+    def __init__(self, where: str, key: str | None, reason: str) -> None:
+        self.where, self.key, self.reason = where, key, reason
+        head = f"{where}: " if where else ""
+        body = f"{key}: {reason}" if key else reason
+        super().__init__(head + body)
+
+
+class InputFileError(DiffobsError, OSError):
+    """A file given on the command line cannot be used (missing, unreadable, wrong kind)."""
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path, self.reason = path, reason
+        super().__init__(f"{path}: {reason}")
+
+
+class RunFailed(DiffobsError):
+    """A run finished but a check failed or the state diverged (exit 1)."""
+
+    exit_code = 1

@@ -1,0 +1,53 @@
+"""Measurement noise n(t): drawn at ``noise.rate_hz`` from a seeded numpy Generator, held.
+
+Draw j covers the steps ``j·steps_per_draw … (j+1)·steps_per_draw − 1``. Draws come in
+blocks as the run advances, so memory stays bounded; a block's rows are exactly those a
+single up-front draw would give (numpy's Generator streams are sequential), whatever the
+block sizes. The generator is seeded from ``SeedSequence(seed)``'s first child, so the
+noise realisation depends on the seed alone: variants of one spec see the same n(t).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .spec_model import Noise
+
+TARGET_COLUMNS = {"x": 0, "y": 1, "theta": 2}
+
+
+def noise_generator(seed: int) -> np.random.Generator:
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed).spawn(1)[0]))
+
+
+class NoiseSource:
+    """Rows ``(n_x, n_y, n_θ)`` of held noise, served in increasing, contiguous windows."""
+
+    def __init__(self, noise: Noise, seed: int) -> None:
+        self._noise = noise
+        self._rng = noise_generator(seed)
+        self._mask = np.zeros(3)
+        if noise.kind != "none":
+            self._mask[[TARGET_COLUMNS[t] for t in noise.targets]] = 1.0
+        self._start = 0  # draw index of self._rows[0]
+        self._rows = np.zeros((0, 3))
+
+    def window(self, j_lo: int, j_hi: int) -> np.ndarray:
+        """Draws ``j_lo … j_hi`` (inclusive); ``j_lo`` never goes back before an earlier ``j_lo``."""
+        if self._noise.kind == "none":
+            return np.zeros((j_hi - j_lo + 1, 3))
+        keep = self._rows[j_lo - self._start :]
+        missing = j_hi + 1 - (self._start + len(self._rows))
+        if missing > 0:
+            keep = np.concatenate([keep, self._draw(missing)])
+        self._start, self._rows = j_lo, keep
+        return keep[: j_hi - j_lo + 1]
+
+    def _draw(self, n: int) -> np.ndarray:
+        noise = self._noise
+        width = 1 if noise.shared else 3
+        if noise.kind == "gaussian":
+            draws = noise.std * self._rng.standard_normal((n, width))
+        else:
+            draws = self._rng.uniform(-noise.half_width, noise.half_width, (n, width))
+        return np.broadcast_to(draws, (n, 3)) * self._mask

@@ -1,0 +1,52 @@
+"""The logged signals: one row per log tick, and which columns make each MCAP channel.
+
+The kernel fills rows in ``COLUMNS`` order (``kernel.outputs``); the writer slices them into
+the DESIGN §3 channels. Fields carry the contract's names; the measured position is stored
+in columns ``x_m``, ``y_m``, ``theta_m`` and published as ``x``, ``y``, ``theta`` on
+``/robot/measurement``.
+"""
+
+from __future__ import annotations
+
+COLUMNS: tuple[str, ...] = (
+    "t",
+    "x", "y", "theta", "v", "omega",
+    "x_m", "y_m", "theta_m", "noise_x", "noise_y", "noise_theta",
+    "v_hat", "omega_hat", "theta_hat", "r_v", "v_I", "omega_I",
+    "v_bar", "omega_bar", "theta_bar", "r_v_bar", "z_v", "H_z",
+    "u1", "u2", "tau1", "tau2",
+    "x_err", "y_err", "theta_err",
+)  # fmt: skip
+N_COLUMNS = len(COLUMNS)
+COL = {name: i for i, name in enumerate(COLUMNS)}
+
+# topic -> ((field, column), ...) in the contract's field order (DESIGN §3).
+CHANNELS: dict[str, tuple[tuple[str, str], ...]] = {
+    "/robot/state": tuple((f, f) for f in ("t", "x", "y", "theta", "v", "omega")),
+    "/robot/measurement": (
+        ("t", "t"), ("x", "x_m"), ("y", "y_m"), ("theta", "theta_m"),
+        ("noise_x", "noise_x"), ("noise_y", "noise_y"), ("noise_theta", "noise_theta"),
+    ),
+    "/observer/estimate": tuple(
+        (f, f) for f in ("t", "v_hat", "omega_hat", "theta_hat", "r_v", "v_I", "omega_I")
+    ),
+    "/observer/error": tuple(
+        (f, f) for f in ("t", "v_bar", "omega_bar", "theta_bar", "r_v_bar", "z_v", "H_z")
+    ),
+    "/control": tuple((f, f) for f in ("t", "u1", "u2", "tau1", "tau2")),
+    "/regulation/error": tuple((f, f) for f in ("t", "x_err", "y_err", "theta_err")),
+}  # fmt: skip
+TARGET_TOPICS = ("/regulation/error",)  # only for runs whose controller has a target
+
+UNITS = {
+    "t": "s", "x": "m", "y": "m", "theta": "rad", "v": "m/s", "omega": "rad/s",
+    "noise_x": "m", "noise_y": "m", "noise_theta": "rad",
+    "v_hat": "m/s", "omega_hat": "rad/s", "theta_hat": "rad", "r_v": "1", "v_I": "m/s",
+    "omega_I": "rad/s", "v_bar": "m/s", "omega_bar": "rad/s", "theta_bar": "rad",
+    "r_v_bar": "1", "z_v": "m/s", "H_z": "1", "u1": "m/s²", "u2": "rad/s²",
+    "tau1": "N·m", "tau2": "N·m", "x_err": "m", "y_err": "m", "theta_err": "rad",
+}  # fmt: skip
+
+# The error signals whose final / peak / RMS go into diffobs.summary.
+ERROR_SIGNALS = ("v_bar", "omega_bar", "theta_bar", "r_v_bar", "z_v", "H_z")
+REGULATION_SIGNALS = ("x_err", "y_err", "theta_err")

@@ -1,0 +1,81 @@
+"""Drive the kernel through a run in blocks of log ticks, so memory does not grow with duration."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from types import ModuleType
+
+import numpy as np
+
+from .kernels import compiled_kernel
+from .noise import NoiseSource
+from .params import initial_state, pack_params
+from .signals import N_COLUMNS
+from .spec_model import Spec
+from .timing import Timing, timing
+
+BLOCK_TICKS = 1000  # rows per block: 1 s at 1 kHz; a stop request is seen between blocks
+
+
+@dataclass
+class Simulation:
+    """Iterate to get ``(first_tick, rows)`` blocks; afterwards ``status`` says how it ended.
+
+    ``rows`` is a view of a buffer reused by the next block: consume it before advancing.
+    ``status`` is ``ok``, ``diverged`` (a state went non-finite or past the kernel's bound)
+    or ``interrupted`` (``should_stop`` returned true between blocks).
+    """
+
+    spec: Spec
+    kernel: ModuleType | None = None
+    block_ticks: int = BLOCK_TICKS
+    should_stop: Callable[[], bool] = lambda: False
+    status: str = "pending"
+    ticks_done: int = 0
+    state: np.ndarray = field(init=False)
+    grid: Timing = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.grid = timing(self.spec)
+        self.state = initial_state(self.spec)
+
+    @property
+    def t_reached(self) -> float:
+        """Simulation time of the last logged tick [s]."""
+        return max(self.ticks_done - 1, 0) * self.grid.tick_ns / 1e9
+
+    def __iter__(self) -> Iterator[tuple[int, np.ndarray]]:
+        kernel = self.kernel or compiled_kernel()
+        g = self.grid
+        p = pack_params(self.spec)
+        noise = NoiseSource(self.spec.noise, self.spec.seed)
+        buffer = np.empty((self.block_ticks, N_COLUMNS))
+        self.status = "running"
+        while self.ticks_done < g.n_ticks:
+            if self.should_stop():
+                self.status = "interrupted"
+                return
+            n = min(self.block_ticks, g.n_ticks - self.ticks_done)
+            k0 = self.ticks_done * g.steps_per_tick
+            k_end = min(k0 + n * g.steps_per_tick, g.n_steps)
+            j0 = k0 // g.steps_per_draw
+            draws = noise.window(j0, k_end // g.steps_per_draw)
+            done = kernel.run_ticks(
+                self.state, k0, n, g.steps_per_tick, g.n_steps, g.dt_ns, p, draws,
+                g.steps_per_draw, j0, buffer,
+            )  # fmt: skip
+            first = self.ticks_done
+            self.ticks_done += done
+            if done:
+                yield first, buffer[:done]
+            if done < n:
+                self.status = "diverged"
+                return
+        self.status = "ok"
+
+
+def simulate_arrays(spec: Spec, kernel: ModuleType | None = None) -> np.ndarray:
+    """The whole run as one (n_ticks, N_COLUMNS) array; for tests and short runs."""
+    sim = Simulation(spec, kernel=kernel)
+    return np.concatenate([rows.copy() for _, rows in sim] or [np.empty((0, N_COLUMNS))])

@@ -1,0 +1,281 @@
+"""Load a spec file: YAML → ``--set`` patches → strict validation → timing rules.
+
+Every failure is a :class:`SpecError` whose message starts with ``file:line`` (or the
+``--set`` option it came from), names the dotted key and says what would be accepted.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import typing
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ValidationError
+
+from .errors import SpecError
+from .spec_model import Spec
+from .yaml_source import load_yaml, parse_scalar
+
+_MAX_SPEC_BYTES = 1 << 20  # a spec is a page of YAML; a megabyte is certainly something else
+
+
+@dataclass(frozen=True)
+class LoadedSpec:
+    """A validated spec with what it came from (its text for the MCAP attachment)."""
+
+    spec: Spec
+    path: Path
+    text: str
+    overrides: tuple[str, ...] = ()
+
+
+def load_spec(path: str | Path, overrides: Sequence[str] = ()) -> LoadedSpec:
+    """Read, patch with ``--set KEY=VALUE`` strings, and validate the spec at ``path``."""
+    path = Path(path)
+    text = read_spec_text(path)
+    data, lines = load_yaml(text, str(path))
+    if not isinstance(data, dict):
+        raise SpecError(
+            f"{path}:1", None, f"a spec is a YAML mapping of keys, not a {_kind(data)}"
+        )
+    origins = {key: f"{path}:{line}" for key, line in lines.items()}
+    for item in overrides:
+        key, value = parse_override(item)
+        set_dotted(data, key, value, where=f"--set {item}")
+        prefix = tuple(key.split("."))
+        origins = {k: v for k, v in origins.items() if k[: len(prefix)] != prefix}
+        origins[prefix] = f"--set {item}"
+    spec = validate(data, origins, str(path))
+    return LoadedSpec(spec=spec, path=path, text=text, overrides=tuple(overrides))
+
+
+def read_spec_text(path: Path) -> str:
+    if not path.exists():
+        raise SpecError(str(path), None, "no such file")
+    if path.is_dir():
+        raise SpecError(str(path), None, "is a directory; give a .yaml spec file")
+    if path.stat().st_size > _MAX_SPEC_BYTES:
+        raise SpecError(str(path), None, "larger than 1 MiB; a spec is a short YAML file")
+    raw = path.read_bytes()
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise SpecError(str(path), None, "not a UTF-8 text file; a spec is YAML") from None
+    if "\x00" in text:
+        raise SpecError(str(path), None, "contains NUL bytes; a spec is a YAML text file")
+    return text
+
+
+def parse_override(item: str) -> tuple[str, Any]:
+    """``"noise.std=0"`` → ``("noise.std", 0)``; the value is read as YAML."""
+    key, sep, raw = item.partition("=")
+    key = key.strip()
+    if not sep or not key or any(not part for part in key.split(".")):
+        raise SpecError(f"--set {item}", None, "expected KEY=VALUE with a dotted key, e.g. noise.std=0")
+    try:
+        value = parse_scalar(raw)
+    except Exception:  # noqa: BLE001 - any YAML failure is the same user error
+        raise SpecError(
+            f"--set {item}", key, f"cannot read {raw!r} as a value (a number, true/false, text)"
+        ) from None
+    return key, value
+
+
+def set_dotted(data: dict, key: str, value: Any, where: str) -> None:
+    """Patch ``data`` in place at a dotted key; intermediate mappings must exist or be made."""
+    parts = key.split(".")
+    node = data
+    for depth, part in enumerate(parts[:-1]):
+        child = node.get(part)
+        if child is None:
+            child = node[part] = {}
+        if not isinstance(child, dict):
+            prefix = ".".join(parts[: depth + 1])
+            raise SpecError(where, key, f"{prefix} is {child!r}, not a mapping with keys")
+        node = child
+    node[parts[-1]] = value
+
+
+def deep_merge(base: dict, patch: dict) -> dict:
+    """A copy of ``base`` with ``patch`` laid over it (mappings merge, anything else replaces)."""
+    out = copy.deepcopy(base)
+    for key, value in patch.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = deep_merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def validate(data: dict, origins: dict[tuple, str], filename: str) -> Spec:
+    """Validate plain data into a :class:`Spec`, turning the first problem into a SpecError."""
+    try:
+        spec = Spec.model_validate(data)
+    except ValidationError as exc:
+        raise _spec_error(exc, data, origins, filename) from None
+    check_timing(spec, origins, filename)
+    return spec
+
+
+def check_timing(spec: Spec, origins: dict[tuple, str], filename: str) -> None:
+    """Noise draws, log ticks and the end of the run must all fall on integration steps."""
+    dt = spec.integrator.dt
+
+    def fail(path: tuple, reason: str) -> None:
+        raise SpecError(_origin(origins, path, filename), ".".join(path), reason)
+
+    dt_ns = dt * 1e9
+    if dt_ns < 1 or abs(dt_ns - round(dt_ns)) > 1e-6 * dt_ns:
+        fail(("integrator", "dt"), f"{dt!r} s is not a whole number of nanoseconds (≥ 1 ns)")
+    if not _whole(1.0 / (dt * spec.log.rate_hz)):
+        fail(
+            ("log", "rate_hz"),
+            f"{spec.log.rate_hz!r} Hz does not fit the step dt = {dt!r} s: 1/(dt·rate) must be "
+            f"a whole number, e.g. {_fitting_rates(dt)}",
+        )
+    if spec.noise.kind != "none" and not _whole(1.0 / (dt * spec.noise.rate_hz)):
+        fail(
+            ("noise", "rate_hz"),
+            f"{spec.noise.rate_hz!r} Hz does not fit the step dt = {dt!r} s: 1/(dt·rate) must be "
+            f"a whole number, e.g. {_fitting_rates(dt)}",
+        )
+    period = 1.0 / spec.log.rate_hz
+    if not _whole(spec.duration / period):
+        fail(
+            ("duration",),
+            f"{spec.duration!r} s is not a whole number of log periods ({period!r} s at "
+            f"log.rate_hz = {spec.log.rate_hz!r})",
+        )
+    if spec.duration / dt > 1e10:
+        fail(("duration",), f"{spec.duration!r} s at dt = {dt!r} s is more than 1e10 steps")
+
+
+def _whole(x: float) -> bool:
+    return round(x) >= 1 and abs(x - round(x)) <= 1e-9 * max(1.0, abs(x))
+
+
+def _fitting_rates(dt: float) -> str:
+    steps = [n for n in (1, 2, 5, 10, 20, 100) if _whole(1.0 / (dt * (1.0 / (n * dt))))]
+    return ", ".join(f"{1.0 / (n * dt):g}" for n in steps[:4]) + " Hz"
+
+
+def _spec_error(exc: ValidationError, data: Any, origins: dict, filename: str) -> SpecError:
+    errors = exc.errors(include_url=False)
+    first = errors[0]
+    path = _data_path(first["loc"], data)
+    key = ".".join(str(p) for p in path) or None
+    reason = _reason(first, path, data)
+    if len(errors) > 1:
+        reason += f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})"
+    return SpecError(_origin(origins, path, filename), key, reason)
+
+
+def _data_path(loc: Iterable, data: Any) -> tuple:
+    """The YAML path of a pydantic error location, without the union tags pydantic adds."""
+    path: list = []
+    node = data
+    loc = list(loc)
+    for i, part in enumerate(loc):
+        last = i == len(loc) - 1
+        if isinstance(node, dict) and part in node:
+            path.append(part)
+            node = node[part]
+        elif isinstance(node, list | tuple) and isinstance(part, int) and part < len(node):
+            path.append(part)
+            node = node[part]
+        elif last or not isinstance(part, str) or not _is_tag(part):
+            path.append(part)
+            node = None
+        # else: a discriminator tag such as 'position-feedback' or 'gaussian'; skip it
+    return tuple(path)
+
+
+_TAGS = {"gaussian", "uniform", "none", "sin", "Friction"}
+
+
+def _is_tag(part: str) -> bool:
+    """Pydantic's names for union members ('position-feedback', "literal['plant']")."""
+    return part in _TAGS or "-" in part or "[" in part
+
+
+def _reason(error: dict, path: tuple, data: Any) -> str:
+    kind = error["type"]
+    given = error.get("input")
+    if kind == "extra_forbidden":
+        accepted = _accepted_keys(path[:-1], data)
+        return "unknown key" + (f"; accepted here: {', '.join(accepted)}" if accepted else "")
+    if kind == "missing":
+        return "required key is missing"
+    if kind == "union_tag_invalid":
+        tag = given.get("kind") if isinstance(given, dict) else given
+        return f"unknown kind {_show(tag)}; accepted: {error['ctx']['expected_tags']}"
+    if kind == "union_tag_not_found":
+        return f"needs a 'kind': {error['ctx']['discriminator']}"
+    if kind == "literal_error":
+        return f"{_show(given)} is not accepted; expected {error['ctx']['expected']}"
+    if kind == "finite_number":
+        return f"{_show(given)} is not a finite number"
+    if kind in ("float_type", "int_type", "bool_type", "string_type", "model_type", "dict_type",
+                "tuple_type", "list_type", "int_from_float"):
+        want = {"float_type": "a number", "int_type": "a whole number", "bool_type": "true or false",
+                "string_type": "text", "model_type": "a mapping of keys", "dict_type": "a mapping",
+                "tuple_type": "a list", "list_type": "a list",
+                "int_from_float": "a whole number"}[kind]
+        return f"expected {want}, got {_show(given)}"
+    if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+        op = {"greater_than": ">", "greater_than_equal": "≥", "less_than": "<",
+              "less_than_equal": "≤"}[kind]
+        bound = next(iter(error["ctx"].values()))
+        return f"must be {op} {bound}, got {_show(given)}"
+    if kind == "string_pattern_mismatch":
+        return f"{_show(given)} must match {error['ctx']['pattern']} (lower-case letters, digits, -)"
+    if kind == "value_error":
+        return str(error["ctx"].get("error", error["msg"]))
+    return f"{error['msg']} (got {_show(given)})"
+
+
+def _accepted_keys(path: tuple, data: Any) -> list[str]:
+    """Keys the model accepts at ``path`` (for a tagged union: the member ``kind`` picks)."""
+    models: list[type[BaseModel]] = [Spec]
+    node = data
+    for part in path:
+        fields = [m.model_fields[part] for m in models if part in m.model_fields]
+        if not fields:
+            return []
+        models = _models_in(fields[0].annotation)
+        node = node.get(part) if isinstance(node, dict) else None
+    if len(models) > 1 and isinstance(node, dict):
+        chosen = [m for m in models if node.get("kind") in typing.get_args(
+            m.model_fields["kind"].annotation)] if all("kind" in m.model_fields for m in models) else []
+        models = chosen or models
+    return list(dict.fromkeys(name for m in models for name in m.model_fields))
+
+
+def _models_in(annotation: Any) -> list[type[BaseModel]]:
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    return [m for arg in typing.get_args(annotation) for m in _models_in(arg)]
+
+
+def _origin(origins: dict, path: tuple, filename: str) -> str:
+    for n in range(len(path), -1, -1):
+        where = origins.get(tuple(path[:n]))
+        if where:
+            return where
+    return f"{filename}:1"
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _kind(value: Any) -> str:
+    return {list: "list", str: "string", int: "number", float: "number", bool: "boolean",
+            type(None): "null"}.get(type(value), type(value).__name__)

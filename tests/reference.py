@@ -1,0 +1,173 @@
+"""Independent reference solution for the diffobs system, for tests of the RK4 kernel.
+
+Written from ``shared/DESIGN.md`` section 1 (paper eqs. 1-12, 22, 29-30) and the spec
+format of section 2, independently of ``core/``: nothing here imports or copies it.
+The run is noise-free, so the measurements equal the true state (z_m = z, theta_m = theta),
+and it is integrated with ``scipy.integrate.solve_ivp(method="DOP853")`` at tight tolerance.
+
+State order: x, y, theta, v, omega, v_I, omega_I, theta_hat, r_v.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+STATE_NAMES = ("x", "y", "theta", "v", "omega", "v_I", "omega_I", "theta_hat", "r_v")
+FRICTION_KEYS = ("fv1", "fv2", "alpha1", "fw1", "fw2", "alpha2")
+
+
+def _observer_friction(spec: dict) -> dict:
+    """The observer's friction belief: the plant's when ``observer.friction == "plant"``."""
+    belief = spec["observer"].get("friction", "plant")
+    source = spec["friction"] if belief == "plant" else belief
+    return {k: float(source[k]) for k in FRICTION_KEYS}
+
+
+def _control(t, x, y, th, v_fb, w_fb, spec: dict):
+    """u1, u2 of the spec's controller (works on scalars and on numpy arrays).
+
+    ``v_fb``, ``w_fb`` are the velocities fed to the law: v_hat, omega_hat for
+    output-feedback (eq. 30), the true v, omega for state-feedback (eq. 29).
+    """
+    c = spec["controller"]
+    if c["kind"] == "position-feedback":  # section IV-A
+        u1 = -c["kx"] * (np.cos(th) * x + np.sin(th) * y)
+        u2 = -c["kc"] * th
+        return u1, u2
+    g, e, tgt = c["gains"], c["excitation"], c["target"]
+    of = _observer_friction(spec)  # controller friction = observer's belief, full model
+    comp = 1.0 if c["friction_compensation"] else 0.0
+    zx, zy, th_t = x - tgt["x"], y - tgt["y"], th - tgt["theta"]
+    f = e["amplitude"] * np.sin(e["omega"] * t + e["phase"])
+    u1 = (
+        -g["p_v"] * (np.cos(th) * zx + np.sin(th) * zy)
+        - g["d_v"] * v_fb
+        + comp * (of["fv1"] * v_fb + of["fv2"] * np.tanh(of["alpha1"] * v_fb))
+    )
+    u2 = (
+        -g["p_omega"] * th_t
+        - g["d_omega"] * w_fb
+        + g["K_I"] * f * (-np.sin(th) * zx + np.cos(th) * zy)
+        + comp * (of["fw1"] * w_fb + of["fw2"] * np.tanh(of["alpha2"] * w_fb))
+    )
+    return u1, u2
+
+
+def _estimates(s, spec: dict):
+    """v_hat, omega_hat from the state (rows of ``s`` in STATE_NAMES order)."""
+    o = spec["observer"]
+    x, y, th, _, _, v_I, w_I, th_hat, _ = s
+    v_hat = v_I + o["a3"] * (x * np.cos(th_hat) + y * np.sin(th_hat))
+    w_hat = w_I + o["a1"] * th
+    return v_hat, w_hat
+
+
+def _inputs(t, s, spec: dict):
+    v, w = s[3], s[4]
+    v_hat, w_hat = _estimates(s, spec)
+    if spec["controller"]["kind"] == "state-feedback":
+        v_fb, w_fb = v, w
+    else:
+        v_fb, w_fb = v_hat, w_hat
+    return _control(t, s[0], s[1], s[2], v_fb, w_fb, spec)
+
+
+def reference_rhs(t: float, s: np.ndarray, spec: dict) -> np.ndarray:
+    """Time derivative of the 9-state system of DESIGN section 1, noise-free."""
+    o, pf = spec["observer"], spec["friction"]
+    of = _observer_friction(spec)
+    x, y, th, v, w, v_I, w_I, th_hat, r_v = s
+    if not o["dynamic_scaling"]:
+        r_v = 1.0
+    a1, a3, lam5 = o["a1"], o["a3"], o["lambda5"]
+    cb = 1.0 if o["coulomb"] else 0.0  # coulomb: false drops tanh terms, observer only
+    u1, u2 = _inputs(t, s, spec)
+    v_hat, w_hat = _estimates(s, spec)
+
+    # plant (eqs. 1-3)
+    dx, dy, dth = np.cos(th) * v, np.sin(th) * v, w
+    dv = u1 - pf["fv1"] * v - pf["fv2"] * np.tanh(pf["alpha1"] * v)
+    dw = u2 - pf["fw1"] * w - pf["fw2"] * np.tanh(pf["alpha2"] * w)
+
+    # observer (Proposition 1), with z_m = (x, y), theta_m = theta
+    th_bar = th_hat - th
+    r_bar = r_v - 1.0
+    k_a = lam5 + 0.5 + 2.0 * a3 * r_bar * r_v
+    dth_hat = w_hat - k_a * th_bar
+    phi_perp_z = -np.sin(th_hat) * x + np.cos(th_hat) * y
+    phi_phi = np.cos(th_hat) * np.cos(th) + np.sin(th_hat) * np.sin(th)
+    dv_I = (
+        -a3 * phi_perp_z * dth_hat
+        - a3 * phi_phi * v_hat
+        + u1
+        - of["fv1"] * v_hat
+        - cb * of["fv2"] * np.tanh(of["alpha1"] * v_hat)
+    )
+    dw_I = -a1 * w_hat + u2 - of["fw1"] * w_hat - cb * of["fw2"] * np.tanh(of["alpha2"] * w_hat)
+    dr_v = (-(a3 / 4.0) * r_bar + 2.0 * a3 * r_v * th_bar**2) if o["dynamic_scaling"] else 0.0
+    return np.array([dx, dy, dth, dv, dw, dv_I, dw_I, dth_hat, dr_v], dtype=float)
+
+
+def initial_state(spec: dict) -> np.ndarray:
+    """Initial state vector; r_v starts at 1 when dynamic scaling is off."""
+    init = spec["initial"]
+    s0 = np.array([float(init[k]) for k in STATE_NAMES])
+    if not spec["observer"]["dynamic_scaling"]:
+        s0[8] = 1.0
+    return s0
+
+
+def reference_outputs(spec: dict, sol_y: np.ndarray, t: np.ndarray) -> dict[str, np.ndarray]:
+    """Every logged signal from a (9, N) state history ``sol_y`` at times ``t``."""
+    s = np.asarray(sol_y, dtype=float)
+    t = np.asarray(t, dtype=float)
+    out = {name: s[i].copy() for i, name in enumerate(STATE_NAMES)}
+    if not spec["observer"]["dynamic_scaling"]:
+        out["r_v"] = np.ones_like(t)
+    v_hat, w_hat = _estimates(s, spec)
+    u1, u2 = _inputs(t, s, spec)
+    out["t"] = t.copy()
+    out["v_hat"], out["omega_hat"] = v_hat, w_hat
+    out["v_bar"] = v_hat - out["v"]
+    out["omega_bar"] = w_hat - out["omega"]
+    out["theta_bar"] = out["theta_hat"] - out["theta"]
+    out["r_v_bar"] = out["r_v"] - 1.0
+    out["z_v"] = out["v_bar"] / out["r_v"]
+    pf = spec["friction"]
+    out["H_z"] = 0.5 * (  # eq. 25, plant's alpha1, alpha2
+        pf["alpha2"] * out["omega_bar"] ** 2
+        + pf["alpha1"] * out["z_v"] ** 2
+        + out["theta_bar"] ** 2
+        + out["r_v_bar"] ** 2
+    )
+    out["u1"] = np.broadcast_to(u1, t.shape).astype(float)
+    out["u2"] = np.broadcast_to(u2, t.shape).astype(float)
+    rb = spec["robot"]
+    r, R = rb["wheel_radius"], rb["half_axle"]
+    B = np.array([[1.0, 1.0], [2.0 * R, -2.0 * R]]) / r
+    Mu = np.vstack([rb["mass"] * out["u1"], rb["inertia"] * out["u2"]])
+    tau = np.linalg.solve(B, Mu)  # tau = B^-1 M u
+    out["tau1"], out["tau2"] = tau[0], tau[1]
+    return out
+
+
+def reference_solution(
+    spec: dict, t_eval: np.ndarray, rtol: float = 1e-10, atol: float = 1e-12
+) -> dict[str, np.ndarray]:
+    """Integrate the noise-free system with DOP853 and return every logged signal."""
+    t_eval = np.asarray(t_eval, dtype=float)
+    sol = solve_ivp(
+        reference_rhs,
+        (float(t_eval[0]), float(t_eval[-1])),
+        initial_state(spec),
+        method="DOP853",
+        rtol=rtol,
+        atol=atol,
+        t_eval=t_eval,
+        dense_output=False,
+        args=(spec,),
+    )
+    if not sol.success:
+        raise RuntimeError(f"reference solve_ivp failed: {sol.message}")
+    return reference_outputs(spec, sol.y, sol.t)
