@@ -1,2 +1,46 @@
-def main():
-    print("hi")
+"""``diffobs``: the command group. Each command lives in its own small file, thin over the library.
+
+Known errors (:class:`diffobs.core.errors.DiffobsError`) print one ``Error: ...`` line and exit
+with their code (2 bad input, 1 a failed check or a diverged run); anything else is a bug and
+keeps its traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import click
+
+from .commands import examples, info, run, schema, validate
+
+
+class _Group(click.Group):
+    def invoke(self, ctx: click.Context):
+        from diffobs.core.errors import DiffobsError
+
+        try:
+            return super().invoke(ctx)
+        except DiffobsError as exc:
+            click.echo(f"Error: {exc}", err=True)
+            sys.exit(exc.exit_code)
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="diffobs", prog_name="diffobs")
+def main() -> None:
+    """Simulate the I&I velocity observer of a differential-drive robot with viscous and
+    Coulomb friction, from a YAML experiment spec, and write every signal to MCAP.
+
+    \b
+    Start here:
+      diffobs examples                       the shipped specs (the paper's two scenarios)
+      diffobs run paper_open_loop.yaml       simulate one, write runs/paper-open-loop.mcap
+      diffobs info runs/paper-open-loop.mcap what a run holds
+      diffobs schema                         every spec key, with its unit
+
+    Exit codes: 0 success, 1 a check failed or a run diverged, 2 bad input.
+    """
+
+
+for command in (run.run, validate.validate, info.info, examples.examples, schema.schema):
+    main.add_command(command)

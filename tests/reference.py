@@ -152,8 +152,19 @@ def reference_outputs(spec: dict, sol_y: np.ndarray, t: np.ndarray) -> dict[str,
     return out
 
 
+# DOP853's error estimator cannot see the Coulomb terms' zero crossings when it takes long
+# steps: tanh(α2·ω) with α2 = 110 switches within |ω| ≲ 0.02 rad/s, which the closed loop
+# crosses in ~5 ms. Measured on paper_closed_loop (noise-free, against rtol 1e-13): with no
+# cap, rtol 1e-10 leaves a 2.5e-6 error in ω; capped at 10 ms it is 3.3e-9.
+MAX_STEP = 1e-2  # s
+
+
 def reference_solution(
-    spec: dict, t_eval: np.ndarray, rtol: float = 1e-10, atol: float = 1e-12
+    spec: dict,
+    t_eval: np.ndarray,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    max_step: float = MAX_STEP,
 ) -> dict[str, np.ndarray]:
     """Integrate the noise-free system with DOP853 and return every logged signal."""
     t_eval = np.asarray(t_eval, dtype=float)
@@ -166,6 +177,7 @@ def reference_solution(
         atol=atol,
         t_eval=t_eval,
         dense_output=False,
+        max_step=max_step,
         args=(spec,),
     )
     if not sol.success:

@@ -1,0 +1,1 @@
+"""The experiment specs shipped with diffobs (YAML files beside this one)."""
