@@ -61,12 +61,17 @@ def read_spec_text(path: Path) -> str:
     if path.stat().st_size > _MAX_SPEC_BYTES:
         raise SpecError(str(path), None, "larger than 1 MiB; a spec is a short YAML file")
     raw = path.read_bytes()
+    nul = raw.find(b"\x00")
+    if nul >= 0:
+        line = raw[:nul].count(b"\n") + 1
+        raise SpecError(f"{path}:{line}", None, "contains NUL bytes; a spec is a YAML text file")
     try:
         text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise SpecError(str(path), None, "not a UTF-8 text file; a spec is YAML") from None
-    if "\x00" in text:
-        raise SpecError(str(path), None, "contains NUL bytes; a spec is a YAML text file")
+    except UnicodeDecodeError as exc:
+        line = raw[: exc.start].count(b"\n") + 1
+        raise SpecError(
+            f"{path}:{line}", None, "not UTF-8 text (a binary file?); a spec is YAML"
+        ) from None
     return text
 
 
@@ -165,8 +170,16 @@ def _fitting_rates(dt: float) -> str:
 
 def _spec_error(exc: ValidationError, data: Any, origins: dict, filename: str) -> SpecError:
     errors = exc.errors(include_url=False)
+    # A value that fails every member of a plain union yields one error per member; the
+    # member the user evidently meant (a mapping, not the literal 'plant') explains best.
+    meant = [e for e in errors if not any("literal[" in str(part) for part in e["loc"])]
+    errors = meant or errors
     first = errors[0]
     path = _data_path(first["loc"], data)
+    if first["type"] in ("union_tag_invalid", "union_tag_not_found") and isinstance(
+        _at(data, path), dict
+    ):
+        path = (*path, "kind")
     key = ".".join(str(p) for p in path) or None
     reason = _reason(first, path, data)
     if len(errors) > 1:
@@ -214,7 +227,8 @@ def _reason(error: dict, path: tuple, data: Any) -> str:
         tag = given.get("kind") if isinstance(given, dict) else given
         return f"unknown kind {_show(tag)}; accepted: {error['ctx']['expected_tags']}"
     if kind == "union_tag_not_found":
-        return f"needs a 'kind': {error['ctx']['discriminator']}"
+        kinds = _kinds_at(path[:-1])
+        return "required key is missing" + (f"; accepted: {', '.join(kinds)}" if kinds else "")
     if kind == "literal_error":
         return f"{_show(given)} is not accepted; expected {error['ctx']['expected']}"
     if kind == "finite_number":
@@ -253,6 +267,31 @@ def _accepted_keys(path: tuple, data: Any) -> list[str]:
             m.model_fields["kind"].annotation)] if all("kind" in m.model_fields for m in models) else []
         models = chosen or models
     return list(dict.fromkeys(name for m in models for name in m.model_fields))
+
+
+def _kinds_at(path: tuple) -> list[str]:
+    """The accepted values of ``kind`` for the tagged union at ``path``."""
+    models: list[type[BaseModel]] = [Spec]
+    for part in path:
+        fields = [m.model_fields[part] for m in models if part in m.model_fields]
+        if not fields:
+            return []
+        models = _models_in(fields[0].annotation)
+    return [
+        repr(kind)
+        for m in models
+        if "kind" in m.model_fields
+        for kind in typing.get_args(m.model_fields["kind"].annotation)
+    ]
+
+
+def _at(data: Any, path: tuple) -> Any:
+    for part in path:
+        try:
+            data = data[part]
+        except (KeyError, IndexError, TypeError):
+            return None
+    return data
 
 
 def _models_in(annotation: Any) -> list[type[BaseModel]]:

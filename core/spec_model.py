@@ -68,7 +68,7 @@ class Friction(Model):
 
 
 def _belief(value: object) -> object:
-    if isinstance(value, str) and value != "plant":
+    if value != "plant" and not isinstance(value, dict):
         raise ValueError(
             f"{value!r} is not accepted; expected 'plant' or a mapping of "
             "fv1, fv2, alpha1, fw1, fw2, alpha2"
@@ -180,7 +180,7 @@ class Initial(Model):
     v_I: float = _num("v_I(0), observer integral state [m/s]")
     omega_I: float = _num("ω_I(0), observer integral state [rad/s]")
     theta_hat: Angle = _num("θ̂(0) [rad]")
-    r_v: float = _num("r_v(0), dynamic scaling; eq. 22 needs r_v(0) > 1", gt=1)
+    r_v: float = _num("r_v(0), dynamic scaling; eq. 22 needs r_v(0) > 1 [1]", gt=1)
 
 
 class Spec(Model):

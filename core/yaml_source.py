@@ -37,9 +37,9 @@ def load_yaml(text: str, filename: str) -> tuple[Any, dict[Path, int]]:
     if node is None:
         raise SpecError(f"{filename}:1", None, "the file is empty; a spec is a YAML mapping")
     lines: dict[Path, int] = {}
-    _record(node, (), lines, filename)
     loader = _Loader("")
     try:
+        _record(node, (), lines, filename, loader)
         data = loader.construct_document(node)
     except yaml.YAMLError as exc:
         raise SpecError(_where(filename, exc), None, f"not valid YAML: {_problem(exc)}") from None
@@ -53,12 +53,20 @@ def parse_scalar(text: str) -> Any:
     return yaml.load(text, Loader=_Loader)
 
 
-def _record(node: yaml.Node, path: Path, lines: dict[Path, int], filename: str) -> None:
+def _record(
+    node: yaml.Node, path: Path, lines: dict[Path, int], filename: str, loader: _Loader
+) -> None:
     lines.setdefault(path, node.start_mark.line + 1)
     if isinstance(node, yaml.MappingNode):
         seen: dict[Any, int] = {}
         for key_node, value_node in node.value:
-            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else repr(key_node)
+            # The key as the data will hold it (``1`` an int, ``x`` a str); unhashable keys are
+            # left for construct_document to refuse.
+            key = (
+                loader.construct_object(key_node)
+                if isinstance(key_node, yaml.ScalarNode)
+                else repr(key_node.start_mark)
+            )
             line = key_node.start_mark.line + 1
             if key in seen:
                 dotted = ".".join(str(p) for p in (*path, key))
@@ -67,11 +75,11 @@ def _record(node: yaml.Node, path: Path, lines: dict[Path, int], filename: str) 
                 )
             seen[key] = line
             lines[(*path, key)] = line
-            _record(value_node, (*path, key), lines, filename)
+            _record(value_node, (*path, key), lines, filename, loader)
     elif isinstance(node, yaml.SequenceNode):
         for index, item in enumerate(node.value):
             lines[(*path, index)] = item.start_mark.line + 1
-            _record(item, (*path, index), lines, filename)
+            _record(item, (*path, index), lines, filename, loader)
 
 
 def _where(filename: str, exc: yaml.YAMLError) -> str:

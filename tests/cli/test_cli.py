@@ -1,0 +1,296 @@
+"""The command line (cli/): DESIGN §4, run through click's CliRunner and the installed script.
+
+Exit codes: 0 success, 2 bad input with one ``Error: `` line and never a traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner, Result
+from diffobs.cli.main import main
+
+COMMANDS = ("run", "validate", "info", "examples", "schema")
+# DESIGN §3: the scalar contract channels; /regulation/error only for runs with a target.
+OPEN_LOOP_TOPICS = (
+    "/robot/state", "/robot/measurement", "/observer/estimate", "/observer/error", "/control",
+)  # fmt: skip
+DURATION, LOG_RATE_HZ = 1, 1000  # the shipped specs log at 1 kHz; runs here last 1 s
+TICKS = DURATION * LOG_RATE_HZ + 1
+
+
+def invoke(*args: str | Path) -> Result:
+    return CliRunner().invoke(main, [str(a) for a in args])
+
+
+def shown(result: Result) -> str:
+    """Everything a failing assertion should show about a run of the CLI."""
+    return (
+        f"exit {result.exit_code}, exception {result.exception!r}\n"
+        f"--- stdout\n{result.stdout}--- stderr\n{result.stderr}"
+    )
+
+
+def assert_bad_input(result: Result, *fragments: str) -> None:
+    """Exit 2, one ``Error: `` line on stderr holding every fragment, no traceback."""
+    assert result.exit_code == 2, shown(result)
+    assert isinstance(result.exception, SystemExit), shown(result)  # not a crash
+    assert "Traceback" not in result.output, shown(result)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("Error: "), shown(result)
+    for fragment in fragments:
+        assert fragment in lines[0], f"{fragment!r} missing\n{shown(result)}"
+
+
+def line_of(text: str, start: str) -> int:
+    """1-based number of the one line of ``text`` that starts with ``start``."""
+    found = [i for i, line in enumerate(text.splitlines(), 1) if line.startswith(start)]
+    assert len(found) == 1, f"{start!r} on lines {found}"
+    return found[0]
+
+
+def channel_counts(info_text: str) -> dict[str, int]:
+    """``{topic: count}`` from the ``/topic   N messages`` lines of ``diffobs info``."""
+    counts = {}
+    for line in info_text.splitlines():
+        parts = line.split()
+        if len(parts) == 3 and parts[0].startswith("/") and parts[2] == "messages":
+            counts[parts[0]] = int(parts[1])
+    return counts
+
+
+def diffobs_script() -> Path:
+    """The installed ``diffobs`` console script (beside this Python, else on PATH)."""
+    beside = Path(sys.executable).parent / "diffobs"
+    if beside.is_file():
+        return beside
+    found = shutil.which("diffobs")
+    if not found:
+        pytest.skip("the diffobs console script is not installed")
+    return Path(found)
+
+
+@pytest.fixture(scope="module")
+def open_loop_run(tmp_path_factory) -> tuple[Result, Path]:
+    """One 1 s noise-free run of the shipped open-loop spec, shared by the tests below."""
+    from diffobs.core import example_path
+
+    out = tmp_path_factory.mktemp("run") / "x.mcap"
+    spec = example_path("paper_open_loop.yaml")
+    result = invoke("run", spec, "--set", f"duration={DURATION}", "--set", "noise.std=0", "-o", out)
+    return result, out
+
+
+# --- validate, run, info
+
+
+@pytest.mark.parametrize(
+    ("fixture", "name"),
+    [("paper_open_loop_path", "paper-open-loop"), ("paper_closed_loop_path", "paper-closed-loop")],
+)
+def test_validate_shipped_spec(fixture: str, name: str, request) -> None:
+    result = invoke("validate", request.getfixturevalue(fixture))
+    assert result.exit_code == 0, shown(result)
+    assert result.stdout.startswith(f"ok: {name}"), shown(result)
+
+
+def test_validate_finds_a_shipped_spec_by_name(tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)  # no such file here: the shipped one is used
+    result = invoke("validate", "paper_open_loop.yaml")
+    assert result.exit_code == 0 and "ok: paper-open-loop" in result.stdout, shown(result)
+
+
+def test_run_writes_the_mcap(open_loop_run) -> None:
+    result, out = open_loop_run
+    assert result.exit_code == 0, shown(result)
+    assert out.is_file(), shown(result)
+    assert not out.with_name(out.name + ".part").exists(), shown(result)
+    assert "final |v̄|" in result.stdout and str(out) in result.stdout, shown(result)
+    assert result.stdout.startswith(f"ok: t = {DURATION} s"), shown(result)
+
+
+def test_info_lists_channels_and_counts(open_loop_run) -> None:
+    _, out = open_loop_run
+    result = invoke("info", out)
+    assert result.exit_code == 0, shown(result)
+    counts = channel_counts(result.stdout)
+    for topic in OPEN_LOOP_TOPICS:
+        assert counts.get(topic) == TICKS, f"{topic}: want {TICKS} messages\n{shown(result)}"
+    assert "/regulation/error" not in counts, shown(result)
+    assert "paper-open-loop" in result.stdout and "noise.std=0" in result.stdout, shown(result)
+
+
+def test_closed_loop_run_has_the_regulation_channel(tmp_path: Path, paper_closed_loop_path) -> None:
+    out = tmp_path / "closed.mcap"
+    result = invoke("run", paper_closed_loop_path, "--set", f"duration={DURATION}", "-o", out)
+    assert result.exit_code == 0 and out.is_file(), shown(result)
+    result = invoke("info", out)
+    assert result.exit_code == 0, shown(result)
+    counts = channel_counts(result.stdout)
+    for topic in (*OPEN_LOOP_TOPICS, "/regulation/error"):
+        assert counts.get(topic) == TICKS, f"{topic}: want {TICKS} messages\n{shown(result)}"
+
+
+# --- bad input: exit 2, one line, no traceback, no file
+
+
+def _broken(tmp_path: Path, spec: Path, old: str, new: str) -> tuple[Path, int]:
+    """A copy of ``spec`` with the line starting ``old`` replaced by ``new``; (path, line)."""
+    text = spec.read_text(encoding="utf-8")
+    line = line_of(text, old)
+    lines = text.splitlines()
+    lines[line - 1] = new
+    path = tmp_path / "broken.yaml"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path, line
+
+
+BROKEN = {
+    "unknown-key": ("description:", "descripton: typo", "descripton", "accepted here: name, desc"),
+    "wrong-type": ("  a3: 9", "  a3: nine", "observer.a3", "expected a number"),
+    "log-rate-misfits-dt": ("log:", "log: {rate_hz: 3000}", "log.rate_hz", "does not fit"),
+    "malformed-yaml": ("  a3: 9", "  a3: 9: 9", "", "not valid YAML"),
+    "unknown-kind": ("noise:", "noise: {kind: pink}", "noise", "accepted: 'gaussian'"),
+}
+
+
+@pytest.mark.parametrize("command", ["run", "validate"])
+@pytest.mark.parametrize(("old", "new", "key", "says"), BROKEN.values(), ids=BROKEN.keys())
+def test_bad_spec_exits_2(command, old, new, key, says, tmp_path, paper_open_loop_path) -> None:
+    spec, line = _broken(tmp_path, paper_open_loop_path, old, new)
+    out = tmp_path / "x.mcap"
+    extra = ["-o", out] if command == "run" else []
+    result = invoke(command, spec, *extra)
+    assert_bad_input(result, f"{spec}:{line}: {key}", says)
+    assert not out.exists() and not out.with_name("x.mcap.part").exists(), shown(result)
+
+
+def test_bad_set_exits_2(tmp_path: Path, paper_open_loop_path: Path) -> None:
+    out = tmp_path / "x.mcap"
+    result = invoke("run", paper_open_loop_path, "--set", "observer.bogus=1", "-o", out)
+    assert_bad_input(result, "--set observer.bogus=1", "observer.bogus", "accepted here:")
+    assert not out.exists() and not out.with_name("x.mcap.part").exists(), shown(result)
+    result = invoke("run", paper_open_loop_path, "--set", "noise.std", "-o", out)
+    assert_bad_input(result, "--set noise.std", "KEY=VALUE")
+    assert not out.exists(), shown(result)
+
+
+def test_missing_spec_file_exits_2(tmp_path: Path) -> None:
+    missing, out = tmp_path / "nowhere.yaml", tmp_path / "x.mcap"
+    result = invoke("run", missing, "-o", out)
+    assert_bad_input(result, str(missing), "no such file")
+    assert not out.exists() and not out.with_name("x.mcap.part").exists(), shown(result)
+
+
+def test_info_on_a_missing_file_exits_2(tmp_path: Path) -> None:
+    missing = tmp_path / "nowhere.mcap"
+    assert_bad_input(invoke("info", missing), str(missing), "no such file")
+
+
+def test_info_on_a_non_mcap_file_exits_2(tmp_path: Path) -> None:
+    path = tmp_path / "notes.mcap"
+    path.write_text("not an mcap file\n", encoding="utf-8")
+    assert_bad_input(invoke("info", path), str(path), "not an MCAP file")
+
+
+def test_info_on_a_foreign_mcap_exits_2(tmp_path: Path) -> None:
+    from mcap.writer import Writer
+
+    path = tmp_path / "foreign.mcap"
+    with open(path, "wb") as stream:
+        writer = Writer(stream)
+        writer.start(profile="", library="someone-else")
+        schema_id = writer.register_schema(
+            name="s", encoding="jsonschema", data=b'{"type":"object"}'
+        )
+        channel_id = writer.register_channel(
+            topic="/x", message_encoding="json", schema_id=schema_id
+        )
+        writer.add_message(channel_id, log_time=0, data=b'{"a": 1}', publish_time=0)
+        writer.finish()
+    assert_bad_input(invoke("info", path), str(path), "not written by diffobs")
+
+
+# --- examples, schema, help
+
+
+def test_examples_lists_the_paper_specs() -> None:
+    result = invoke("examples")
+    assert result.exit_code == 0, shown(result)
+    assert "paper_open_loop.yaml" in result.stdout, shown(result)
+    assert "paper_closed_loop.yaml" in result.stdout, shown(result)
+
+
+def test_schema_is_json() -> None:
+    result = invoke("schema")
+    assert result.exit_code == 0, shown(result)
+    schema = json.loads(result.stdout)
+    assert schema["title"] == "diffobs experiment spec", shown(result)
+    assert schema["type"] == "object" and "observer" in schema["properties"], shown(result)
+
+
+def test_help_lists_the_commands() -> None:
+    result = invoke("--help")
+    assert result.exit_code == 0, shown(result)
+    for command in COMMANDS:
+        assert f"\n  {command} " in result.stdout, f"{command!r} not listed\n{shown(result)}"
+
+
+def test_installed_script_help() -> None:
+    proc = subprocess.run(
+        [str(diffobs_script()), "--help"], capture_output=True, text=True, timeout=60
+    )
+    assert proc.returncode == 0, proc.stderr
+    for command in COMMANDS:
+        assert f"\n  {command} " in proc.stdout, proc.stdout
+
+
+def test_installed_script_bad_spec_has_no_traceback(tmp_path: Path) -> None:
+    spec = tmp_path / "bad.yaml"
+    spec.write_text("name: Bad_Name\n", encoding="utf-8")
+    proc = subprocess.run(
+        [str(diffobs_script()), "validate", str(spec)], capture_output=True, text=True, timeout=60
+    )
+    assert proc.returncode == 2, (proc.stdout, proc.stderr)
+    assert "Traceback" not in proc.stderr, proc.stderr
+    assert proc.stderr.startswith(f"Error: {spec}:1: "), proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+
+
+HEAVY = ("numpy", "pydantic", "numba", "scipy", "matplotlib")
+
+
+def test_help_imports_no_heavy_library() -> None:
+    code = (
+        "import sys\n"
+        "from diffobs.cli.main import main\n"
+        "try:\n"
+        "    main(['--help'])\n"
+        "except SystemExit:\n"
+        "    pass\n"
+        f"print('HEAVY', sorted(m for m in {HEAVY!r} if m in sys.modules))\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert "HEAVY []" in proc.stdout, proc.stdout[-500:]
+
+
+def test_installed_script_help_imports_no_heavy_library() -> None:
+    proc = subprocess.run(
+        [sys.executable, "-X", "importtime", str(diffobs_script()), "--help"],
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    imported = {
+        line.rsplit("|", 1)[-1].strip().split(".")[0]
+        for line in proc.stderr.splitlines()
+        if line.startswith("import time:") and "|" in line
+    }
+    assert "click" in imported, "importtime output not understood:\n" + proc.stderr[-2000:]
+    heavy = sorted(set(HEAVY) & imported)
+    assert not heavy, f"diffobs --help imports {heavy}"
