@@ -16,11 +16,11 @@ import math
 
 import numpy as np
 
-from .params import (
+from .params import (  # packed (ruff I001 off for this file): the kernel uses them all
     A1, A3, ALPHA1, ALPHA2, COULOMB, CTRL_KIND, DV, DW, EXC_A, EXC_PHI, EXC_W, FRIC_COMP,
     FV1, FV2, FW1, FW2, HALF_AXLE, INERTIA, KC, KI, KX, LAMBDA5, MASS, N_STATE, OALPHA1,
     OALPHA2, OFV1, OFV2, OFW1, OFW2, POSITION_FEEDBACK, PV, PW, RV, SCALING, STATE_FEEDBACK,
-    TH, THD, THH, V, VI, W, WHEEL_R, WI, XD, YD, X, Y,
+    TH, THD, THH, VI, WHEEL_R, WI, XD, YD, V, W, X, Y,
 )  # fmt: skip
 from .signals import N_COLUMNS
 
@@ -43,7 +43,7 @@ DIVERGENCE_BOUND = 1e9
 
 @jit
 def measure(s, nz, p):
-    """z_m, θ_m and the observer's estimates v̂ = v_I + a3·z_mᵀφ(θ̂), ω̂ = ω_I + a1·θ_m (eqs. 6, 11)."""
+    """z_m, θ_m and the estimates v̂ = v_I + a3·z_mᵀφ(θ̂), ω̂ = ω_I + a1·θ_m (eqs. 6, 11)."""
     x_m = s[X] + nz[0]
     y_m = s[Y] + nz[1]
     th_m = s[TH] + nz[2]
@@ -203,7 +203,8 @@ def run_ticks(s, k0, n_ticks, steps_per_tick, last_step, dt_ns, p, noise, steps_
 
     ``k0`` is the global step index of the first tick and ``last_step`` the run's final step
     (no integration past it). Time is kept as whole nanoseconds, t_k = k·dt_ns / 1e9, so the
-    logged ``t`` is the correctly rounded decimal time (0.0003, not 0.00030000000000000003). Step k holds noise row ``noise[k // steps_per_draw - j0]``.
+    logged ``t`` is the correctly rounded decimal time (0.0003, not 0.00030000000000000003).
+    Step k holds noise row ``noise[k // steps_per_draw - j0]``.
     Returns the number of rows recorded; fewer than ``n_ticks`` means the state diverged
     (non-finite or beyond ``DIVERGENCE_BOUND``) and ``s`` holds the offending state.
     """
@@ -222,5 +223,6 @@ def run_ticks(s, k0, n_ticks, steps_per_tick, last_step, dt_ns, p, noise, steps_
             return i + 1
         for m in range(steps_per_tick):
             step = k + m
-            rk4_step(step * dt_ns / 1e9, dt, s, noise[step // steps_per_draw - j0], p, k1, k2, k3, k4, tmp)
+            nz = noise[step // steps_per_draw - j0]
+            rk4_step(step * dt_ns / 1e9, dt, s, nz, p, k1, k2, k3, k4, tmp)
     return n_ticks

@@ -33,7 +33,7 @@ class NoiseSource:
         self._rows = np.zeros((0, 3))
 
     def window(self, j_lo: int, j_hi: int) -> np.ndarray:
-        """Draws ``j_lo … j_hi`` (inclusive); ``j_lo`` never goes back before an earlier ``j_lo``."""
+        """Draws ``j_lo … j_hi`` (inclusive); ``j_lo`` never goes back before an earlier one."""
         if self._noise.kind == "none":
             return np.zeros((j_hi - j_lo + 1, 3))
         keep = self._rows[j_lo - self._start :]

@@ -55,7 +55,10 @@ def pack_params(spec: Spec) -> np.ndarray:
         p[[XD, YD, THD]] = c.target.x, c.target.y, c.target.theta
         p[[PV, DV, PW, DW, KI]] = g.p_v, g.d_v, g.p_omega, g.d_omega, g.K_I
         p[[EXC_A, EXC_W, EXC_PHI, FRIC_COMP]] = (
-            e.amplitude, e.omega, e.phase, c.friction_compensation,
+            e.amplitude,
+            e.omega,
+            e.phase,
+            c.friction_compensation,
         )
     return p
 

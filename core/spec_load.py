@@ -39,9 +39,7 @@ def load_spec(path: str | Path, overrides: Sequence[str] = ()) -> LoadedSpec:
     text = read_spec_text(path)
     data, lines = load_yaml(text, str(path))
     if not isinstance(data, dict):
-        raise SpecError(
-            f"{path}:1", None, f"a spec is a YAML mapping of keys, not a {_kind(data)}"
-        )
+        raise SpecError(f"{path}:1", None, f"a spec is a YAML mapping of keys, not a {_kind(data)}")
     origins = {key: f"{path}:{line}" for key, line in lines.items()}
     for item in overrides:
         key, value = parse_override(item)
@@ -80,7 +78,9 @@ def parse_override(item: str) -> tuple[str, Any]:
     key, sep, raw = item.partition("=")
     key = key.strip()
     if not sep or not key or any(not part for part in key.split(".")):
-        raise SpecError(f"--set {item}", None, "expected KEY=VALUE with a dotted key, e.g. noise.std=0")
+        raise SpecError(
+            f"--set {item}", None, "expected KEY=VALUE with a dotted key, e.g. noise.std=0"
+        )
     try:
         value = parse_scalar(raw)
     except Exception:  # noqa: BLE001 - any YAML failure is the same user error
@@ -233,20 +233,42 @@ def _reason(error: dict, path: tuple, data: Any) -> str:
         return f"{_show(given)} is not accepted; expected {error['ctx']['expected']}"
     if kind == "finite_number":
         return f"{_show(given)} is not a finite number"
-    if kind in ("float_type", "int_type", "bool_type", "string_type", "model_type", "dict_type",
-                "tuple_type", "list_type", "int_from_float"):
-        want = {"float_type": "a number", "int_type": "a whole number", "bool_type": "true or false",
-                "string_type": "text", "model_type": "a mapping of keys", "dict_type": "a mapping",
-                "tuple_type": "a list", "list_type": "a list",
-                "int_from_float": "a whole number"}[kind]
+    if kind in (
+        "float_type",
+        "int_type",
+        "bool_type",
+        "string_type",
+        "model_type",
+        "dict_type",
+        "tuple_type",
+        "list_type",
+        "int_from_float",
+    ):
+        want = {
+            "float_type": "a number",
+            "int_type": "a whole number",
+            "bool_type": "true or false",
+            "string_type": "text",
+            "model_type": "a mapping of keys",
+            "dict_type": "a mapping",
+            "tuple_type": "a list",
+            "list_type": "a list",
+            "int_from_float": "a whole number",
+        }[kind]
         return f"expected {want}, got {_show(given)}"
     if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
-        op = {"greater_than": ">", "greater_than_equal": "≥", "less_than": "<",
-              "less_than_equal": "≤"}[kind]
+        op = {
+            "greater_than": ">",
+            "greater_than_equal": "≥",
+            "less_than": "<",
+            "less_than_equal": "≤",
+        }[kind]
         bound = next(iter(error["ctx"].values()))
         return f"must be {op} {bound}, got {_show(given)}"
     if kind == "string_pattern_mismatch":
-        return f"{_show(given)} must match {error['ctx']['pattern']} (lower-case letters, digits, -)"
+        return (
+            f"{_show(given)} must match {error['ctx']['pattern']} (lower-case letters, digits, -)"
+        )
     if kind == "value_error":
         return str(error["ctx"].get("error", error["msg"]))
     return f"{error['msg']} (got {_show(given)})"
@@ -263,8 +285,15 @@ def _accepted_keys(path: tuple, data: Any) -> list[str]:
         models = _models_in(fields[0].annotation)
         node = node.get(part) if isinstance(node, dict) else None
     if len(models) > 1 and isinstance(node, dict):
-        chosen = [m for m in models if node.get("kind") in typing.get_args(
-            m.model_fields["kind"].annotation)] if all("kind" in m.model_fields for m in models) else []
+        chosen = (
+            [
+                m
+                for m in models
+                if node.get("kind") in typing.get_args(m.model_fields["kind"].annotation)
+            ]
+            if all("kind" in m.model_fields for m in models)
+            else []
+        )
         models = chosen or models
     return list(dict.fromkeys(name for m in models for name in m.model_fields))
 
@@ -316,5 +345,11 @@ def _show(value: Any) -> str:
 
 
 def _kind(value: Any) -> str:
-    return {list: "list", str: "string", int: "number", float: "number", bool: "boolean",
-            type(None): "null"}.get(type(value), type(value).__name__)
+    return {
+        list: "list",
+        str: "string",
+        int: "number",
+        float: "number",
+        bool: "boolean",
+        type(None): "null",
+    }.get(type(value), type(value).__name__)

@@ -7,7 +7,7 @@ the field constraints; the timing rules that involve several keys by ``spec_load
 
 from __future__ import annotations
 
-from typing import Annotated, Literal, Union
+from typing import Annotated, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, field_validator
 
@@ -131,7 +131,7 @@ class TargetFeedback(Model):
     )
 
 
-Controller = Annotated[Union[PositionFeedback, TargetFeedback], Field(discriminator="kind")]
+Controller = Annotated[PositionFeedback | TargetFeedback, Field(discriminator="kind")]
 
 Target_ = Literal["x", "y", "theta"]
 
@@ -151,6 +151,7 @@ class _NoiseCommon(Model):
         if len(set(targets)) != len(targets):
             raise ValueError(f"each target at most once, got {list(targets)}")
         return targets
+
     shared: bool = Field(True, description="true: one n(t) added to every target, as the paper")
 
 
@@ -168,7 +169,7 @@ class NoNoise(Model):
     kind: Literal["none"]
 
 
-Noise = Annotated[Union[GaussianNoise, UniformNoise, NoNoise], Field(discriminator="kind")]
+Noise = Annotated[GaussianNoise | UniformNoise | NoNoise, Field(discriminator="kind")]
 
 
 class Initial(Model):

@@ -7,10 +7,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from diffobs.core import InputFileError
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
-
-from diffobs.core import InputFileError
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 

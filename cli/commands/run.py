@@ -52,8 +52,11 @@ def run(spec: Path, overrides: tuple[str, ...], output: Path | None, out_dir: Pa
     if result.status == "interrupted":
         sys.exit(EXIT_SIGNAL.get(stop.signum, 130))
     if result.status == "diverged":
-        click.echo(f"Error: {loaded.spec.name} diverged at t = {result.t_reached:g} s "
-                   f"(state non-finite or beyond 1e9); file kept: {result.path}", err=True)
+        click.echo(
+            f"Error: {loaded.spec.name} diverged at t = {result.t_reached:g} s "
+            f"(state non-finite or beyond 1e9); file kept: {result.path}",
+            err=True,
+        )
         sys.exit(1)
 
 

@@ -5,9 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from reference import reference_solution
-
 from diffobs.core import COL, load_spec, simulate_arrays
+from reference import reference_solution
 
 # Issue 2's bound for dt = 1e-4; the RK4 truncation error there is ~1e-9 (measured), the
 # reference's own error ~1e-10, so 1e-7 leaves room without hiding a wrong equation.

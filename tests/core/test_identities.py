@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from diffobs.core import COL, load_spec, simulate_arrays
 
 
@@ -52,8 +51,11 @@ def test_eq19_v_bar(trajectory):
     v_bar = rows[:, COL["v_bar"]]
     lhs = _derivative(v_bar, h)
     phi_dot = np.cos(rows[:, COL["theta_hat"]] - rows[:, COL["theta"]])  # φ(θ̂)ᵀφ(θ)
-    rhs = -o.a3 * phi_dot * v_bar - f.fv1 * v_bar - f.fv2 * (
-        np.tanh(f.alpha1 * rows[:, COL["v_hat"]]) - np.tanh(f.alpha1 * rows[:, COL["v"]])
+    rhs = (
+        -o.a3 * phi_dot * v_bar
+        - f.fv1 * v_bar
+        - f.fv2
+        * (np.tanh(f.alpha1 * rows[:, COL["v_hat"]]) - np.tanh(f.alpha1 * rows[:, COL["v"]]))
     )
     residual = np.abs(lhs - rhs[2:-2])
     scale = np.max(np.abs(lhs))

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from diffobs.core import COLUMNS, load_spec, simulate_arrays
 from diffobs.core.kernels import compiled_kernel, plain_kernel
 

@@ -6,10 +6,9 @@ import json
 
 import numpy as np
 import pytest
-from mcap.reader import make_reader
-
 from diffobs.core import CHANNELS, COL, load_spec, run_spec, simulate_arrays
 from diffobs.core.signals import ERROR_SIGNALS
+from mcap.reader import make_reader
 
 
 def _read(path):
@@ -52,7 +51,9 @@ def test_every_channel_and_field_round_trips(runs, name):
             values = np.array([d[field] for d in decoded])
             np.testing.assert_array_equal(values, rows[:, COL[column]], err_msg=f"{topic}.{field}")
         times = [m.log_time for t, _, m in messages if t == topic]
-        assert times == [round(d["t"] * 1e9) for d in decoded] == [i * 2_000_000 for i in range(1001)]
+        assert (
+            times == [round(d["t"] * 1e9) for d in decoded] == [i * 2_000_000 for i in range(1001)]
+        )
         assert all(m.publish_time == m.log_time for t, _, m in messages if t == topic)
 
 

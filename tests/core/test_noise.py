@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-
 from diffobs.core import COL, load_spec, simulate_arrays
 from diffobs.core.noise import NoiseSource, noise_generator
 from diffobs.core.spec_model import GaussianNoise, UniformNoise

@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from reference import reference_solution
-
 from diffobs.core import COL, load_spec, simulate_arrays
+from reference import reference_solution
 
 STATES = ("x", "y", "theta", "v", "omega", "v_I", "omega_I", "theta_hat", "r_v")
 DTS = (4e-3, 2e-3, 1e-3, 5e-4)  # all land on a 250 Hz log grid

@@ -293,10 +293,7 @@ BAD_SPECS = {
         "expected 'plant' or a mapping",
     ),
     "observer-friction-number": bad(
-        edit("  friction: plant", "  friction: 3" + MARK),
-        "observer.friction",
-        "'plant'",
-        "mapping",
+        edit("  friction: plant", "  friction: 3" + MARK), "observer.friction", "'plant'", "mapping"
     ),
     "observer-friction-mapping-missing-key": bad(
         edit(
