@@ -22,6 +22,8 @@ test-all: $(STAMP)  ## everything, the slow marker included (what .ci/run runs)
 reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/
 	$(BIN)/diffobs run experiments/paper_open_loop.yaml --out-dir $(RUNS)/paper
 	$(BIN)/diffobs run experiments/paper_closed_loop.yaml --out-dir $(RUNS)/paper
+	$(BIN)/diffobs report $(RUNS)/paper/paper-open-loop.mcap
+	$(BIN)/diffobs report $(RUNS)/paper/paper-closed-loop.mcap
 	$(BIN)/diffobs info $(RUNS)/paper/paper-open-loop.mcap
 	$(BIN)/diffobs info $(RUNS)/paper/paper-closed-loop.mcap
 

@@ -11,7 +11,7 @@ import sys
 
 import click
 
-from .commands import examples, info, run, schema, validate
+from .commands import examples, info, report, run, schema, validate
 
 
 class _Group(click.Group):
@@ -36,11 +36,19 @@ def main() -> None:
       diffobs examples                       the shipped specs (the paper's two scenarios)
       diffobs run paper_open_loop.yaml       simulate one, write runs/paper-open-loop.mcap
       diffobs info runs/paper-open-loop.mcap what a run holds
+      diffobs report runs/paper-open-loop.mcap  its HTML report, the paper's figures
       diffobs schema                         every spec key, with its unit
 
     Exit codes: 0 success, 1 a check failed or a run diverged, 2 bad input.
     """
 
 
-for command in (run.run, validate.validate, info.info, examples.examples, schema.schema):
+for command in (
+    run.run,
+    report.report,
+    validate.validate,
+    info.info,
+    examples.examples,
+    schema.schema,
+):
     main.add_command(command)

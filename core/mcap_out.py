@@ -72,9 +72,10 @@ class RunWriter:
                 data=json.dumps(channel_schema(topic), sort_keys=True).encode(),
             )
             self._ids.append(
-                self._writer.register_channel(topic=topic, message_encoding="json",
-                                              schema_id=schema_id)
-            )  # fmt: skip
+                self._writer.register_channel(
+                    topic=topic, message_encoding="json", schema_id=schema_id
+                )
+            )
 
     def write_block(self, first_tick: int, rows: np.ndarray) -> None:
         """Write ``rows`` (log ticks ``first_tick …``), every channel at every tick."""

@@ -62,9 +62,18 @@ class Simulation:
             j0 = k0 // g.steps_per_draw
             draws = noise.window(j0, k_end // g.steps_per_draw)
             done = kernel.run_ticks(
-                self.state, k0, n, g.steps_per_tick, g.n_steps, g.dt_ns, p, draws,
-                g.steps_per_draw, j0, buffer,
-            )  # fmt: skip
+                self.state,
+                k0,
+                n,
+                g.steps_per_tick,
+                g.n_steps,
+                g.dt_ns,
+                p,
+                draws,
+                g.steps_per_draw,
+                j0,
+                buffer,
+            )
             first = self.ticks_done
             self.ticks_done += done
             if done:

@@ -10,8 +10,11 @@ def describe_run(run: RunFile) -> str:
     lines = [
         f"{run.path}",
         f"  spec        {spec.get('name')} ({run.spec_record.get('file', '?')})"
-        + (f", overrides {run.spec_record['overrides']}"
-           if run.spec_record.get("overrides", "[]") != "[]" else ""),
+        + (
+            f", overrides {run.spec_record['overrides']}"
+            if run.spec_record.get("overrides", "[]") != "[]"
+            else ""
+        ),
         f"  description {spec.get('description', '')}",
         f"  status      {summary.get('status', 'unknown')}, reached t = "
         f"{summary.get('t_end', float('nan')):g} s of {spec.get('duration', float('nan')):g} s",
@@ -22,7 +25,7 @@ def describe_run(run: RunFile) -> str:
         f"  written by  diffobs {prov.get('diffobs_version', '?')} "
         f"(commit {prov.get('git_commit', '?')[:12]}) on {prov.get('created', '?')}",
         "  channels",
-    ]  # fmt: skip
+    ]
     lines += [f"    {topic:22} {count:>9} messages" for topic, count in sorted(run.counts.items())]
     metrics = summary.get("metrics", {})
     if metrics:

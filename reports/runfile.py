@@ -25,6 +25,7 @@ class RunFile:
     spec_record: dict[str, str]
     counts: dict[str, int]
     library: str
+    source_text: str  # the spec file as written (the attachment), "" if absent
     _cache: dict[str, dict[str, np.ndarray]] = field(default_factory=dict, repr=False)
 
     @property
@@ -59,6 +60,9 @@ def open_run(path: str | Path) -> RunFile:
             header = reader.get_header()
             summary = reader.get_summary()
             metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+            attachments = [
+                a for a in reader.iter_attachments() if a.media_type == "application/yaml"
+            ]
         except (McapError, EOFError, ValueError, KeyError, OSError) as exc:
             raise InputFileError(str(path), f"unreadable MCAP: {exc}") from None
     if "diffobs.spec" not in metadata or not header.library.startswith("diffobs"):
@@ -79,4 +83,5 @@ def open_run(path: str | Path) -> RunFile:
         spec_record=spec_record,
         counts=counts,
         library=header.library,
+        source_text=attachments[0].data.decode("utf-8", "replace") if attachments else "",
     )

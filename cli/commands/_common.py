@@ -7,9 +7,12 @@ from pathlib import Path
 import click
 
 override_option = click.option(
-    "--set", "overrides", multiple=True, metavar="KEY=VALUE",
+    "--set",
+    "overrides",
+    multiple=True,
+    metavar="KEY=VALUE",
     help="Patch a spec key, e.g. --set noise.std=0 --set observer.coulomb=false (repeatable).",
-)  # fmt: skip
+)
 
 
 def resolve_spec_path(path: Path) -> Path:

@@ -8,8 +8,12 @@ import click
 
 
 @click.command()
-@click.option("--copy", "copy_to", type=click.Path(file_okay=False, path_type=Path),
-              help="Copy the shipped specs into this folder to edit them.")  # fmt: skip
+@click.option(
+    "--copy",
+    "copy_to",
+    type=click.Path(file_okay=False, path_type=Path),
+    help="Copy the shipped specs into this folder to edit them.",
+)
 def examples(copy_to: Path | None) -> None:
     """List the shipped experiment specs (run one by its file name)."""
     import shutil

@@ -17,16 +17,23 @@ EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}  # 128 + signal number, 
 @click.argument("spec", type=click.Path(dir_okay=False, path_type=Path))
 @override_option
 @click.option(
-    "-o", "--output", "output", type=click.Path(dir_okay=False, path_type=Path),
+    "-o",
+    "--output",
+    "output",
+    type=click.Path(dir_okay=False, path_type=Path),
     help="The MCAP file to write (default: OUT_DIR/<spec name>.mcap).",
-)  # fmt: skip
+)
 @click.option(
-    "--out-dir", type=click.Path(file_okay=False, path_type=Path), default=Path("runs"),
-    show_default=True, help="Folder for the output when -o is not given.",
-)  # fmt: skip
+    "--out-dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=Path("runs"),
+    show_default=True,
+    help="Folder for the output when -o is not given.",
+)
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar and no summary line.")
-def run(spec: Path, overrides: tuple[str, ...], output: Path | None, out_dir: Path,
-        quiet: bool) -> None:  # fmt: skip
+def run(
+    spec: Path, overrides: tuple[str, ...], output: Path | None, out_dir: Path, quiet: bool
+) -> None:
     """Simulate SPEC and stream every signal to an MCAP file.
 
     The file is written as OUT.mcap.part and renamed when whole. Ctrl-C or SIGTERM stops
@@ -45,8 +52,13 @@ def run(spec: Path, overrides: tuple[str, ...], output: Path | None, out_dir: Pa
     stop = _StopOnSignal()
     show_progress = not quiet and sys.stderr.isatty()
     with stop, _progress_bar(show_progress, loaded.spec.name) as progress:
-        result = run_spec(loaded, out, progress=progress, should_stop=stop.requested,
-                          command=["diffobs", *sys.argv[1:]])  # fmt: skip
+        result = run_spec(
+            loaded,
+            out,
+            progress=progress,
+            should_stop=stop.requested,
+            command=["diffobs", *sys.argv[1:]],
+        )
     if not quiet:
         click.echo(_summary_line(result))
     if result.status == "interrupted":
@@ -101,8 +113,9 @@ class _progress_bar:
     def __enter__(self):
         if not self.enabled:
             return None
-        self._bar = click.progressbar(length=1, label=self.label, file=sys.stderr,
-                                      show_percent=True, show_eta=True).__enter__()  # fmt: skip
+        self._bar = click.progressbar(
+            length=1, label=self.label, file=sys.stderr, show_percent=True, show_eta=True
+        ).__enter__()
         return self._update
 
     def _update(self, done: int, total: int) -> None:

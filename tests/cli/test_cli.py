@@ -18,8 +18,12 @@ from diffobs.cli.main import main
 COMMANDS = ("run", "validate", "info", "examples", "schema")
 # DESIGN §3: the scalar contract channels; /regulation/error only for runs with a target.
 OPEN_LOOP_TOPICS = (
-    "/robot/state", "/robot/measurement", "/observer/estimate", "/observer/error", "/control",
-)  # fmt: skip
+    "/robot/state",
+    "/robot/measurement",
+    "/observer/estimate",
+    "/observer/error",
+    "/control",
+)
 DURATION, LOG_RATE_HZ = 1, 1000  # the shipped specs log at 1 kHz; runs here last 1 s
 TICKS = DURATION * LOG_RATE_HZ + 1
 
@@ -283,8 +287,10 @@ def test_help_imports_no_heavy_library() -> None:
 def test_installed_script_help_imports_no_heavy_library() -> None:
     proc = subprocess.run(
         [sys.executable, "-X", "importtime", str(diffobs_script()), "--help"],
-        capture_output=True, text=True, timeout=60,
-    )  # fmt: skip
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     imported = {
         line.rsplit("|", 1)[-1].strip().split(".")[0]

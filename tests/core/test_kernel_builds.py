@@ -20,10 +20,12 @@ def test_plain_build_is_really_plain_python():
         ("paper_open_loop.yaml", []),  # with the paper's noise
         ("paper_open_loop.yaml", ["noise.shared=false", "observer.coulomb=false"]),
         ("paper_closed_loop.yaml", []),
-        ("paper_closed_loop.yaml", ["controller.kind=state-feedback",
-                                    "observer.dynamic_scaling=false"]),
+        (
+            "paper_closed_loop.yaml",
+            ["controller.kind=state-feedback", "observer.dynamic_scaling=false"],
+        ),
     ],
-)  # fmt: skip
+)
 def test_compiled_and_plain_agree(experiments, scenario, overrides):
     spec = load_spec(experiments / scenario, ["duration=0.5", *overrides]).spec
     fast = simulate_arrays(spec)

@@ -39,8 +39,9 @@ def runs(tmp_path_factory):
 def test_every_channel_and_field_round_trips(runs, name):
     loaded, result, (summary, messages, _, _), rows = runs[name]
     expected = [t for t in CHANNELS if name == "paper_closed_loop.yaml" or t != "/regulation/error"]
-    counts = {ch.topic: summary.statistics.channel_message_counts[i]
-              for i, ch in summary.channels.items()}  # fmt: skip
+    counts = {
+        ch.topic: summary.statistics.channel_message_counts[i] for i, ch in summary.channels.items()
+    }
     assert sorted(counts) == sorted(expected)
     assert set(counts.values()) == {2 * 500 + 1}  # duration·rate + 1
     for topic in expected:
@@ -101,7 +102,8 @@ def test_same_spec_and_seed_give_identical_payloads(tmp_path, paper_open_loop_pa
     loaded = load_spec(paper_open_loop_path, ["duration=1"])
     first = run_spec(loaded, tmp_path / "a.mcap", command=["diffobs", "run"]).path
     second = run_spec(loaded, tmp_path / "b.mcap", command=["diffobs", "run"]).path
-    payloads = [[(m.channel_id, m.log_time, m.data) for _, _, m in _read(p)[1]]
-                for p in (first, second)]  # fmt: skip
+    payloads = [
+        [(m.channel_id, m.log_time, m.data) for _, _, m in _read(p)[1]] for p in (first, second)
+    ]
     assert payloads[0] == payloads[1]
     assert first.read_bytes() == second.read_bytes()  # SOURCE_DATE_EPOCH fixes provenance too

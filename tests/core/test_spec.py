@@ -423,8 +423,22 @@ def test_good_angle_in_a_spec(text: str, value: float, tmp_path: Path) -> None:
     assert load_spec(path).spec.controller.target.theta == value
 
 
-@pytest.mark.parametrize("text", ["__import__('os')", "pi.real", "abs(1)", "x", "pi/0", "9**99",
-                                  "[pi]", "pi if 1 else 0", "'pi'", "True", ""])  # fmt: skip
+@pytest.mark.parametrize(
+    "text",
+    [
+        "__import__('os')",
+        "pi.real",
+        "abs(1)",
+        "x",
+        "pi/0",
+        "9**99",
+        "[pi]",
+        "pi if 1 else 0",
+        "'pi'",
+        "True",
+        "",
+    ],
+)
 def test_bad_angle_is_a_value_error(text: str) -> None:
     with pytest.raises(ValueError):
         parse_angle(text)

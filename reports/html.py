@@ -1,0 +1,122 @@
+"""Render one run's report, or a comparison of several, as one self-contained HTML page."""
+
+from __future__ import annotations
+
+import io
+import os
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+import yaml
+from jinja2 import Environment, PackageLoader, select_autoescape
+
+from .figures import figures_for
+from .metrics import SignalMetrics, run_metrics, velocity_error_fit
+from .notes import PAPER_SLIPS, chosen_values
+from .runfile import RunFile
+from .style import PAPER_RC
+
+_SVG_HEAD = re.compile(r"^.*?(?=<svg)", re.S)
+
+
+@dataclass(frozen=True)
+class RenderedFigure:
+    key: str
+    number: str
+    caption: str
+    paper: bool
+    svg: str
+
+
+def run_label(run: RunFile, runs: Sequence[RunFile]) -> str:
+    """How a run is named in a comparison: its variant (spec name) or, if those clash, its file."""
+    names = [r.name for r in runs]
+    label = run.name if names.count(run.name) == 1 else run.path.stem
+    return label.replace("$", r"\$")
+
+
+def render_figures(
+    runs: Sequence[RunFile], figures_dir: Path | None = None, fmt: str = "pdf"
+) -> list[RenderedFigure]:
+    names = [run_label(run, runs) for run in runs]
+    out = []
+    for definition in figures_for(runs):
+        with matplotlib.rc_context({**PAPER_RC, "svg.hashsalt": f"diffobs-{definition.key}"}):
+            fig = definition.build(runs, names)
+            buffer = io.StringIO()
+            fig.savefig(buffer, format="svg")
+            if figures_dir is not None:
+                figures_dir.mkdir(parents=True, exist_ok=True)
+                fig.savefig(
+                    figures_dir / f"{definition.key}.{fmt}",
+                    format=fmt,
+                    **({"dpi": 300} if fmt == "png" else {}),
+                )
+        out.append(
+            RenderedFigure(
+                definition.key,
+                definition.number,
+                definition.caption,
+                definition.paper,
+                _SVG_HEAD.sub("", buffer.getvalue(), 1),
+            )
+        )
+    return out
+
+
+def _environment() -> Environment:
+    env = Environment(
+        loader=PackageLoader("diffobs.reports", "templates"),
+        autoescape=select_autoescape(["html"], default=True),
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
+    env.filters["num"] = _num
+    env.filters["seconds"] = lambda v: "—" if v is None else f"{v:.3f} s"
+    return env
+
+
+def _num(value: float | None, digits: int = 3) -> str:
+    if value is None:
+        return "—"
+    return f"{value:.{digits}g}"
+
+
+def render_report(
+    runs: Sequence[RunFile], out: Path, figures_dir: Path | None = None, fmt: str = "pdf"
+) -> Path:
+    """Write the page for ``runs`` (one → a run report, several → a comparison) to ``out``."""
+    figures = render_figures(runs, figures_dir, fmt)
+    metrics: list[list[SignalMetrics]] = [run_metrics(run) for run in runs]
+    context = {
+        "runs": [
+            {
+                "run": run,
+                "label": run_label(run, runs).replace(r"\$", "$"),
+                "metrics": m,
+                "fit": velocity_error_fit(run),
+                "spec_yaml": yaml.safe_dump(run.spec, sort_keys=False, allow_unicode=True),
+                "chosen": chosen_values(run.source_text),
+                "checks": run.summary.get("checks", []),
+            }
+            for run, m in zip(runs, metrics, strict=True)
+        ],
+        "figures": figures,
+        "signals": [m.name for m in metrics[0]] if len(runs) == 1 else _common(metrics),
+        "slips": PAPER_SLIPS,
+        "comparison": len(runs) > 1,
+    }
+    html = _environment().get_template("report.html").render(**context)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    part = out.with_name(out.name + ".part")
+    part.write_text(html, encoding="utf-8")
+    os.replace(part, out)
+    return out
+
+
+def _common(metrics: list[list[SignalMetrics]]) -> list[str]:
+    names = [m.name for m in metrics[0]]
+    return [n for n in names if all(any(m.name == n for m in ms) for ms in metrics)]

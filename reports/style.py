@@ -1,0 +1,33 @@
+"""The paper's look: single-column IEEE width, serif text, mathtext symbols."""
+
+from __future__ import annotations
+
+COLUMN_WIDTH = 3.5  # in, IEEE single column
+PANEL_HEIGHT = 1.45  # in, one axes
+COLUMNS_PX = 1000  # pixel columns a line is decimated to (min/max per column)
+
+PAPER_RC = {
+    "font.family": "serif",
+    "font.serif": ["STIXGeneral", "DejaVu Serif"],
+    "mathtext.fontset": "stix",
+    "font.size": 8,
+    "axes.labelsize": 8,
+    "axes.titlesize": 8,
+    "legend.fontsize": 7,
+    "xtick.labelsize": 7,
+    "ytick.labelsize": 7,
+    "axes.linewidth": 0.6,
+    "lines.linewidth": 0.9,
+    "grid.linewidth": 0.4,
+    "grid.alpha": 0.5,
+    "axes.grid": True,
+    "legend.frameon": False,
+    "savefig.bbox": "tight",
+    "savefig.pad_inches": 0.02,
+    "svg.fonttype": "none",  # text stays text in the HTML page (searchable, small)
+    "svg.hashsalt": "diffobs",  # stable ids: the same run gives the same SVG
+    "pdf.fonttype": 42,
+}
+
+# One colour per run in comparisons (colour-blind safe, Okabe-Ito), and per signal.
+RUN_COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000")
