@@ -1,9 +1,10 @@
-"""Write a run's signals to MCAP: the DESIGN §3 channels, JSON-encoded, with jsonschema schemas.
+"""Write a run to MCAP: channels registered once, then messages tick by tick.
 
-log_time = publish_time = simulation time in integer ns; each tick writes one message on
-every channel, so log_time never decreases through the file. JSON is built from a per-channel
-``%r`` template over Python floats: ``repr`` is the shortest round-trip decimal, always valid
-JSON for finite values, and the kernel stops a run before a non-finite value is logged.
+log_time = publish_time = simulation time in integer ns; every tick writes its messages on
+every dense channel before the next tick, so log_time never decreases through the file. The
+DESIGN §3 contract channels are JSON built from a per-channel ``%r`` template over Python
+floats: ``repr`` is the shortest round-trip decimal, always valid JSON for finite values, and
+the kernel stops a run before a non-finite value is logged.
 """
 
 from __future__ import annotations
@@ -18,9 +19,76 @@ from mcap.writer import CompressionType, Writer
 
 from .signals import CHANNELS, COL, UNITS
 
-SCHEMA_PREFIX = "diffobs."
 PROFILE = ""  # plain JSON channels; Foxglove reads them without a profile
 LIBRARY_PREFIX = "diffobs"
+
+
+@dataclass(frozen=True)
+class ChannelDef:
+    topic: str
+    schema_name: str
+    schema: bytes  # the JSON Schema, encoded
+
+
+class RunWriter:
+    """An MCAP writer (zstd chunks) for one run's channels over a binary stream."""
+
+    def __init__(self, stream: BinaryIO, channels: Sequence[ChannelDef], library: str) -> None:
+        self._writer = Writer(stream, compression=CompressionType.ZSTD)
+        self._writer.start(profile=PROFILE, library=f"{LIBRARY_PREFIX} {library}")
+        self._ids: dict[str, int] = {}
+        self._sequence: dict[int, int] = {}
+        for channel in channels:
+            schema_id = self._writer.register_schema(
+                name=channel.schema_name, encoding="jsonschema", data=channel.schema
+            )
+            channel_id = self._writer.register_channel(
+                topic=channel.topic, message_encoding="json", schema_id=schema_id
+            )
+            self._ids[channel.topic] = channel_id
+            self._sequence[channel_id] = 0
+
+    def write_ticks(
+        self,
+        times_ns: Sequence[int],
+        dense: Sequence[tuple[str, Sequence[bytes]]],
+        sparse: Sequence[tuple[int, str, bytes]] = (),
+    ) -> None:
+        """Tick ``i`` at ``times_ns[i]``: message ``i`` of every dense ``(topic, messages)``,
+        then the sparse ``(i, topic, message)`` entries of that tick (sorted by ``i``)."""
+        dense_ids = [(self._ids[topic], messages) for topic, messages in dense]
+        sparse = sorted(sparse, key=lambda entry: entry[0])
+        s = 0
+        for i, time_ns in enumerate(times_ns):
+            for channel_id, messages in dense_ids:
+                self._add(channel_id, time_ns, messages[i])
+            while s < len(sparse) and sparse[s][0] == i:
+                self._add(self._ids[sparse[s][1]], time_ns, sparse[s][2])
+                s += 1
+
+    def write_message(self, topic: str, time_ns: int, data: bytes) -> None:
+        self._add(self._ids[topic], time_ns, data)
+
+    def _add(self, channel_id: int, time_ns: int, data: bytes) -> None:
+        sequence = self._sequence[channel_id]
+        self._sequence[channel_id] = sequence + 1
+        self._writer.add_message(channel_id, time_ns, data, time_ns, sequence)
+
+    def add_metadata(self, name: str, data: dict[str, str]) -> None:
+        self._writer.add_metadata(name, data)
+
+    def add_attachment(self, name: str, media_type: str, data: bytes, create_time: int) -> None:
+        self._writer.add_attachment(
+            create_time=create_time, log_time=0, name=name, media_type=media_type, data=data
+        )
+
+    def finish(self) -> None:
+        self._writer.finish()
+
+
+# --- the DESIGN §3 contract channels
+
+SCHEMA_PREFIX = "diffobs."
 
 
 def schema_name(topic: str) -> str:
@@ -43,61 +111,20 @@ def channel_schema(topic: str) -> dict:
     }
 
 
-@dataclass(frozen=True)
-class _Channel:
-    topic: str
-    columns: np.ndarray
-    template: str  # '{"t":%r,"x":%r,...}'
+def contract_channel(topic: str) -> ChannelDef:
+    schema = json.dumps(channel_schema(topic), sort_keys=True).encode()
+    return ChannelDef(topic, schema_name(topic), schema)
 
 
-def _channel(topic: str) -> _Channel:
-    fields = CHANNELS[topic]
-    template = "{" + ",".join(f'"{name}":%r' for name, _ in fields) + "}"
-    return _Channel(topic, np.array([COL[col] for _, col in fields]), template)
+class ContractEncoder:
+    """Encodes blocks of log rows into one channel's JSON messages."""
 
+    def __init__(self, topic: str) -> None:
+        fields = CHANNELS[topic]
+        self.topic = topic
+        self._columns = np.array([COL[column] for _, column in fields])
+        self._template = "{" + ",".join(f'"{name}":%r' for name, _ in fields) + "}"
 
-class RunWriter:
-    """An MCAP writer for one run's contract channels over a binary stream."""
-
-    def __init__(self, stream: BinaryIO, topics: Sequence[str], tick_ns: int, library: str) -> None:
-        self._writer = Writer(stream, compression=CompressionType.ZSTD)
-        self._writer.start(profile=PROFILE, library=f"{LIBRARY_PREFIX} {library}")
-        self._tick_ns = tick_ns
-        self._channels = [_channel(topic) for topic in topics]
-        self._ids: list[int] = []
-        for topic in topics:
-            schema_id = self._writer.register_schema(
-                name=schema_name(topic),
-                encoding="jsonschema",
-                data=json.dumps(channel_schema(topic), sort_keys=True).encode(),
-            )
-            self._ids.append(
-                self._writer.register_channel(
-                    topic=topic, message_encoding="json", schema_id=schema_id
-                )
-            )
-
-    def write_block(self, first_tick: int, rows: np.ndarray) -> None:
-        """Write ``rows`` (log ticks ``first_tick …``), every channel at every tick."""
-        encoded = [
-            [(c.template % tuple(values)).encode() for values in rows[:, c.columns].tolist()]
-            for c in self._channels
-        ]
-        add = self._writer.add_message
-        ids = self._ids
-        for i in range(len(rows)):
-            time_ns = (first_tick + i) * self._tick_ns
-            seq = first_tick + i
-            for channel_id, messages in zip(ids, encoded, strict=True):
-                add(channel_id, time_ns, messages[i], time_ns, seq)
-
-    def add_metadata(self, name: str, data: dict[str, str]) -> None:
-        self._writer.add_metadata(name, data)
-
-    def add_attachment(self, name: str, media_type: str, data: bytes, create_time: int) -> None:
-        self._writer.add_attachment(
-            create_time=create_time, log_time=0, name=name, media_type=media_type, data=data
-        )
-
-    def finish(self) -> None:
-        self._writer.finish()
+    def encode(self, rows: np.ndarray) -> list[bytes]:
+        template = self._template
+        return [(template % tuple(values)).encode() for values in rows[:, self._columns].tolist()]

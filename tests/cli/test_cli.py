@@ -15,7 +15,7 @@ import pytest
 from click.testing import CliRunner, Result
 from diffobs.cli.main import main
 
-COMMANDS = ("run", "validate", "info", "examples", "schema")
+COMMANDS = ("run", "report", "validate", "info", "examples", "schema")
 # DESIGN §3: the scalar contract channels; /regulation/error only for runs with a target.
 OPEN_LOOP_TOPICS = (
     "/robot/state",
@@ -191,18 +191,25 @@ def test_missing_spec_file_exits_2(tmp_path: Path) -> None:
     assert not out.exists() and not out.with_name("x.mcap.part").exists(), shown(result)
 
 
-def test_info_on_a_missing_file_exits_2(tmp_path: Path) -> None:
+READERS = pytest.mark.parametrize("command", ["info", "report"])
+
+
+@READERS
+def test_reader_on_a_missing_file_exits_2(tmp_path: Path, command: str) -> None:
     missing = tmp_path / "nowhere.mcap"
-    assert_bad_input(invoke("info", missing), str(missing), "no such file")
+    assert_bad_input(invoke(command, missing), str(missing), "no such file")
 
 
-def test_info_on_a_non_mcap_file_exits_2(tmp_path: Path) -> None:
+@READERS
+def test_reader_on_a_non_mcap_file_exits_2(tmp_path: Path, command: str) -> None:
     path = tmp_path / "notes.mcap"
     path.write_text("not an mcap file\n", encoding="utf-8")
-    assert_bad_input(invoke("info", path), str(path), "not an MCAP file")
+    assert_bad_input(invoke(command, path), str(path), "not an MCAP file")
+    assert not list(tmp_path.glob("*.html*"))
 
 
-def test_info_on_a_foreign_mcap_exits_2(tmp_path: Path) -> None:
+@READERS
+def test_reader_on_a_foreign_mcap_exits_2(tmp_path: Path, command: str) -> None:
     from mcap.writer import Writer
 
     path = tmp_path / "foreign.mcap"
@@ -217,7 +224,18 @@ def test_info_on_a_foreign_mcap_exits_2(tmp_path: Path) -> None:
         )
         writer.add_message(channel_id, log_time=0, data=b'{"a": 1}', publish_time=0)
         writer.finish()
-    assert_bad_input(invoke("info", path), str(path), "not written by diffobs")
+    assert_bad_input(invoke(command, path), str(path), "not written by diffobs")
+    assert not list(tmp_path.glob("*.html*"))
+
+
+def test_report_writes_html_beside_the_run(open_loop_run) -> None:
+    _, mcap = open_loop_run
+    result = invoke("report", mcap)
+    assert result.exit_code == 0, shown(result)
+    page = mcap.with_suffix(".html")
+    assert page.is_file() and f"report: {page}" in result.stdout, shown(result)
+    assert not page.with_name(page.name + ".part").exists()
+    assert "Fig. 2. Transient behavior of v̄ and ω̄" in page.read_text(encoding="utf-8")
 
 
 # --- examples, schema, help

@@ -42,8 +42,10 @@ def test_every_channel_and_field_round_trips(runs, name):
     counts = {
         ch.topic: summary.statistics.channel_message_counts[i] for i, ch in summary.channels.items()
     }
-    assert sorted(counts) == sorted(expected)
-    assert set(counts.values()) == {2 * 500 + 1}  # duration·rate + 1
+    foxglove = {"/tf", "/path/true", "/path/estimated", "/scene", "/log"}  # issue 4's additions
+    assert sorted(counts) == sorted([*expected, *foxglove])
+    assert {counts[t] for t in expected} == {2 * 500 + 1}  # duration·rate + 1
+    assert counts["/tf"] == 2 * (2 * 500 + 1)  # true and estimated pose at every tick
     for topic in expected:
         fields = CHANNELS[topic]
         decoded = [json.loads(m.data) for t, _, m in messages if t == topic]
@@ -62,6 +64,9 @@ def test_schemas_are_jsonschema_objects(runs):
     _, _, (summary, _, _, _), _ = runs["paper_closed_loop.yaml"]
     for channel in summary.channels.values():
         schema = summary.schemas[channel.schema_id]
+        if channel.topic not in CHANNELS:
+            assert schema.name.startswith("foxglove.")  # validated by tests/node
+            continue
         assert channel.message_encoding == "json" and schema.encoding == "jsonschema"
         body = json.loads(schema.data)
         assert body["type"] == "object"
