@@ -11,7 +11,7 @@ import sys
 
 import click
 
-from .commands import examples, info, report, run, schema, validate
+from .commands import examples, info, layout, report, run, schema, validate
 
 
 class _Group(click.Group):
@@ -38,6 +38,7 @@ def main() -> None:
       diffobs info runs/paper-open-loop.mcap what a run holds
       diffobs report runs/paper-open-loop.mcap  its HTML report, the paper's figures
       diffobs schema                         every spec key, with its unit
+      diffobs layout -o diffobs.json         a Foxglove layout for the runs
 
     Exit codes: 0 success, 1 a check failed or a run diverged, 2 bad input.
     """
@@ -50,5 +51,6 @@ for command in (
     info.info,
     examples.examples,
     schema.schema,
+    layout.layout,
 ):
     main.add_command(command)
