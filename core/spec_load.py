@@ -269,6 +269,8 @@ def _reason(error: dict, path: tuple, data: Any) -> str:
         return (
             f"{_show(given)} must match {error['ctx']['pattern']} (lower-case letters, digits, -)"
         )
+    if kind in ("missing_cutoff", "check_kind", "check_window"):
+        return error["msg"]
     if kind == "value_error":
         return str(error["ctx"].get("error", error["msg"]))
     return f"{error['msg']} (got {_show(given)})"

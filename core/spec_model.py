@@ -9,9 +9,19 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema, field_validator
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    WithJsonSchema,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import PydanticCustomError
 
 from .angles import parse_angle
+from .signals import CHANNELS
 
 
 class Model(BaseModel):
@@ -77,6 +87,14 @@ def _belief(value: object) -> object:
 
 
 class Observer(Model):
+    kind: Literal["immersion-invariance", "finite-difference"] = Field(
+        "immersion-invariance",
+        description="the paper's observer (Proposition 1), or the baseline that differentiates "
+        "the noisy z_m, θ_m through a first-order low-pass of cut-off `cutoff_hz`",
+    )
+    cutoff_hz: float | None = Field(
+        None, gt=0, description="finite-difference only: low-pass cut-off of the derivative [Hz]"
+    )
     a1: float = _num("a1, proportional gain of ω̂ = ω_I + a1·θ_m (eq. 11) [1/s]", gt=0)
     a3: float = _num("a3, proportional gain of v̂ = v_I + a3·z_mᵀφ(θ̂) (eq. 11) [1/s]", gt=0)
     lambda5: float = _num("λ5 of k_a (eq. 12), the paper's 'λ' [1/s]", gt=0)
@@ -86,6 +104,14 @@ class Observer(Model):
         "plant",
         description="the observer's friction belief: 'plant' (Assumption 1) or its own values",
     )
+
+    @model_validator(mode="after")
+    def _cutoff(self) -> Observer:
+        if self.kind == "finite-difference" and self.cutoff_hz is None:
+            raise PydanticCustomError(
+                "missing_cutoff", "finite-difference needs cutoff_hz, the low-pass cut-off [Hz]"
+            )
+        return self
 
 
 class PositionFeedback(Model):
@@ -184,8 +210,94 @@ class Initial(Model):
     r_v: float = _num("r_v(0), dynamic scaling; eq. 22 needs r_v(0) > 1 [1]", gt=1)
 
 
+# observer_error -> /observer/error: how a check names a channel (DESIGN §2).
+SIGNAL_TOPICS = {topic.strip("/").replace("/", "_"): topic for topic in CHANNELS}
+CHECK_KINDS = ("max_abs", "max_abs_at_least", "rate_at_least", "bounded", "final_below")
+
+
+class Check(Model):
+    """A claim evaluated after every run (DESIGN §2 ``checks:``); exactly one kind key.
+
+    max_abs: max |s| over [after, before] ≤ value; max_abs_at_least: that max ≥ value (an
+    effect must be visible); rate_at_least: the fitted exponential decay rate of |s| over
+    [after, before] ≥ value [1/s]; bounded: max |s| over the whole run ≤ value;
+    final_below: |s(T)| ≤ value.
+    """
+
+    signal: str = Field(
+        pattern=r"^[a-z_]+\.[A-Za-z_0-9]+$",
+        description="topic without its leading slash, '/' as '_', then the field: "
+        "observer_error.v_bar, regulation_error.x_err, robot_state.v",
+    )
+    name: str | None = Field(None, description="how reports name the check (default: generated)")
+    after: float = Field(0.0, ge=0, description="window start [s]")
+    before: float | None = Field(None, gt=0, description="window end [s] (default: the run's end)")
+    max_abs: float | None = Field(None, ge=0, description="bound on max |s| in the window")
+    max_abs_at_least: float | None = Field(
+        None, ge=0, description="max |s| in the window must reach this"
+    )
+    rate_at_least: float | None = Field(
+        None, description="least decay rate of |s| in the window [1/s]"
+    )
+    bounded: float | None = Field(None, ge=0, description="bound on max |s| over the whole run")
+    final_below: float | None = Field(None, ge=0, description="bound on |s| at the end")
+    variants: tuple[str, ...] | None = Field(
+        None, strict=False, description="only for these variants (default: every run)"
+    )
+
+    @field_validator("signal")
+    @classmethod
+    def _known_signal(cls, signal: str) -> str:
+        channel, field = signal.split(".", 1)
+        topic = SIGNAL_TOPICS.get(channel)
+        if topic is None:
+            raise ValueError(f"no channel {channel!r}; accepted: {', '.join(SIGNAL_TOPICS)}")
+        fields = [f for f, _ in CHANNELS[topic] if f != "t"]
+        if field not in fields:
+            raise ValueError(f"{topic} has no field {field!r}; accepted: {', '.join(fields)}")
+        return signal
+
+    @property
+    def topic(self) -> str:
+        return SIGNAL_TOPICS[self.signal.split(".", 1)[0]]
+
+    @property
+    def field(self) -> str:
+        return self.signal.split(".", 1)[1]
+
+    @model_validator(mode="after")
+    def _one_kind(self) -> Check:
+        given = [k for k in CHECK_KINDS if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise PydanticCustomError(
+                "check_kind",
+                "a check needs exactly one of {kinds}, got {given}",
+                {"kinds": ", ".join(CHECK_KINDS), "given": ", ".join(given) or "none"},
+            )
+        if self.before is not None and self.before <= self.after:
+            raise PydanticCustomError("check_window", "before must be later than after")
+        return self
+
+    @property
+    def kind(self) -> str:
+        return next(k for k in CHECK_KINDS if getattr(self, k) is not None)
+
+    @property
+    def threshold(self) -> float:
+        return getattr(self, self.kind)
+
+    @property
+    def label(self) -> str:
+        if self.name:
+            return self.name
+        window = f" over [{self.after:g}, {'T' if self.before is None else f'{self.before:g}'}] s"
+        return f"{self.signal} {self.kind} {self.threshold:g}" + (
+            window if self.kind in ("max_abs", "max_abs_at_least", "rate_at_least") else ""
+        )
+
+
 class Spec(Model):
-    """One experiment: a single run of the plant, observer and controller."""
+    """One run of the plant, observer and controller, and the checks it must pass."""
 
     name: str = Field(pattern=r"^[a-z0-9-]+$", description="names the output file or folder")
     description: str = Field("", description="one line shown in reports")
@@ -199,6 +311,7 @@ class Spec(Model):
     controller: Controller
     noise: Noise
     initial: Initial
+    checks: tuple[Check, ...] = Field((), strict=False, description="claims checked after the run")
 
     @property
     def observer_friction(self) -> Friction:

@@ -11,10 +11,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from diffobs.core.fit import fit_exponential
 from matplotlib.figure import Figure
 
 from .decimate import minmax_decimate
-from .fit import fit_exponential
 from .runfile import RunFile
 from .style import COLUMN_WIDTH, COLUMNS_PX, PANEL_HEIGHT, RUN_COLOURS
 

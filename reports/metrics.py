@@ -6,8 +6,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from diffobs.core.fit import ExpFit, fit_exponential
 
-from .fit import ExpFit, fit_exponential
 from .runfile import RunFile
 
 SIGNALS = (

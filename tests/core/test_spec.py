@@ -146,7 +146,8 @@ BAD_SPECS = {
     "unknown-nested-key": bad(
         edit("  a3: 9", "  a3: 9\n  a4: 9" + MARK),
         "observer.a4",
-        "unknown key; accepted here: a1, a3, lambda5, coulomb, dynamic_scaling, friction",
+        "unknown key; accepted here: kind, cutoff_hz, a1, a3, lambda5, coulomb, "
+        "dynamic_scaling, friction",
     ),
     "unknown-deep-key": bad(
         edit("    y: 3", "    y: 3\n    z: 3" + MARK),
@@ -308,7 +309,10 @@ BAD_SPECS = {
         BASE, "bogus", f"unknown key; accepted here: {TOP_KEYS}", sets=["bogus=1"]
     ),
     "set-unknown-nested-key": bad(
-        BASE, "observer.bogus", "accepted here: a1, a3, lambda5", sets=["observer.bogus=1"]
+        BASE,
+        "observer.bogus",
+        "accepted here: kind, cutoff_hz, a1, a3, lambda5",
+        sets=["observer.bogus=1"],
     ),
     "set-without-equals": bad(BASE, None, "expected KEY=VALUE", sets=["noise.std"]),
     "set-into-non-mapping": bad(

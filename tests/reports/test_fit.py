@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
+from diffobs.core.fit import fit_exponential
 from diffobs.reports import open_run
-from diffobs.reports.fit import fit_exponential
 from diffobs.reports.metrics import run_metrics
 
 
