@@ -3,8 +3,11 @@
 What the other packages may use is re-exported here.
 """
 
+from .batch import BatchResult, run_experiment
 from .errors import DiffobsError, InputFileError, RunFailed, SpecError
 from .examples import example_path, examples_dir, list_examples
+from .experiment import Experiment, PlannedRun, load_experiment
+from .montecarlo import run_monte_carlo
 from .run import RunResult, has_target, run_spec, topics_of
 from .schema import spec_json_schema
 from .signals import CHANNELS, COL, COLUMNS, ERROR_SIGNALS, REGULATION_SIGNALS, UNITS
@@ -24,6 +27,12 @@ __all__ = [
     "InputFileError",
     "RunFailed",
     "SpecError",
+    "BatchResult",
+    "Experiment",
+    "PlannedRun",
+    "load_experiment",
+    "run_experiment",
+    "run_monte_carlo",
     "LoadedSpec",
     "RunResult",
     "Simulation",

@@ -96,9 +96,9 @@ def schema_name(topic: str) -> str:
     return SCHEMA_PREFIX + topic.strip("/").replace("/", ".")
 
 
-def channel_schema(topic: str) -> dict:
+def channel_schema(topic: str, fields: Sequence[str] | None = None) -> dict:
     """The JSON Schema of one contract channel: an object of required, typed numbers."""
-    fields = [name for name, _ in CHANNELS[topic]]
+    fields = list(fields) if fields is not None else [name for name, _ in CHANNELS[topic]]
     return {
         "title": schema_name(topic),
         "description": f"diffobs {topic}; t is simulation time [s], log_time the same in ns",
@@ -111,19 +111,21 @@ def channel_schema(topic: str) -> dict:
     }
 
 
-def contract_channel(topic: str) -> ChannelDef:
-    schema = json.dumps(channel_schema(topic), sort_keys=True).encode()
-    return ChannelDef(topic, schema_name(topic), schema)
-
-
 class ContractEncoder:
-    """Encodes blocks of log rows into one channel's JSON messages."""
+    """Encodes blocks of log rows into one channel's JSON messages (all or some of its fields)."""
 
-    def __init__(self, topic: str) -> None:
-        fields = CHANNELS[topic]
+    def __init__(self, topic: str, fields: Sequence[tuple[str, str]] | None = None) -> None:
+        fields = tuple(fields) if fields is not None else CHANNELS[topic]
         self.topic = topic
+        self.fields = fields
         self._columns = np.array([COL[column] for _, column in fields])
         self._template = "{" + ",".join(f'"{name}":%r' for name, _ in fields) + "}"
+
+    def channel(self) -> ChannelDef:
+        schema = channel_schema(self.topic, [name for name, _ in self.fields])
+        return ChannelDef(
+            self.topic, schema_name(self.topic), json.dumps(schema, sort_keys=True).encode()
+        )
 
     def encode(self, rows: np.ndarray) -> list[bytes]:
         template = self._template

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
+from .checks import CheckEvaluator, CheckResult
 from .errors import InputFileError
 from .foxglove import (
     ERROR,
@@ -20,10 +24,17 @@ from .foxglove import (
     foxglove_channels,
     log_message,
 )
-from .mcap_out import ContractEncoder, RunWriter, contract_channel
+from .mcap_out import ContractEncoder, RunWriter
 from .metrics import RunningStats
 from .provenance import created_ns, provenance, version
-from .signals import CHANNELS, ERROR_SIGNALS, REGULATION_SIGNALS, TARGET_TOPICS
+from .signals import (
+    CHANNELS,
+    ERROR_SIGNALS,
+    FINITE_DIFFERENCE_ABSENT,
+    REGULATION_SIGNALS,
+    TARGET_TOPICS,
+    channel_fields,
+)
 from .simulate import Simulation
 from .spec_load import LoadedSpec
 from .spec_model import Spec
@@ -33,14 +44,18 @@ Progress = Callable[[int, int], None]  # (ticks done, ticks in all)
 
 @dataclass(frozen=True)
 class RunResult:
-    path: Path
+    path: Path | None
     status: str  # ok | diverged | interrupted
     t_reached: float
     summary: dict
 
     @property
+    def failed_checks(self) -> list[dict]:
+        return [c for c in self.summary.get("checks", []) if not c["passed"]]
+
+    @property
     def exit_code(self) -> int:
-        return 0 if self.status == "ok" else 1
+        return 0 if self.status == "ok" and not self.failed_checks else 1
 
 
 def has_target(spec: Spec) -> bool:
@@ -52,69 +67,134 @@ def topics_of(spec: Spec) -> list[str]:
     return [t for t in CHANNELS if has_target(spec) or t not in TARGET_TOPICS]
 
 
+def summary_signals(spec: Spec) -> tuple[str, ...]:
+    """The error signals a run of ``spec`` logs (the finite-difference baseline has fewer)."""
+    errors = tuple(
+        s
+        for s in ERROR_SIGNALS
+        if spec.observer.kind != "finite-difference" or s not in FINITE_DIFFERENCE_ABSENT
+    )
+    return errors + (REGULATION_SIGNALS if has_target(spec) else ())
+
+
 def run_spec(
     loaded: LoadedSpec,
-    out: Path,
+    out: Path | None,
     *,
+    variant: str = "base",
     progress: Progress | None = None,
     should_stop: Callable[[], bool] | None = None,
     command: list[str] | None = None,
+    on_block: Callable[[int, np.ndarray], None] | None = None,
 ) -> RunResult:
-    """Simulate ``loaded.spec`` and write every signal to ``out`` (via ``out.part``)."""
+    """Simulate ``loaded.spec`` and write every signal to ``out`` (via ``out.part``).
+
+    With ``out=None`` nothing is written (a Monte Carlo run that is not kept): the summary,
+    metrics and checks are the same. ``on_block(first_tick, rows)`` sees every block.
+    """
     spec = loaded.spec
-    out = Path(out)
-    part = out.with_name(out.name + ".part")
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        stream = open(part, "wb")  # noqa: SIM115 - closed below, kept open across the run
-    except OSError as exc:
-        raise InputFileError(str(out), f"cannot write here: {exc.strerror or exc}") from None
+    part = None
+    if out is not None:
+        out = Path(out)
+        part = out.with_name(out.name + ".part")
+        try:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            stream = open(part, "wb")  # noqa: SIM115 - closed below, kept open across the run
+        except OSError as exc:
+            raise InputFileError(str(out), f"cannot write here: {exc.strerror or exc}") from None
+    else:
+        stream = contextlib.nullcontext()
     created = created_ns()
-    signals = ERROR_SIGNALS + (REGULATION_SIGNALS if has_target(spec) else ())
-    stats = RunningStats(signals)
+    stats = RunningStats(summary_signals(spec))
+    checks, unavailable = _split_checks(spec)
+    evaluator = CheckEvaluator(checks, variant)
     sim = Simulation(spec, should_stop=should_stop or (lambda: False))
     tick_ns = sim.grid.tick_ns
-    contract = [ContractEncoder(topic) for topic in topics_of(spec)]
+    contract = [ContractEncoder(t, channel_fields(t, spec.observer.kind)) for t in topics_of(spec)]
     tf = TfEncoder()
     target = spec.controller.target.model_dump() if has_target(spec) else None
     scene = PathsAndScene(tick_ns, sim.grid.n_ticks, target)
-    channels = [contract_channel(e.topic) for e in contract] + foxglove_channels(target is not None)
+    channels = [e.channel() for e in contract] + foxglove_channels(target is not None)
     with stream:
-        writer = RunWriter(stream, channels, version("diffobs"))
-        writer.add_attachment(loaded.path.name, "application/yaml", loaded.text.encode(), created)
-        writer.add_metadata("diffobs.spec", spec_record(loaded))
+        writer = RunWriter(stream, channels, version("diffobs")) if part else _NoWriter()
+        for name, text in loaded.sources or ((loaded.path.name, loaded.text),):
+            writer.add_attachment(name, "application/yaml", text.encode(), created)
+        writer.add_metadata("diffobs.spec", spec_record(loaded, variant))
         writer.add_metadata("diffobs.provenance", provenance(command, created))
-        writer.write_message(LOG, 0, log_message(0, INFO, start_text(spec)))
+        writer.write_message(LOG, 0, log_message(0, INFO, start_text(spec, variant)))
         for first, rows in sim:
-            times = [(first + i) * tick_ns for i in range(len(rows))]
-            dense = [(e.topic, e.encode(rows)) for e in contract]
-            tf_true, tf_est = tf.encode(times, rows)
-            dense += [(TF, tf_true), (TF, tf_est)]
-            writer.write_ticks(times, dense, scene.block(first, times, rows))
+            if part:
+                times = [(first + i) * tick_ns for i in range(len(rows))]
+                dense = [(e.topic, e.encode(rows)) for e in contract]
+                tf_true, tf_est = tf.encode(times, rows)
+                dense += [(TF, tf_true), (TF, tf_est)]
+                writer.write_ticks(times, dense, scene.block(first, times, rows))
             stats.add(rows)
+            evaluator.add(rows)
+            if on_block:
+                on_block(first, rows)
             if progress:
                 progress(sim.ticks_done, sim.grid.n_ticks)
+        results = evaluator.results(complete=sim.status == "ok") + unavailable
         summary = {
             "status": sim.status,
+            "variant": variant,
             "t_end": sim.t_reached,
             "duration": spec.duration,
             "ticks": sim.ticks_done,
             "metrics": stats.result(),
+            "checks": [r.as_dict() for r in results],
         }
         end_ns = max(sim.ticks_done - 1, 0) * tick_ns
+        for result in results:
+            level = INFO if result.passed else WARNING
+            writer.write_message(LOG, end_ns, log_message(end_ns, level, check_text(result)))
         level = {"ok": INFO, "interrupted": WARNING}.get(sim.status, ERROR)
         writer.write_message(LOG, end_ns, log_message(end_ns, level, end_text(summary)))
         writer.add_metadata("diffobs.summary", summary_record(summary))
         writer.finish()
-    os.replace(part, out)
+    if part:
+        os.replace(part, out)
     return RunResult(path=out, status=sim.status, t_reached=sim.t_reached, summary=summary)
 
 
-def start_text(spec: Spec) -> str:
+class _NoWriter:
+    """Stands in for RunWriter when a run is not written (messages are not even encoded)."""
+
+    def __getattr__(self, name: str):
+        return lambda *args, **kwargs: None
+
+
+def _split_checks(spec: Spec) -> tuple[tuple, list[CheckResult]]:
+    """Checks this run can evaluate, and failing results for those on fields it lacks."""
+    if spec.observer.kind != "finite-difference":
+        return spec.checks, []
+    absent = [c for c in spec.checks if c.field in FINITE_DIFFERENCE_ABSENT]
+    results = [
+        CheckResult(
+            c.label,
+            c.signal,
+            c.kind,
+            c.threshold,
+            None,
+            False,
+            f"{c.signal} is not logged by the finite-difference observer",
+        )
+        for c in absent
+    ]
+    return tuple(c for c in spec.checks if c not in absent), results
+
+
+def start_text(spec: Spec, variant: str) -> str:
     return (
-        f"run started: {spec.name}, {spec.duration:g} s, controller {spec.controller.kind}, "
-        f"noise {spec.noise.kind}, seed {spec.seed}"
+        f"run started: {spec.name} ({variant}), {spec.duration:g} s, controller "
+        f"{spec.controller.kind}, observer {spec.observer.kind}, noise {spec.noise.kind}, "
+        f"seed {spec.seed}"
     )
+
+
+def check_text(result: CheckResult) -> str:
+    return f"check {'passed' if result.passed else 'FAILED'}: {result.name}: {result.detail}"
 
 
 def end_text(summary: dict) -> str:
@@ -125,13 +205,19 @@ def end_text(summary: dict) -> str:
     if metrics:
         parts.append(f"final |v̄| = {abs(metrics['v_bar']['final']):.3g} m/s")
         parts.append(f"|ω̄| = {abs(metrics['omega_bar']['final']):.3g} rad/s")
+    failed = [c for c in summary["checks"] if not c["passed"]]
+    if summary["checks"]:
+        parts.append(
+            f"checks {len(summary['checks']) - len(failed)}/{len(summary['checks'])} passed"
+        )
     return ", ".join(parts)
 
 
-def spec_record(loaded: LoadedSpec) -> dict[str, str]:
+def spec_record(loaded: LoadedSpec, variant: str = "base") -> dict[str, str]:
     spec = loaded.spec
     return {
         "name": spec.name,
+        "variant": variant,
         "file": loaded.path.name,
         "overrides": json.dumps(list(loaded.overrides)),
         "json": json.dumps(spec.model_dump(mode="json"), sort_keys=True),
@@ -142,5 +228,5 @@ def summary_record(summary: dict) -> dict[str, str]:
     return {
         "status": summary["status"],
         "t_end": repr(summary["t_end"]),
-        "json": json.dumps(summary, sort_keys=True),
+        "json": json.dumps(summary, sort_keys=True, allow_nan=False),
     }

@@ -47,6 +47,19 @@ UNITS = {
     "tau1": "N·m", "tau2": "N·m", "x_err": "m", "y_err": "m", "theta_err": "rad",
 }  # fmt: skip
 
+# Fields the finite-difference baseline cannot fill: logged absent, never as NaN (issue 5).
+FINITE_DIFFERENCE_ABSENT = frozenset(
+    {"theta_hat", "r_v", "v_I", "omega_I", "theta_bar", "r_v_bar", "z_v", "H_z"}
+)
+
+
+def channel_fields(topic: str, observer_kind: str) -> tuple[tuple[str, str], ...]:
+    """The (field, column) pairs ``topic`` carries for a run with this observer."""
+    if observer_kind != "finite-difference":
+        return CHANNELS[topic]
+    return tuple((f, c) for f, c in CHANNELS[topic] if f not in FINITE_DIFFERENCE_ABSENT)
+
+
 # The error signals whose final / peak / RMS go into diffobs.summary.
 ERROR_SIGNALS = ("v_bar", "omega_bar", "theta_bar", "r_v_bar", "z_v", "H_z")
 REGULATION_SIGNALS = ("x_err", "y_err", "theta_err")

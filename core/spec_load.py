@@ -23,6 +23,11 @@ from .yaml_source import load_yaml, parse_scalar
 _MAX_SPEC_BYTES = 1 << 20  # a spec is a page of YAML; a megabyte is certainly something else
 
 
+# Keys of an experiment file that describe several runs rather than one (DESIGN §2).
+EXPERIMENT_KEYS = ("extends", "variants", "sweep", "monte_carlo")
+_MAX_EXTENDS = 8
+
+
 @dataclass(frozen=True)
 class LoadedSpec:
     """A validated spec with what it came from (its text for the MCAP attachment)."""
@@ -31,24 +36,70 @@ class LoadedSpec:
     path: Path
     text: str
     overrides: tuple[str, ...] = ()
+    sources: tuple[tuple[str, str], ...] = ()  # (file name, text) of every file, extends first
+
+
+@dataclass
+class Document:
+    """A spec file read and merged with what it extends, ``--set`` patches applied."""
+
+    path: Path
+    text: str
+    data: dict
+    origins: dict[tuple, str]
+    sources: list[tuple[str, str]]
 
 
 def load_spec(path: str | Path, overrides: Sequence[str] = ()) -> LoadedSpec:
-    """Read, patch with ``--set KEY=VALUE`` strings, and validate the spec at ``path``."""
+    """Read, patch with ``--set KEY=VALUE`` strings, and validate the one-run spec at ``path``."""
+    document = read_document(path, overrides)
+    for key in EXPERIMENT_KEYS[1:]:
+        if key in document.data:
+            raise SpecError(
+                document.origins.get((key,), str(document.path)),
+                key,
+                "describes several runs; load it with load_experiment (diffobs run does)",
+            )
+    return LoadedSpec(
+        spec=validate(document.data, document.origins, str(document.path)),
+        path=document.path,
+        text=document.text,
+        overrides=tuple(overrides),
+        sources=tuple(document.sources),
+    )
+
+
+def read_document(path: str | Path, overrides: Sequence[str] = (), _depth: int = 0) -> Document:
+    """The file's mapping merged over the file it ``extends`` (recursively), then ``--set``."""
     path = Path(path)
     text = read_spec_text(path)
     data, lines = load_yaml(text, str(path))
     if not isinstance(data, dict):
         raise SpecError(f"{path}:1", None, f"a spec is a YAML mapping of keys, not a {_kind(data)}")
     origins = {key: f"{path}:{line}" for key, line in lines.items()}
+    sources = [(path.name, text)]
+    if "extends" in data:
+        parent = data.pop("extends")
+        where = origins[("extends",)]
+        if not isinstance(parent, str) or not parent:
+            raise SpecError(where, "extends", "expected the path of another spec file")
+        if _depth >= _MAX_EXTENDS:
+            raise SpecError(where, "extends", f"more than {_MAX_EXTENDS} levels (a cycle?)")
+        base = read_document(path.parent / parent, (), _depth + 1)
+        data = deep_merge(base.data, data)
+        origins = {**base.origins, **origins}
+        sources = base.sources + sources
     for item in overrides:
         key, value = parse_override(item)
         set_dotted(data, key, value, where=f"--set {item}")
-        prefix = tuple(key.split("."))
-        origins = {k: v for k, v in origins.items() if k[: len(prefix)] != prefix}
-        origins[prefix] = f"--set {item}"
-    spec = validate(data, origins, str(path))
-    return LoadedSpec(spec=spec, path=path, text=text, overrides=tuple(overrides))
+        origins = _override_origin(origins, tuple(key.split(".")), f"--set {item}")
+    return Document(path, text, data, origins, sources)
+
+
+def _override_origin(origins: dict[tuple, str], prefix: tuple, where: str) -> dict[tuple, str]:
+    kept = {k: v for k, v in origins.items() if k[: len(prefix)] != prefix}
+    kept[prefix] = where
+    return kept
 
 
 def read_spec_text(path: Path) -> str:
@@ -278,6 +329,8 @@ def _reason(error: dict, path: tuple, data: Any) -> str:
 
 def _accepted_keys(path: tuple, data: Any) -> list[str]:
     """Keys the model accepts at ``path`` (for a tagged union: the member ``kind`` picks)."""
+    if not path:
+        return [*Spec.model_fields, *EXPERIMENT_KEYS]
     models: list[type[BaseModel]] = [Spec]
     node = data
     for part in path:

@@ -38,16 +38,31 @@ def run(
 
     The file is written as OUT.mcap.part and renamed when whole. Ctrl-C or SIGTERM stops
     the run within a second and still finishes the file (its summary says `interrupted`;
-    exit 130 / 143). A diverged run (non-finite state) ends its file and exits 1.
+    exit 130 / 143). A diverged run (non-finite state) ends its file and exits 1, and so
+    does a run whose checks fail (each failed check is named, with its measured value).
+
+    A spec with `variants`, a `sweep` or a `monte_carlo` describes several runs: they go
+    in parallel to OUT_DIR/<name>/<variant>[__key=value].mcap with an index.json and
+    index.csv (and <name>-mc.mcap for a Monte Carlo); -o is refused for such a spec.
 
     \b
     Examples:
       diffobs run experiments/paper_open_loop.yaml
       diffobs run experiments/paper_open_loop.yaml --set noise.std=0 -o clean.mcap
+      diffobs run experiments/ablation_coulomb.yaml --out-dir runs
     """
-    from diffobs.core import load_spec, run_spec
+    from diffobs.core import load_experiment, run_spec
 
-    loaded = load_spec(resolve_spec_path(spec), overrides)
+    experiment = load_experiment(resolve_spec_path(spec), overrides)
+    if not experiment.is_single:
+        if output is not None:
+            raise click.UsageError(
+                f"{spec} describes {len(experiment.runs)} runs (variants, sweep or Monte Carlo); "
+                "-o names one file: use --out-dir DIR"
+            )
+        _run_many(experiment, out_dir, quiet)
+        return
+    loaded = experiment.runs[0].loaded
     out = output or out_dir / f"{loaded.spec.name}.mcap"
     stop = _StopOnSignal()
     show_progress = not quiet and sys.stderr.isatty()
@@ -69,7 +84,46 @@ def run(
             f"(state non-finite or beyond 1e9); file kept: {result.path}",
             err=True,
         )
-        sys.exit(1)
+    for check in result.failed_checks:
+        _say_failed(check, loaded.spec.name)
+    sys.exit(result.exit_code)
+
+
+def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
+    from diffobs.core import run_experiment, run_monte_carlo
+
+    def report(done: int, total: int, row: dict) -> None:
+        if quiet:
+            return
+        checks = row["checks"]
+        passed = sum(c["passed"] for c in checks)
+        click.echo(
+            f"[{done}/{total}] {row['file']}: {row['status']}"
+            + (f", checks {passed}/{len(checks)}" if checks else ""),
+            err=True,
+        )
+
+    command = ["diffobs", *sys.argv[1:]]
+    if experiment.monte_carlo is not None:
+        result = run_monte_carlo(experiment, out_dir, report=report, command=command)
+    else:
+        result = run_experiment(experiment, out_dir, report=report, command=command)
+    for row in result.failed:
+        if row["status"] != "ok":
+            click.echo(f"Error: {row['file']} {row['status']} at t = {row['t_end']:g} s", err=True)
+        for check in row["checks"]:
+            if not check["passed"]:
+                _say_failed(check, row["file"])
+    if not quiet:
+        click.echo(
+            f"{len(result.rows)} runs, {len(result.failed)} failed -> {result.folder}/ "
+            "(index.json, index.csv)"
+        )
+    sys.exit(result.exit_code)
+
+
+def _say_failed(check: dict, run: str) -> None:
+    click.echo(f"check failed: {check['name']} in {run}: {check['detail']}", err=True)
 
 
 def _summary_line(result) -> str:
