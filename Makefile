@@ -19,13 +19,22 @@ test: $(STAMP)  ## the fast suite (a few minutes)
 test-all: $(STAMP)  ## everything, the slow marker included (what .ci/run runs)
 	$(BIN)/pytest -q
 
-reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/
-	$(BIN)/diffobs run experiments/paper_open_loop.yaml --out-dir $(RUNS)/paper
-	$(BIN)/diffobs run experiments/paper_closed_loop.yaml --out-dir $(RUNS)/paper
-	$(BIN)/diffobs report $(RUNS)/paper/paper-open-loop.mcap
-	$(BIN)/diffobs report $(RUNS)/paper/paper-closed-loop.mcap
-	$(BIN)/diffobs info $(RUNS)/paper/paper-open-loop.mcap
-	$(BIN)/diffobs info $(RUNS)/paper/paper-closed-loop.mcap
+# The paper's section IV, its noise-free claims, the ablations and a noise sweep: every run,
+# every report, a comparison page, then the table of claims; fails if one does not hold.
+PAPER := $(RUNS)/paper
+reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/, checked
+	@rm -rf $(PAPER); mkdir -p $(PAPER); status=0; \
+	for spec in paper_open_loop paper_closed_loop; do \
+	  $(BIN)/diffobs run experiments/$$spec.yaml --out-dir $(PAPER) || status=1; done; \
+	for spec in paper_noise_free ablations noise_sweep; do \
+	  $(BIN)/diffobs run experiments/$$spec.yaml --out-dir $(PAPER) -q || status=1; done; \
+	for run in $(PAPER)/*.mcap $(PAPER)/*/*.mcap; do \
+	  $(BIN)/diffobs report $$run || status=1; done; \
+	$(BIN)/diffobs report $(PAPER)/ablations/*.mcap -o $(PAPER)/ablations.html || status=1; \
+	$(BIN)/diffobs report $(PAPER)/paper-noise-free/*.mcap -o $(PAPER)/no-coulomb.html || status=1; \
+	echo; echo "== the paper's claims"; \
+	$(BIN)/diffobs checks $(PAPER) || status=1; \
+	exit $$status
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

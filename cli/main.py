@@ -11,7 +11,7 @@ import sys
 
 import click
 
-from .commands import examples, info, layout, report, run, schema, validate
+from .commands import checks, examples, info, layout, report, run, schema, validate
 
 
 class _Group(click.Group):
@@ -39,6 +39,7 @@ def main() -> None:
       diffobs report runs/paper-open-loop.mcap  its HTML report, the paper's figures
       diffobs schema                         every spec key, with its unit
       diffobs layout -o diffobs.json         a Foxglove layout for the runs
+      diffobs checks runs/                   the checked claims of some runs, pass/fail
 
     Exit codes: 0 success, 1 a check failed or a run diverged, 2 bad input.
     """
@@ -52,5 +53,6 @@ for command in (
     examples.examples,
     schema.schema,
     layout.layout,
+    checks.checks,
 ):
     main.add_command(command)

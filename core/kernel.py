@@ -8,6 +8,11 @@ again with ``_PLAIN = True`` so the functions stay plain Python. Tests compare t
 Measurements are continuous (DESIGN §2): z_m = z + n, θ_m = θ + n with the noise n held
 constant over every step (steps land on the draw instants), so ż_m = ż within a step and
 the noise-free run is exactly the paper's continuous-time system.
+
+``observer.kind: finite-difference`` swaps the observer for the practitioner's baseline: each
+measured signal m ∈ {x_m, y_m, θ_m} goes through a first-order low-pass, q̇ = ω_c·(m − q),
+whose output ω_c·(m − q) is the derivative estimate ṁ̂; then v̂ = φ(θ_m)ᵀ(ẋ̂, ẏ̂) and
+ω̂ = θ̇̂_m. Its filter states sit in the v_I, ω_I, θ̂ slots (q_x, q_y, q_θ) and r_v stays 1.
 """
 
 from __future__ import annotations
@@ -17,10 +22,10 @@ import math
 import numpy as np
 
 from .params import (  # packed (ruff I001 off for this file): the kernel uses them all
-    A1, A3, ALPHA1, ALPHA2, COULOMB, CTRL_KIND, DV, DW, EXC_A, EXC_PHI, EXC_W, FRIC_COMP,
-    FV1, FV2, FW1, FW2, HALF_AXLE, INERTIA, KC, KI, KX, LAMBDA5, MASS, N_STATE, OALPHA1,
-    OALPHA2, OFV1, OFV2, OFW1, OFW2, POSITION_FEEDBACK, PV, PW, RV, SCALING, STATE_FEEDBACK,
-    TH, THD, THH, VI, WHEEL_R, WI, XD, YD, V, W, X, Y,
+    A1, A3, ALPHA1, ALPHA2, COULOMB, CTRL_KIND, DV, DW, EXC_A, EXC_PHI, EXC_W,
+    FINITE_DIFFERENCE, FRIC_COMP, FV1, FV2, FW1, FW2, HALF_AXLE, INERTIA, KC, KI, KX, LAMBDA5,
+    MASS, N_STATE, OALPHA1, OALPHA2, OBS_KIND, OFV1, OFV2, OFW1, OFW2, POSITION_FEEDBACK, PV,
+    PW, RV, SCALING, STATE_FEEDBACK, TH, THD, THH, VI, W_C, WHEEL_R, WI, XD, YD, V, W, X, Y,
 )  # fmt: skip
 from .signals import N_COLUMNS
 
@@ -43,10 +48,19 @@ DIVERGENCE_BOUND = 1e9
 
 @jit
 def measure(s, nz, p):
-    """z_m, θ_m and the estimates v̂ = v_I + a3·z_mᵀφ(θ̂), ω̂ = ω_I + a1·θ_m (eqs. 6, 11)."""
+    """z_m, θ_m and the estimates v̂ = v_I + a3·z_mᵀφ(θ̂), ω̂ = ω_I + a1·θ_m (eqs. 6, 11).
+
+    finite-difference: v̂ = φ(θ_m)ᵀ·ω_c·(z_m − q_z), ω̂ = ω_c·(θ_m − q_θ).
+    """
     x_m = s[X] + nz[0]
     y_m = s[Y] + nz[1]
     th_m = s[TH] + nz[2]
+    if p[OBS_KIND] == FINITE_DIFFERENCE:
+        dx_m = p[W_C] * (x_m - s[VI])
+        dy_m = p[W_C] * (y_m - s[WI])
+        v_hat = math.cos(th_m) * dx_m + math.sin(th_m) * dy_m
+        w_hat = p[W_C] * (th_m - s[THH])
+        return x_m, y_m, th_m, v_hat, w_hat
     v_hat = s[VI] + p[A3] * (x_m * math.cos(s[THH]) + y_m * math.sin(s[THH]))
     w_hat = s[WI] + p[A1] * th_m
     return x_m, y_m, th_m, v_hat, w_hat
@@ -86,7 +100,8 @@ def control(t, s, x_m, y_m, th_m, v_hat, w_hat, p):
 
 @jit
 def rhs(t, s, nz, p, ds):
-    """ds = ṡ for the nine states x, y, θ, v, ω, v_I, ω_I, θ̂, r_v."""
+    """ds = ṡ for the nine states x, y, θ, v, ω, v_I, ω_I, θ̂, r_v (q_x, q_y, q_θ, 1 for
+    finite-difference)."""
     x_m, y_m, th_m, v_hat, w_hat = measure(s, nz, p)
     u1, u2 = control(t, s, x_m, y_m, th_m, v_hat, w_hat, p)
     v = s[V]
@@ -97,6 +112,13 @@ def rhs(t, s, nz, p, ds):
     ds[TH] = w
     ds[V] = u1 - p[FV1] * v - p[FV2] * math.tanh(p[ALPHA1] * v)
     ds[W] = u2 - p[FW1] * w - p[FW2] * math.tanh(p[ALPHA2] * w)
+    if p[OBS_KIND] == FINITE_DIFFERENCE:
+        # The low-pass of each measured signal, q̇ = ω_c·(m − q); r_v is held at 1.
+        ds[VI] = p[W_C] * (x_m - s[VI])
+        ds[WI] = p[W_C] * (y_m - s[WI])
+        ds[THH] = p[W_C] * (th_m - s[THH])
+        ds[RV] = 0.0
+        return
     # Observer, eqs. (8)-(10), (12), (22), fed only z_m, θ_m. φ⊥ is exactly dφ/dθ (eq. 18
     # needs it; the paper's "any orthogonal vector" is a slip).
     c_h = math.cos(s[THH])
@@ -124,7 +146,11 @@ def rhs(t, s, nz, p, ds):
 
 @jit
 def outputs(t, s, nz, p, row):
-    """Fill one log row (``signals.COLUMNS`` order) from the state at time t."""
+    """Fill one log row (``signals.COLUMNS`` order) from the state at time t.
+
+    For finite-difference the observer-only columns hold what their slots hold (theta_hat
+    is q_θ, v_I and omega_I are q_x, q_y, r_v is 1) and the errors built on them follow.
+    """
     x_m, y_m, th_m, v_hat, w_hat = measure(s, nz, p)
     u1, u2 = control(t, s, x_m, y_m, th_m, v_hat, w_hat, p)
     v_bar = v_hat - s[V]

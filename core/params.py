@@ -4,6 +4,10 @@ The kernel reads ``p[MASS]``, ``p[A3]``, ...; numba treats these module constant
 compile-time integers, so naming costs nothing. Friction is stored twice: the plant's
 (``FV1`` ...) and the observer's belief (``OFV1`` ...), which the controller's friction
 compensation also uses (DESIGN notes in the README).
+
+``observer.kind: finite-difference`` (the baseline without an observer) reuses three of the
+observer's state slots for its low-pass filter states, so the state stays nine long:
+v_I holds q_x, ω_I holds q_y, θ̂ holds q_θ, and r_v is held at 1.
 """
 
 from __future__ import annotations
@@ -23,7 +27,9 @@ CTRL_KIND, KX, KC = 21, 22, 23
 XD, YD, THD = 24, 25, 26
 PV, DV, PW, DW, KI = 27, 28, 29, 30, 31
 EXC_A, EXC_W, EXC_PHI, FRIC_COMP = 32, 33, 34, 35
-N_PARAMS = 36
+# Observer kind, and the finite-difference baseline's cut-off ω_c = 2π·cutoff_hz [rad/s].
+OBS_KIND, W_C = 36, 37
+N_PARAMS = 38
 
 # Values of p[CTRL_KIND].
 POSITION_FEEDBACK, OUTPUT_FEEDBACK, STATE_FEEDBACK = 0.0, 1.0, 2.0
@@ -33,7 +39,12 @@ _KINDS = {
     "state-feedback": STATE_FEEDBACK,
 }
 
-# State vector order (nine states, DESIGN §1).
+# Values of p[OBS_KIND].
+IMMERSION_INVARIANCE, FINITE_DIFFERENCE = 0.0, 1.0
+_OBSERVERS = {"immersion-invariance": IMMERSION_INVARIANCE, "finite-difference": FINITE_DIFFERENCE}
+
+# State vector order (nine states, DESIGN §1). For finite-difference VI, WI, THH hold the
+# filter states q_x, q_y, q_θ (module docstring).
 X, Y, TH, V, W, VI, WI, THH, RV = range(9)
 N_STATE = 9
 
@@ -46,6 +57,9 @@ def pack_params(spec: Spec) -> np.ndarray:
     p[[FV1, FV2, ALPHA1, FW1, FW2, ALPHA2]] = f.fv1, f.fv2, f.alpha1, f.fw1, f.fw2, f.alpha2
     p[[A1, A3, LAMBDA5, COULOMB, SCALING]] = o.a1, o.a3, o.lambda5, o.coulomb, o.dynamic_scaling
     p[[OFV1, OFV2, OALPHA1, OFW1, OFW2, OALPHA2]] = b.fv1, b.fv2, b.alpha1, b.fw1, b.fw2, b.alpha2
+    p[OBS_KIND] = _OBSERVERS[o.kind]
+    if o.kind == "finite-difference":
+        p[W_C] = 2.0 * np.pi * o.cutoff_hz
     c = spec.controller
     p[CTRL_KIND] = _KINDS[c.kind]
     if c.kind == "position-feedback":
@@ -64,7 +78,14 @@ def pack_params(spec: Spec) -> np.ndarray:
 
 
 def initial_state(spec: Spec) -> np.ndarray:
-    """s(0); with ``dynamic_scaling: false`` r_v is held at 1 from the start."""
+    """s(0); with ``dynamic_scaling: false`` r_v is held at 1 from the start.
+
+    finite-difference starts its filter at the first measurement, q(0) = (z_m(0), θ_m(0)),
+    so the derivative estimate starts at 0. The spec has no noise draws, so q is set to the
+    true pose here and :class:`~diffobs.core.simulate.Simulation` adds noise row 0.
+    """
     i = spec.initial
+    if spec.observer.kind == "finite-difference":
+        return np.array([i.x, i.y, i.theta, i.v, i.omega, i.x, i.y, i.theta, 1.0])
     r_v = i.r_v if spec.observer.dynamic_scaling else 1.0
     return np.array([i.x, i.y, i.theta, i.v, i.omega, i.v_I, i.omega_I, i.theta_hat, r_v])

@@ -10,7 +10,7 @@ import numpy as np
 
 from .kernels import compiled_kernel
 from .noise import NoiseSource
-from .params import initial_state, pack_params
+from .params import THH, VI, WI, initial_state, pack_params
 from .signals import N_COLUMNS
 from .spec_model import Spec
 from .timing import Timing, timing
@@ -61,6 +61,10 @@ class Simulation:
             k_end = min(k0 + n * g.steps_per_tick, g.n_steps)
             j0 = k0 // g.steps_per_draw
             draws = noise.window(j0, k_end // g.steps_per_draw)
+            if k0 == 0 and self.spec.observer.kind == "finite-difference":
+                # The filter starts at the first measurement, q(0) = (z_m(0), θ_m(0)), so the
+                # derivative estimate starts at 0; initial_state set q to the true pose.
+                self.state[[VI, WI, THH]] += draws[0]
             done = kernel.run_ticks(
                 self.state,
                 k0,

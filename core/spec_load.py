@@ -156,12 +156,28 @@ def set_dotted(data: dict, key: str, value: Any, where: str) -> None:
     node[parts[-1]] = value
 
 
-def deep_merge(base: dict, patch: dict) -> dict:
-    """A copy of ``base`` with ``patch`` laid over it (mappings merge, anything else replaces)."""
+# Mappings that are tagged unions: a patch naming another ``kind`` replaces them whole.
+_TAGGED = {("noise",), ("controller",)}
+
+
+def deep_merge(base: dict, patch: dict, _path: tuple = ()) -> dict:
+    """A copy of ``base`` with ``patch`` laid over it (mappings merge, anything else replaces).
+
+    ``noise`` and ``controller`` are tagged unions: a patch that names a different ``kind``
+    replaces them instead of merging, so ``noise: {kind: none}`` over a Gaussian noise drops
+    its ``std`` and rates.
+    """
     out = copy.deepcopy(base)
     for key, value in patch.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = deep_merge(out[key], value)
+        other, path = out.get(key), (*_path, key)
+        switches = (
+            path in _TAGGED
+            and isinstance(value, dict)
+            and isinstance(other, dict)
+            and value.get("kind", other.get("kind")) != other.get("kind")
+        )
+        if isinstance(value, dict) and isinstance(other, dict) and not switches:
+            out[key] = deep_merge(other, value, path)
         else:
             out[key] = copy.deepcopy(value)
     return out

@@ -30,9 +30,10 @@ class FigureDef:
     key: str  # file stem for --figures-dir
     number: str  # "1" … "7" for the paper's figures, "A1" … for the extras
     caption: str  # HTML-safe text with mathtext-free symbols
-    topics: tuple[str, ...]  # the run must have these channels
+    topics: tuple[str, ...]  # the runs must have these channels
     build: Callable[[Sequence[RunFile], Sequence[str]], Figure]
     paper: bool = True
+    needs: tuple[tuple[str, str], ...] = ()  # (topic, field) at least one run must have
 
 
 def _figure(panels: int) -> tuple[Figure, list]:
@@ -58,6 +59,8 @@ def _time_panels(
         for ax, signals in zip(axes, panels, strict=True):
             for s, (topic, field, label, _unit) in enumerate(signals):
                 for r, (run, name) in enumerate(zip(runs, names, strict=True)):
+                    if not run.has(topic, field):
+                        continue  # e.g. the finite-difference baseline has no θ̄, r̄_v
                     data = run.signals(topic)
                     colour = RUN_COLOURS[(r if len(runs) > 1 else s) % len(RUN_COLOURS)]
                     style = line_styles[s % len(line_styles)] if len(runs) > 1 else "-"
@@ -187,6 +190,8 @@ def _log_errors(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
 def _lyapunov(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
     fig, (ax,) = _figure(1)
     for r, (run, name) in enumerate(zip(runs, names, strict=True)):
+        if not run.has(ERR, "H_z"):
+            continue
         data = run.signals(ERR)
         positive = data["H_z"] > 0
         _plot(
@@ -244,6 +249,7 @@ FIGURES: tuple[FigureDef, ...] = (
         _time_panels(
             [[(ERR, "theta_bar", r"$\bar\theta$", "rad")], [(ERR, "r_v_bar", r"$\bar r_v$", "1")]]
         ),
+        needs=((ERR, "theta_bar"), (ERR, "r_v_bar")),
     ),
     FigureDef(
         "fig7_torques",
@@ -271,7 +277,13 @@ FIGURES: tuple[FigureDef, ...] = (
         paper=False,
     ),
     FigureDef(
-        "figA3_lyapunov", "A3", "Lyapunov function H_z of eq. (25)", (ERR,), _lyapunov, paper=False
+        "figA3_lyapunov",
+        "A3",
+        "Lyapunov function H_z of eq. (25)",
+        (ERR,),
+        _lyapunov,
+        paper=False,
+        needs=((ERR, "H_z"),),
     ),
 )
 
@@ -282,6 +294,8 @@ def figures_for(runs: Sequence[RunFile]) -> list[FigureDef]:
     chosen = []
     for fig in FIGURES:
         if not all(topic in run.counts for run in runs for topic in fig.topics):
+            continue
+        if not any(all(run.has(*need) for need in fig.needs) for run in runs):
             continue
         if fig.number in ("1", "2") and closed:
             continue

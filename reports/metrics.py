@@ -65,7 +65,7 @@ def run_metrics(run: RunFile) -> list[SignalMetrics]:
     """Metrics of every error signal the run has, in the paper's order."""
     out = []
     for topic, field, label, unit in SIGNALS:
-        if topic in run.counts:
+        if run.has(topic, field):
             data = run.signals(topic)
             out.append(signal_metrics(data["t"], data[field], field, label, unit))
     return out

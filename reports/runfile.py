@@ -26,7 +26,12 @@ class RunFile:
     counts: dict[str, int]
     library: str
     source_text: str  # the spec file as written (the attachment), "" if absent
+    fields: dict[str, list[str]]  # topic → the fields its schema declares
     _cache: dict[str, dict[str, np.ndarray]] = field(default_factory=dict, repr=False)
+
+    def has(self, topic: str, field: str | None = None) -> bool:
+        """Whether the run logged ``topic`` (and, if given, that field of it)."""
+        return topic in self.counts and (field is None or field in self.fields.get(topic, []))
 
     @property
     def name(self) -> str:
@@ -70,9 +75,15 @@ def open_run(path: str | Path) -> RunFile:
             str(path), "an MCAP file not written by diffobs (no diffobs.spec metadata)"
         )
     counts: dict[str, int] = {}
+    fields: dict[str, list[str]] = {}
     if summary is not None and summary.statistics is not None:
         for channel_id, channel in summary.channels.items():
             counts[channel.topic] = summary.statistics.channel_message_counts.get(channel_id, 0)
+            schema = summary.schemas.get(channel.schema_id)
+            try:
+                fields[channel.topic] = list(json.loads(schema.data).get("properties", {}))
+            except (AttributeError, ValueError):
+                fields[channel.topic] = []
     spec_record = metadata["diffobs.spec"]
     summary_record = metadata.get("diffobs.summary", {})
     return RunFile(
@@ -84,4 +95,5 @@ def open_run(path: str | Path) -> RunFile:
         counts=counts,
         library=header.library,
         source_text=attachments[0].data.decode("utf-8", "replace") if attachments else "",
+        fields=fields,
     )

@@ -6,6 +6,13 @@ The run is noise-free, so the measurements equal the true state (z_m = z, theta_
 and it is integrated with ``scipy.integrate.solve_ivp(method="DOP853")`` at tight tolerance.
 
 State order: x, y, theta, v, omega, v_I, omega_I, theta_hat, r_v.
+
+``observer.kind: finite-difference`` (the baseline without an observer) is written from its
+definition: each measurement m in {x, y, theta} passes a first-order low-pass
+q' = w_c (m - q), w_c = 2 pi cutoff_hz, whose output w_c (m - q) estimates m'; then
+v_hat = cos(theta) x' + sin(theta) y' and omega_hat = theta'. The filter states q_x, q_y,
+q_theta take the v_I, omega_I, theta_hat places of the state, r_v is 1, and q starts at the
+first measurement (the initial pose, noise-free).
 """
 
 from __future__ import annotations
@@ -54,10 +61,24 @@ def _control(t, x, y, th, v_fb, w_fb, spec: dict):
     return u1, u2
 
 
+def _finite_difference(spec: dict) -> bool:
+    return spec["observer"].get("kind", "immersion-invariance") == "finite-difference"
+
+
+def _derivatives(s, spec: dict):
+    """The low-pass derivative estimates (x', y', theta') of the finite-difference baseline."""
+    w_c = 2.0 * np.pi * spec["observer"]["cutoff_hz"]
+    x, y, th, _, _, q_x, q_y, q_th, _ = s
+    return w_c * (x - q_x), w_c * (y - q_y), w_c * (th - q_th)
+
+
 def _estimates(s, spec: dict):
     """v_hat, omega_hat from the state (rows of ``s`` in STATE_NAMES order)."""
     o = spec["observer"]
     x, y, th, _, _, v_I, w_I, th_hat, _ = s
+    if _finite_difference(spec):
+        dx, dy, dth = _derivatives(s, spec)
+        return np.cos(th) * dx + np.sin(th) * dy, dth
     v_hat = v_I + o["a3"] * (x * np.cos(th_hat) + y * np.sin(th_hat))
     w_hat = w_I + o["a1"] * th
     return v_hat, w_hat
@@ -90,6 +111,10 @@ def reference_rhs(t: float, s: np.ndarray, spec: dict) -> np.ndarray:
     dv = u1 - pf["fv1"] * v - pf["fv2"] * np.tanh(pf["alpha1"] * v)
     dw = u2 - pf["fw1"] * w - pf["fw2"] * np.tanh(pf["alpha2"] * w)
 
+    if _finite_difference(spec):  # q' = w_c (m - q) for each measurement; r_v stays 1
+        dq_x, dq_y, dq_th = _derivatives(s, spec)
+        return np.array([dx, dy, dth, dv, dw, dq_x, dq_y, dq_th, 0.0], dtype=float)
+
     # observer (Proposition 1), with z_m = (x, y), theta_m = theta
     th_bar = th_hat - th
     r_bar = r_v - 1.0
@@ -110,11 +135,16 @@ def reference_rhs(t: float, s: np.ndarray, spec: dict) -> np.ndarray:
 
 
 def initial_state(spec: dict) -> np.ndarray:
-    """Initial state vector; r_v starts at 1 when dynamic scaling is off."""
+    """Initial state vector; r_v starts at 1 when dynamic scaling is off.
+
+    finite-difference: q = (x, y, theta) at t = 0 (the first, noise-free measurement), r_v = 1.
+    """
     init = spec["initial"]
     s0 = np.array([float(init[k]) for k in STATE_NAMES])
     if not spec["observer"]["dynamic_scaling"]:
         s0[8] = 1.0
+    if _finite_difference(spec):
+        s0[5:9] = float(init["x"]), float(init["y"]), float(init["theta"]), 1.0
     return s0
 
 
@@ -123,7 +153,7 @@ def reference_outputs(spec: dict, sol_y: np.ndarray, t: np.ndarray) -> dict[str,
     s = np.asarray(sol_y, dtype=float)
     t = np.asarray(t, dtype=float)
     out = {name: s[i].copy() for i, name in enumerate(STATE_NAMES)}
-    if not spec["observer"]["dynamic_scaling"]:
+    if not spec["observer"]["dynamic_scaling"] or _finite_difference(spec):
         out["r_v"] = np.ones_like(t)
     v_hat, w_hat = _estimates(s, spec)
     u1, u2 = _inputs(t, s, spec)

@@ -132,6 +132,9 @@ def _summary_line(result) -> str:
     if metrics:
         parts.append(f"final |v̄| = {abs(metrics['v_bar']['final']):.3g} m/s")
         parts.append(f"|ω̄| = {abs(metrics['omega_bar']['final']):.3g} rad/s")
+    checks = result.summary.get("checks", [])
+    if checks:
+        parts.append(f"checks {len(checks) - len(result.failed_checks)}/{len(checks)} passed")
     return ", ".join(parts) + f" -> {result.path}"
 
 

@@ -13,13 +13,24 @@ from ._common import override_option, resolve_spec_path
 @click.argument("spec", type=click.Path(dir_okay=False, path_type=Path))
 @override_option
 def validate(spec: Path, overrides: tuple[str, ...]) -> None:
-    """Check SPEC (and any --set patches) as `run` would, and say what it would simulate."""
-    from diffobs.core import load_spec, timing, topics_of
+    """Check SPEC (and any --set patches) as `run` would, and say what it would simulate.
 
-    loaded = load_spec(resolve_spec_path(spec), overrides)
-    s, g = loaded.spec, timing(loaded.spec)
+    Every run a spec describes (each variant, sweep point or Monte Carlo draw) is validated.
+    """
+    from diffobs.core import load_experiment, timing, topics_of
+
+    experiment = load_experiment(resolve_spec_path(spec), overrides)
+    s, g = experiment.base.spec, timing(experiment.base.spec)
     click.echo(
         f"ok: {s.name}: {s.duration:g} s, {g.n_steps} RK4 steps of {g.dt:g} s, "
         f"{g.n_ticks} log ticks on {len(topics_of(s))} channels, "
-        f"controller {s.controller.kind}, noise {s.noise.kind}"
+        f"controller {s.controller.kind}, noise {s.noise.kind}, {len(s.checks)} checks"
     )
+    if experiment.monte_carlo is not None:
+        mc = experiment.monte_carlo
+        click.echo(
+            f"  Monte Carlo: {mc.runs} runs varying {', '.join(mc.vary) or 'the noise seed'}"
+            f", keeping {mc.keep}"
+        )
+    elif not experiment.is_single:
+        click.echo(f"  {len(experiment.runs)} runs: " + ", ".join(r.stem for r in experiment.runs))

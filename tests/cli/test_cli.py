@@ -86,7 +86,18 @@ def open_loop_run(tmp_path_factory) -> tuple[Result, Path]:
 
     out = tmp_path_factory.mktemp("run") / "x.mcap"
     spec = example_path("paper_open_loop.yaml")
-    result = invoke("run", spec, "--set", f"duration={DURATION}", "--set", "noise.std=0", "-o", out)
+    result = invoke(
+        "run",
+        spec,
+        "--set",
+        f"duration={DURATION}",
+        "--set",
+        "noise.std=0",
+        "--set",
+        "checks=[]",
+        "-o",
+        out,
+    )  # 1 s runs: the shipped checks look at later times
     return result, out
 
 
@@ -131,7 +142,16 @@ def test_info_lists_channels_and_counts(open_loop_run) -> None:
 
 def test_closed_loop_run_has_the_regulation_channel(tmp_path: Path, paper_closed_loop_path) -> None:
     out = tmp_path / "closed.mcap"
-    result = invoke("run", paper_closed_loop_path, "--set", f"duration={DURATION}", "-o", out)
+    result = invoke(
+        "run",
+        paper_closed_loop_path,
+        "--set",
+        f"duration={DURATION}",
+        "--set",
+        "checks=[]",
+        "-o",
+        out,
+    )
     assert result.exit_code == 0 and out.is_file(), shown(result)
     result = invoke("info", out)
     assert result.exit_code == 0, shown(result)

@@ -86,11 +86,17 @@ def test_scene_has_both_robots_and_the_target(closed):
     )
 
 
-def test_log_tells_start_and_end(closed):
-    (t0, start), (t1, end) = closed["/log"]
-    assert t0 == 0 and start["message"].startswith("run started: paper-closed-loop")
+def test_log_tells_start_checks_and_end(closed):
+    (t0, start), *checks, (t1, end) = closed["/log"]
+    assert t0 == 0 and start["message"].startswith("run started: paper-closed-loop (base)")
     assert t1 == 3_000_000_000 and end["message"].startswith("run finished at t = 3 s")
     assert start["level"] == end["level"] == 2  # INFO
+    # the shipped spec's 7 checks, each with its verdict; at 3 s the regulation is not done
+    assert len(checks) == 7 and all(t == t1 for t, _ in checks)
+    verdicts = {m["message"].split(": ")[1]: (m["level"], m["message"]) for _, m in checks}
+    assert verdicts["x̃ regulated"][0] == 3 and "check FAILED" in verdicts["x̃ regulated"][1]
+    assert verdicts["r_v stays bounded by r_v(0)"][0] == 2  # passed: INFO
+    assert end["message"].endswith("checks 1/7 passed")
 
 
 def test_path_messages_stay_bounded(tmp_path):

@@ -24,6 +24,9 @@ def test_plain_build_is_really_plain_python():
             "paper_closed_loop.yaml",
             ["controller.kind=state-feedback", "observer.dynamic_scaling=false"],
         ),
+        # the finite-difference baseline, with the paper's noise and in the loop
+        ("paper_open_loop.yaml", ["observer.kind=finite-difference", "observer.cutoff_hz=20"]),
+        ("paper_closed_loop.yaml", ["observer.kind=finite-difference", "observer.cutoff_hz=20"]),
     ],
 )
 def test_compiled_and_plain_agree(experiments, scenario, overrides):

@@ -1,0 +1,12 @@
+# How the paper's observer and the finite-difference baseline degrade with the noise level:
+# none, the level chosen for Fig. 1 (0.01) and five times it. Same seed, so the three levels
+# are one realisation scaled.
+extends: paper_open_loop.yaml
+name: noise-sweep
+description: Noise levels 0, 0.01 (Fig. 1) and 0.05 for the paper's observer and a baseline.
+variants:
+  finite-difference: {observer: {kind: finite-difference, cutoff_hz: 20}}   # chosen
+sweep:
+  noise.std: [0.0, 0.01, 0.05]
+checks:
+  - {name: "v̄ bounded at 5× the noise", signal: observer_error.v_bar, after: 2.0, max_abs: 2.5, variants: [base]}
