@@ -11,7 +11,7 @@ import sys
 
 import click
 
-from .commands import checks, examples, info, layout, report, run, schema, validate
+from .commands import checks, examples, info, layout, recover, report, run, schema, validate
 
 
 class _Group(click.Group):
@@ -54,5 +54,6 @@ for command in (
     schema.schema,
     layout.layout,
     checks.checks,
+    recover.recover,
 ):
     main.add_command(command)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import json
 import os
 from collections.abc import Callable
@@ -97,11 +98,7 @@ def run_spec(
     if out is not None:
         out = Path(out)
         part = out.with_name(out.name + ".part")
-        try:
-            out.parent.mkdir(parents=True, exist_ok=True)
-            stream = open(part, "wb")  # noqa: SIM115 - closed below, kept open across the run
-        except OSError as exc:
-            raise InputFileError(str(out), f"cannot write here: {exc.strerror or exc}") from None
+        stream = open_exclusive(part, out)
     else:
         stream = contextlib.nullcontext()
     created = created_ns()
@@ -153,8 +150,9 @@ def run_spec(
         writer.write_message(LOG, end_ns, log_message(end_ns, level, end_text(summary)))
         writer.add_metadata("diffobs.summary", summary_record(summary))
         writer.finish()
-    if part:
-        os.replace(part, out)
+        if part:  # rename while still holding the lock, so no second run slips in between
+            stream.flush()
+            os.replace(part, out)
     return RunResult(path=out, status=sim.status, t_reached=sim.t_reached, summary=summary)
 
 
@@ -163,6 +161,30 @@ class _NoWriter:
 
     def __getattr__(self, name: str):
         return lambda *args, **kwargs: None
+
+
+def open_exclusive(part: Path, out: Path):
+    """``part`` opened for writing, truncated, and locked against a second run aimed at ``out``.
+
+    The lock (flock on the .part file itself) is released when the file is closed or the
+    process dies, so a killed run leaves its .part readable and blocks nobody.
+    """
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(part, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise InputFileError(str(out), f"cannot write here: {exc.strerror or exc}") from None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        os.close(fd)
+        raise InputFileError(
+            str(out),
+            "another diffobs run is writing this file now (its .part is locked); "
+            "wait for it to finish or give another -o / --out-dir",
+        ) from None
+    os.ftruncate(fd, 0)
+    return os.fdopen(fd, "wb")
 
 
 def _split_checks(spec: Spec) -> tuple[tuple, list[CheckResult]]:

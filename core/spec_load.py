@@ -107,9 +107,15 @@ def read_spec_text(path: Path) -> str:
         raise SpecError(str(path), None, "no such file")
     if path.is_dir():
         raise SpecError(str(path), None, "is a directory; give a .yaml spec file")
-    if path.stat().st_size > _MAX_SPEC_BYTES:
+    if not path.is_file():
+        raise SpecError(str(path), None, "not a regular file; give a .yaml spec file")
+    try:
+        with open(path, "rb") as stream:
+            raw = stream.read(_MAX_SPEC_BYTES + 1)
+    except OSError as exc:
+        raise SpecError(str(path), None, f"cannot be read: {exc.strerror or exc}") from None
+    if len(raw) > _MAX_SPEC_BYTES:
         raise SpecError(str(path), None, "larger than 1 MiB; a spec is a short YAML file")
-    raw = path.read_bytes()
     nul = raw.find(b"\x00")
     if nul >= 0:
         line = raw[:nul].count(b"\n") + 1

@@ -1,15 +1,23 @@
-"""Read a diffobs run back from its MCAP file: metadata, channel counts and signal arrays."""
+"""Read a diffobs run back from its MCAP file: metadata, channel counts and signal arrays.
+
+The file is read front to back once with chunk CRCs checked, so the same code reads a whole
+file and the ``.part`` of a killed run: a file that ends early (no summary section, a last
+chunk cut short) yields every message up to its last complete chunk and says where it was
+cut; a chunk whose CRC does not match, or that does not decompress, is a corrupt file.
+"""
 
 from __future__ import annotations
 
 import json
+import struct
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from diffobs.core import InputFileError
 from mcap.exceptions import McapError
-from mcap.reader import make_reader
+from mcap.records import Attachment, Channel, DataEnd, Footer, Header, Message, Metadata, Schema
+from mcap.stream_reader import CRCValidationError, StreamReader
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 
@@ -25,8 +33,10 @@ class RunFile:
     spec_record: dict[str, str]
     counts: dict[str, int]
     library: str
-    source_text: str  # the spec file as written (the attachment), "" if absent
+    source_text: str  # the spec files as written (the attachments, extends first)
     fields: dict[str, list[str]]  # topic → the fields its schema declares
+    truncated: str | None = None  # where and how the file ends early, None if whole
+    raw: dict[str, list[bytes]] = field(default_factory=dict, repr=False)
     _cache: dict[str, dict[str, np.ndarray]] = field(default_factory=dict, repr=False)
 
     def has(self, topic: str, field: str | None = None) -> bool:
@@ -37,18 +47,94 @@ class RunFile:
     def name(self) -> str:
         return self.spec.get("name", self.path.stem)
 
+    @property
+    def status(self) -> str:
+        return self.summary.get("status", "truncated" if self.truncated else "unknown")
+
     def signals(self, topic: str) -> dict[str, np.ndarray]:
         """Every field of ``topic`` as a float array over the run's log ticks."""
         if topic not in self._cache:
             if topic not in self.counts:
                 raise KeyError(f"{self.path} has no channel {topic}")
             columns: dict[str, list[float]] = {}
-            with open(self.path, "rb") as stream:
-                for _, _, message in make_reader(stream).iter_messages(topics=[topic]):
-                    for key, value in json.loads(message.data).items():
-                        columns.setdefault(key, []).append(value)
+            for data in self.raw.get(topic, []):
+                for key, value in json.loads(data).items():
+                    columns.setdefault(key, []).append(value)
             self._cache[topic] = {k: np.asarray(v, dtype=float) for k, v in columns.items()}
         return self._cache[topic]
+
+
+@dataclass
+class _Contents:
+    header: Header | None = None
+    schemas: dict[int, Schema] = field(default_factory=dict)
+    channels: dict[int, Channel] = field(default_factory=dict)
+    messages: dict[int, list[bytes]] = field(default_factory=dict)
+    last_time: int = 0
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    attachments: list[Attachment] = field(default_factory=list)
+    complete: bool = False
+    ordered: list[Message] | None = None  # every message in file order, when asked for
+
+
+def read_contents(path: Path, keep_order: bool = False) -> tuple[_Contents, str | None]:
+    """Every record of the file, and a note if it ends early; corruption is an error."""
+    size = path.stat().st_size
+    contents = _Contents(ordered=[] if keep_order else None)
+    with open(path, "rb") as stream:
+        reader = StreamReader(stream, validate_crcs=True, record_size_limit=1 << 30)
+        try:
+            for record in reader.records:
+                _keep(contents, record)
+        except CRCValidationError as exc:
+            raise InputFileError(
+                str(path), f"corrupt MCAP: a chunk's CRC does not match ({exc})"
+            ) from None
+        except (McapError, EOFError, struct.error, ValueError, OSError) as exc:
+            if _is_corruption(exc):
+                raise InputFileError(
+                    str(path), f"corrupt MCAP: a chunk does not decode ({exc})"
+                ) from None
+            if contents.header is None:
+                raise InputFileError(str(path), f"unreadable MCAP: {exc}") from None
+            where = stream.tell()
+            note = (
+                f"truncated: the file ends at byte {size} inside a record; read every message "
+                f"up to its last complete chunk, t = {contents.last_time / 1e9:g} s "
+                f"(stopped at byte {min(where, size)})"
+            )
+            return contents, note
+    if not contents.complete:
+        return contents, (
+            f"truncated: no summary section after byte {size}; read every message, "
+            f"up to t = {contents.last_time / 1e9:g} s"
+        )
+    return contents, None
+
+
+def _is_corruption(exc: Exception) -> bool:
+    name = type(exc).__name__.lower()
+    return "zstd" in name or "lz4" in name or "decompress" in str(exc).lower()
+
+
+def _keep(contents: _Contents, record) -> None:
+    if isinstance(record, Header):
+        contents.header = record
+    elif isinstance(record, Schema):
+        contents.schemas[record.id] = record
+    elif isinstance(record, Channel):
+        contents.channels[record.id] = record
+    elif isinstance(record, Message):
+        contents.messages.setdefault(record.channel_id, []).append(record.data)
+        if contents.ordered is not None:
+            contents.ordered.append(record)
+        contents.last_time = max(contents.last_time, record.log_time)
+    elif isinstance(record, Metadata):
+        contents.metadata[record.name] = dict(record.metadata)
+    elif isinstance(record, Attachment):
+        contents.attachments.append(record)
+    elif isinstance(record, DataEnd | Footer):
+        contents.complete = contents.complete or isinstance(record, Footer)
 
 
 def open_run(path: str | Path) -> RunFile:
@@ -57,43 +143,48 @@ def open_run(path: str | Path) -> RunFile:
     if not path.is_file():
         raise InputFileError(str(path), "no such file" if not path.exists() else "not a file")
     with open(path, "rb") as stream:
-        if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
-            raise InputFileError(str(path), "not an MCAP file (no MCAP magic at its start)")
-        stream.seek(0)
-        try:
-            reader = make_reader(stream)
-            header = reader.get_header()
-            summary = reader.get_summary()
-            metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
-            attachments = [
-                a for a in reader.iter_attachments() if a.media_type == "application/yaml"
-            ]
-        except (McapError, EOFError, ValueError, KeyError, OSError) as exc:
-            raise InputFileError(str(path), f"unreadable MCAP: {exc}") from None
-    if "diffobs.spec" not in metadata or not header.library.startswith("diffobs"):
+        head = stream.read(len(MCAP_MAGIC))
+    if not head:
+        raise InputFileError(str(path), "an empty file, not an MCAP")
+    if head != MCAP_MAGIC:
+        raise InputFileError(str(path), "not an MCAP file (no MCAP magic at its start)")
+    contents, truncated = read_contents(path)
+    metadata = contents.metadata
+    library = contents.header.library if contents.header else ""
+    if "diffobs.spec" not in metadata or not library.startswith("diffobs"):
         raise InputFileError(
             str(path), "an MCAP file not written by diffobs (no diffobs.spec metadata)"
         )
-    counts: dict[str, int] = {}
-    fields: dict[str, list[str]] = {}
-    if summary is not None and summary.statistics is not None:
-        for channel_id, channel in summary.channels.items():
-            counts[channel.topic] = summary.statistics.channel_message_counts.get(channel_id, 0)
-            schema = summary.schemas.get(channel.schema_id)
-            try:
-                fields[channel.topic] = list(json.loads(schema.data).get("properties", {}))
-            except (AttributeError, ValueError):
-                fields[channel.topic] = []
+    counts, fields, raw = {}, {}, {}
+    for channel_id, channel in contents.channels.items():
+        raw[channel.topic] = contents.messages.get(channel_id, [])
+        counts[channel.topic] = len(raw[channel.topic])
+        schema = contents.schemas.get(channel.schema_id)
+        try:
+            fields[channel.topic] = list(json.loads(schema.data).get("properties", {}))
+        except (AttributeError, ValueError):
+            fields[channel.topic] = []
     spec_record = metadata["diffobs.spec"]
     summary_record = metadata.get("diffobs.summary", {})
+    yaml_attachments = [a for a in contents.attachments if a.media_type == "application/yaml"]
+    summary = json.loads(summary_record["json"]) if summary_record else {}
+    if truncated and not summary:
+        summary = {
+            "status": "truncated",
+            "t_end": contents.last_time / 1e9,
+            "metrics": {},
+            "checks": [],
+        }
     return RunFile(
         path=path,
         spec=json.loads(spec_record.get("json", "{}")),
         provenance=metadata.get("diffobs.provenance", {}),
-        summary=json.loads(summary_record.get("json", "{}")) if summary_record else {},
+        summary=summary,
         spec_record=spec_record,
         counts=counts,
-        library=header.library,
-        source_text=attachments[0].data.decode("utf-8", "replace") if attachments else "",
+        library=library,
+        source_text="\n".join(a.data.decode("utf-8", "replace") for a in yaml_attachments),
         fields=fields,
+        truncated=truncated,
+        raw=raw,
     )
