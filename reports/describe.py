@@ -1,12 +1,34 @@
-"""The text ``diffobs info`` prints for a run."""
+"""The text ``diffobs info`` prints for a run (or a Monte Carlo statistics file)."""
 
 from __future__ import annotations
+
+import json
 
 from .runfile import RunFile
 
 
+def monte_carlo_plan(run: RunFile) -> str | None:
+    """For a Monte Carlo statistics file, e.g. ``6 runs, 0 failed; varied observer.a1 ~
+    uniform [5, 9]`` (from its summary and the ``monte_carlo`` entry of its spec record);
+    None for a single run."""
+    if run.summary.get("kind") != "monte-carlo" and "monte_carlo" not in run.spec_record:
+        return None
+    text = f"{run.summary.get('runs', '?')} runs, {run.summary.get('failed_runs', '?')} failed"
+    try:
+        vary = json.loads(run.spec_record.get("monte_carlo", "{}")).get("vary", {})
+    except (ValueError, AttributeError):
+        vary = {}
+    draws = []
+    for key, draw in vary.items():
+        kind, values = next(((k, v) for k, v in draw.items() if v is not None), ("?", []))
+        draws.append(f"{key} ~ {kind} [{', '.join(f'{x:g}' for x in values)}]")
+    return text + (f"; varied {', '.join(draws)}" if draws else "")
+
+
 def describe_run(run: RunFile) -> str:
     spec, prov, summary = run.spec, run.provenance, run.summary
+    plan = monte_carlo_plan(run)
+    seed = f"{spec.get('seed')}" + (" (each run draws its own)" if plan else "")
     lines = [
         f"{run.path}",
         f"  spec        {spec.get('name')} ({run.spec_record.get('file', '?')})"
@@ -18,7 +40,9 @@ def describe_run(run: RunFile) -> str:
         f"  description {spec.get('description', '')}",
         f"  status      {summary.get('status', 'unknown')}, reached t = "
         f"{summary.get('t_end', float('nan')):g} s of {spec.get('duration', float('nan')):g} s",
-        f"  seed        {spec.get('seed')}, dt {spec.get('integrator', {}).get('dt')} s, "
+        *([f"  monte carlo {plan}"] if plan else []),
+        *([f"  file        {run.truncated}"] if run.truncated else []),
+        f"  seed        {seed}, dt {spec.get('integrator', {}).get('dt')} s, "
         f"log {spec.get('log', {}).get('rate_hz')} Hz",
         f"  controller  {spec.get('controller', {}).get('kind')}, noise "
         f"{spec.get('noise', {}).get('kind')}",

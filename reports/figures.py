@@ -289,7 +289,15 @@ FIGURES: tuple[FigureDef, ...] = (
 
 
 def figures_for(runs: Sequence[RunFile]) -> list[FigureDef]:
-    """The figures every run can fill: open-loop runs get Figs. 1–2, closed-loop Figs. 3–7."""
+    """The figures every run can fill: open-loop runs get Figs. 1–2, closed-loop Figs. 3–7.
+
+    Monte Carlo statistics files (all of them: a mix with single runs gets the single-run
+    figures, which the MC files cannot fill) get the band figures of ``figures_mc``.
+    """
+    if runs and all(run.has("/mc/observer/error") for run in runs):
+        from .figures_mc import mc_figures_for  # imported here: figures_mc imports this module
+
+        return mc_figures_for(runs)
     closed = all(REG in run.counts for run in runs)
     chosen = []
     for fig in FIGURES:

@@ -13,8 +13,9 @@ import matplotlib
 import yaml
 from jinja2 import Environment, PackageLoader, select_autoescape
 
+from .describe import monte_carlo_plan
 from .figures import figures_for
-from .metrics import SignalMetrics, run_metrics, velocity_error_fit
+from .metrics import SignalMetrics, is_monte_carlo, mc_final_stats, run_metrics, velocity_error_fit
 from .notes import PAPER_SLIPS, chosen_values
 from .runfile import RunFile
 from .style import PAPER_RC
@@ -91,23 +92,30 @@ def render_report(
     """Write the page for ``runs`` (one → a run report, several → a comparison) to ``out``."""
     figures = render_figures(runs, figures_dir, fmt)
     metrics: list[list[SignalMetrics]] = [run_metrics(run) for run in runs]
+    entries = [
+        {
+            "run": run,
+            "label": run_label(run, runs).replace(r"\$", "$"),
+            "metrics": m,
+            "fit": velocity_error_fit(run),
+            "spec_yaml": yaml.safe_dump(run.spec, sort_keys=False, allow_unicode=True),
+            "chosen": chosen_values(run.source_text),
+            "checks": run.summary.get("checks", []),
+            # a Monte Carlo statistics file: its runs and its final-tick statistics
+            "mc": monte_carlo_plan(run) if is_monte_carlo(run) else None,
+            "mc_stats": mc_final_stats(run) if is_monte_carlo(run) else [],
+        }
+        for run, m in zip(runs, metrics, strict=True)
+    ]
+    measured = [e for e in entries if e["metrics"]]  # an MC file has no single-run metrics
     context = {
-        "runs": [
-            {
-                "run": run,
-                "label": run_label(run, runs).replace(r"\$", "$"),
-                "metrics": m,
-                "fit": velocity_error_fit(run),
-                "spec_yaml": yaml.safe_dump(run.spec, sort_keys=False, allow_unicode=True),
-                "chosen": chosen_values(run.source_text),
-                "checks": run.summary.get("checks", []),
-            }
-            for run, m in zip(runs, metrics, strict=True)
-        ],
+        "runs": entries,
+        "metric_runs": measured,
         "figures": figures,
-        "signals": [m.name for m in metrics[0]] if len(runs) == 1 else _common(metrics),
+        "signals": _common([e["metrics"] for e in measured]) if measured else [],
         "slips": PAPER_SLIPS,
         "comparison": len(runs) > 1,
+        "monte_carlo": any(e["mc"] for e in entries),
     }
     html = _environment().get_template("report.html").render(**context)
     out.parent.mkdir(parents=True, exist_ok=True)

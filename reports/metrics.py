@@ -1,11 +1,16 @@
 """The metrics table of a report: per error signal, peak, RMS after the transient, settling
-times to 2 % and 1e-6 of the start, and the fitted ρ, m of eq. (13)."""
+times to 2 % and 1e-6 of the start, and the fitted ρ, m of eq. (13).
+
+A Monte Carlo statistics file has no single-run signals; its table is, per error signal,
+the median, 95th percentile and max |·| over the runs at the final tick (``mc_final_stats``).
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+from diffobs.core import UNITS
 from diffobs.core.fit import ExpFit, fit_exponential
 
 from .runfile import RunFile
@@ -32,6 +37,17 @@ class SignalMetrics:
     t_2pct: float | None  # last time |s| ≥ 2 % of |s(0)|; None if it never settles
     t_1e6: float | None  # same for 1e-6 of |s(0)|
     fit: ExpFit | None
+
+
+@dataclass(frozen=True)
+class MCSignalStats:
+    """One signal of a Monte Carlo file at its final tick, over the runs."""
+
+    name: str
+    unit: str
+    p50: float
+    p95: float
+    max_abs: float
 
 
 def settling_time(t: np.ndarray, magnitude: np.ndarray, fraction: float) -> float | None:
@@ -72,6 +88,40 @@ def run_metrics(run: RunFile) -> list[SignalMetrics]:
 
 
 def velocity_error_fit(run: RunFile) -> ExpFit | None:
-    """ρ and m of eq. (13) for ‖(v̄, ω̄)‖, the paper's exponential claim."""
+    """ρ and m of eq. (13) for ‖(v̄, ω̄)‖, the paper's exponential claim (None for a Monte
+    Carlo file, which has no single run to fit)."""
+    if not run.has("/observer/error"):
+        return None
     data = run.signals("/observer/error")
     return fit_exponential(data["t"], np.hypot(data["v_bar"], data["omega_bar"]))
+
+
+MC_TOPICS = ("/mc/observer/error", "/mc/regulation/error")
+
+
+def is_monte_carlo(run: RunFile) -> bool:
+    """Whether ``run`` is a Monte Carlo statistics file (``<name>-mc.mcap``)."""
+    return run.has(MC_TOPICS[0])
+
+
+def mc_final_stats(run: RunFile) -> list[MCSignalStats]:
+    """p50, p95 and max |·| at the final tick of every signal of a Monte Carlo file, channel
+    by channel: the paper's signals in ``SIGNALS`` order, then the others (z_v, H_z)."""
+    order = {field: i for i, (_, field, _, _) in enumerate(SIGNALS)}
+    out = []
+    for topic in MC_TOPICS:
+        if not run.has(topic) or not run.counts[topic]:
+            continue
+        names = [f.removesuffix("_p50") for f in run.fields[topic] if f.endswith("_p50")]
+        data = run.signals(topic)
+        for name in sorted(names, key=lambda n: (order.get(n, len(order)), n)):
+            out.append(
+                MCSignalStats(
+                    name=name,
+                    unit=UNITS.get(name, "1"),
+                    p50=float(data[f"{name}_p50"][-1]),
+                    p95=float(data[f"{name}_p95"][-1]),
+                    max_abs=float(data[f"{name}_max_abs"][-1]),
+                )
+            )
+    return out

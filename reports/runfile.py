@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import zstandard
 from diffobs.core import InputFileError
 from mcap.exceptions import McapError
 from mcap.records import Attachment, Channel, DataEnd, Footer, Header, Message, Metadata, Schema
@@ -90,11 +91,11 @@ def read_contents(path: Path, keep_order: bool = False) -> tuple[_Contents, str 
             raise InputFileError(
                 str(path), f"corrupt MCAP: a chunk's CRC does not match ({exc})"
             ) from None
+        except zstandard.ZstdError as exc:
+            raise InputFileError(
+                str(path), f"corrupt MCAP: a chunk does not decompress ({exc})"
+            ) from None
         except (McapError, EOFError, struct.error, ValueError, OSError) as exc:
-            if _is_corruption(exc):
-                raise InputFileError(
-                    str(path), f"corrupt MCAP: a chunk does not decode ({exc})"
-                ) from None
             if contents.header is None:
                 raise InputFileError(str(path), f"unreadable MCAP: {exc}") from None
             where = stream.tell()
@@ -110,11 +111,6 @@ def read_contents(path: Path, keep_order: bool = False) -> tuple[_Contents, str 
             f"up to t = {contents.last_time / 1e9:g} s"
         )
     return contents, None
-
-
-def _is_corruption(exc: Exception) -> bool:
-    name = type(exc).__name__.lower()
-    return "zstd" in name or "lz4" in name or "decompress" in str(exc).lower()
 
 
 def _keep(contents: _Contents, record) -> None:

@@ -1,0 +1,189 @@
+"""Faults, with the real installed command in subprocesses: SIGINT, SIGTERM, kill -9, a
+diverging run, two runs aimed at one file, and byte-identical determinism across processes."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from diffobs.reports import open_run
+from mcap.reader import make_reader
+
+EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
+OPEN_LOOP = EXPERIMENTS / "paper_open_loop.yaml"
+DIFFOBS = Path(sys.executable).parent / "diffobs"
+LONG = ["--set", "duration=300", "--set", "checks=[]"]  # ~20 s of work: plenty to interrupt
+
+
+def _start(out: Path, *extra: str, env: dict | None = None) -> subprocess.Popen:
+    return subprocess.Popen(
+        [str(DIFFOBS), "run", str(OPEN_LOOP), *LONG, *extra, "-o", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+
+
+def _wait_for_data(part: Path, proc: subprocess.Popen, size: int = 2_000_000) -> None:
+    deadline = time.monotonic() + 60
+    while not (part.exists() and part.stat().st_size > size):
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "the run never wrote its first chunks"
+        time.sleep(0.05)
+
+
+def _strict_json(data: bytes) -> dict:
+    def refuse(constant: str):
+        raise AssertionError(f"{constant} in a JSON message")
+
+    return json.loads(data, parse_constant=refuse)
+
+
+@pytest.mark.parametrize("signum, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_stops_the_run_and_finishes_its_file(tmp_path, signum, code):
+    out = tmp_path / "run.mcap"
+    proc = _start(out)
+    _wait_for_data(out.with_name("run.mcap.part"), proc)
+    sent = time.monotonic()
+    proc.send_signal(signum)
+    _, stderr = proc.communicate(timeout=30)
+    assert time.monotonic() - sent < 1.0 + 0.5  # stops within a second (+ interpreter exit)
+    assert proc.returncode == code, stderr
+    assert "Traceback" not in stderr
+    assert out.exists() and not out.with_name("run.mcap.part").exists()
+    run = open_run(out)
+    assert run.truncated is None and run.summary["status"] == "interrupted"
+    assert 0 < run.summary["t_end"] < 300
+    assert run.counts["/robot/state"] == round(run.summary["t_end"] * 1000) + 1
+    with open(out, "rb") as stream:
+        summary = make_reader(stream).get_summary()  # indexed: a whole MCAP
+    assert summary is not None and summary.chunk_indexes
+    (last_log,) = run.raw["/log"][-1:]
+    assert _strict_json(last_log)["message"].startswith("run interrupted at t = ")
+
+
+def test_kill_9_leaves_a_part_that_info_report_and_recover_read(tmp_path):
+    out = tmp_path / "run.mcap"
+    part = out.with_name("run.mcap.part")
+    proc = _start(out)
+    _wait_for_data(part, proc, size=4_000_000)
+    proc.kill()
+    proc.wait(timeout=30)
+    assert part.exists() and not out.exists()
+    info = subprocess.run([str(DIFFOBS), "info", str(part)], capture_output=True, text=True)
+    assert info.returncode == 0, info.stderr
+    assert "truncated" in info.stdout and "last complete chunk" in info.stdout, info.stdout
+    report = subprocess.run(
+        [str(DIFFOBS), "report", str(part), "-o", str(tmp_path / "r.html")],
+        capture_output=True,
+        text=True,
+    )
+    assert report.returncode == 0, report.stderr
+    assert "truncated" in (tmp_path / "r.html").read_text(encoding="utf-8")
+    recovered = tmp_path / "recovered.mcap"
+    done = subprocess.run(
+        [str(DIFFOBS), "recover", str(part), "-o", str(recovered)], capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+    partial, copy = open_run(part), open_run(recovered)
+    assert copy.truncated is None and copy.summary["status"] == "truncated"
+    assert copy.counts == partial.counts and copy.counts["/robot/state"] > 1000
+    assert copy.raw["/observer/error"] == partial.raw["/observer/error"]
+
+
+def test_a_diverging_run_stops_and_says_when(tmp_path):
+    """kx = −50 turns the position feedback into positive feedback: x grows like e^(7t)."""
+    out = tmp_path / "run.mcap"
+    done = subprocess.run(
+        [str(DIFFOBS), "run", str(OPEN_LOOP), "--set", "controller.kx=-50", "-o", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert done.returncode == 1, done.stderr
+    assert "diverged at t = " in done.stderr and "Traceback" not in done.stderr
+    run = open_run(out)
+    assert run.summary["status"] == "diverged" and 0 < run.summary["t_end"] < 20
+    for messages in run.raw.values():
+        for data in messages:
+            _strict_json(data)  # no NaN or Infinity anywhere
+    errors = [m for m in map(_strict_json, run.raw["/log"]) if m["level"] == 4]
+    assert errors and errors[-1]["message"].startswith("run diverged at t = ")
+
+
+def test_a_second_run_on_the_same_file_is_refused(tmp_path):
+    out = tmp_path / "run.mcap"
+    first = _start(out)
+    _wait_for_data(out.with_name("run.mcap.part"), first, size=100_000)
+    second = subprocess.run(
+        [str(DIFFOBS), "run", str(OPEN_LOOP), "--set", "duration=1", "-o", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    first.send_signal(signal.SIGINT)
+    first.communicate(timeout=30)
+    assert second.returncode == 2, second.stderr
+    assert "another diffobs run is writing this file" in second.stderr
+    assert first.returncode == 130 and open_run(out).summary["status"] == "interrupted"
+
+
+def _sha(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def test_same_spec_and_seed_give_identical_bytes_across_processes(tmp_path):
+    """The command line is in the provenance, so both processes run the same one, in two
+    folders; SOURCE_DATE_EPOCH fixes the created time."""
+    env = {**os.environ, "SOURCE_DATE_EPOCH": "1700000000"}
+    command = [
+        str(DIFFOBS),
+        "run",
+        str(OPEN_LOOP),
+        "--set",
+        "duration=2",
+        "--set",
+        "checks=[]",
+        "-o",
+        "run.mcap",
+    ]
+    for name in ("a", "b"):
+        (tmp_path / name).mkdir()
+        subprocess.run(command, check=True, capture_output=True, env=env, cwd=tmp_path / name)
+    assert _sha(tmp_path / "a" / "run.mcap") == _sha(tmp_path / "b" / "run.mcap")
+
+
+def test_without_source_date_epoch_only_provenance_differs(tmp_path):
+    env = {k: v for k, v in os.environ.items() if k != "SOURCE_DATE_EPOCH"}
+    command = [
+        str(DIFFOBS),
+        "run",
+        str(OPEN_LOOP),
+        "--set",
+        "duration=2",
+        "--set",
+        "checks=[]",
+        "-o",
+        "run.mcap",
+    ]
+    runs = []
+    for name in ("a", "b"):
+        (tmp_path / name).mkdir()
+        subprocess.run(command, check=True, capture_output=True, env=env, cwd=tmp_path / name)
+        time.sleep(1.1)  # created times a second apart
+        runs.append(open_run(tmp_path / name / "run.mcap"))
+    a, b = runs
+    assert a.raw == b.raw and a.summary == b.summary and a.spec_record == b.spec_record
+    assert a.provenance["created"] != b.provenance["created"]
+    assert {k for k in a.provenance if a.provenance[k] != b.provenance[k]} <= {
+        "created",
+        "created_ns",
+    }

@@ -1,0 +1,184 @@
+"""A Monte Carlo statistics file in the report: the paper's figures with bands drawn from the
+file's own samples, the final-tick statistics table, and ``diffobs info``."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from diffobs.cli.main import main
+from diffobs.core import load_experiment, run_monte_carlo
+from diffobs.reports import figures_mc, open_run, render_report
+from diffobs.reports.decimate import minmax_decimate
+from diffobs.reports.figures import FIGURES, figures_for
+from diffobs.reports.figures_mc import MC_ERR, band_decimate
+from diffobs.reports.metrics import run_metrics, velocity_error_fit
+
+EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
+SINGLE_CAPTIONS = {f.number: f.caption for f in FIGURES}
+
+
+def _monte_carlo(tmp_path_factory, base: str, name: str, runs: int) -> Path:
+    folder = tmp_path_factory.mktemp("mc")
+    spec = folder / f"{name}.yaml"
+    spec.write_text(
+        f"extends: {EXPERIMENTS / base}\n"
+        f"name: {name}\n"
+        "duration: 2\n"
+        "integrator: {method: rk4, dt: 1.0e-3}\n"
+        "checks: []\n"
+        f"monte_carlo: {{runs: {runs}, vary: {{observer.a1: {{uniform: [5, 9]}}}}, keep: 0}}\n",
+        encoding="utf-8",
+    )
+    run_monte_carlo(load_experiment(spec), folder, workers=1)
+    return folder / name / f"{name}-mc.mcap"
+
+
+@pytest.fixture(scope="session")
+def open_mc(tmp_path_factory) -> Path:
+    return _monte_carlo(tmp_path_factory, "paper_open_loop.yaml", "mc-open", 6)
+
+
+@pytest.fixture(scope="session")
+def closed_mc(tmp_path_factory) -> Path:
+    return _monte_carlo(tmp_path_factory, "paper_closed_loop.yaml", "mc-closed", 4)
+
+
+def _band(ax) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The (t, lower, upper) edges of the one fill_between band of ``ax``."""
+    (band,) = ax.collections
+    (path,) = band.get_paths()
+    x, y = path.vertices[:, 0], path.vertices[:, 1]
+    t = np.unique(x)
+    return t, np.array([y[x == v].min() for v in t]), np.array([y[x == v].max() for v in t])
+
+
+def _line(ax, label: str):
+    (line,) = [line for line in ax.get_lines() if line.get_label() == label]
+    return np.asarray(line.get_xdata()), np.asarray(line.get_ydata())
+
+
+def _assert_inside(band, line) -> None:
+    """The piecewise-linear ``line`` lies in the band at every time, not only at its points:
+    both are linear between their points, so checking at the union of points is exact."""
+    tb, lo, hi = band
+    t, y = line
+    grid = np.union1d(tb, t)
+    grid = grid[(grid >= max(tb[0], t[0])) & (grid <= min(tb[-1], t[-1]))]
+    inside = np.interp(grid, t, y)
+    assert np.all(np.interp(grid, tb, lo) <= inside) and np.all(inside <= np.interp(grid, tb, hi))
+
+
+def test_mc_files_get_the_papers_figures_with_the_run_count(open_mc, closed_mc):
+    opened = figures_for([open_run(open_mc)])
+    assert [f.number for f in opened] == ["2"]
+    closed = figures_for([open_run(closed_mc)])
+    assert [f.number for f in closed] == ["3", "4", "5", "6"]
+    for figure, runs in [(f, 6) for f in opened] + [(f, 4) for f in closed]:
+        assert figure.caption == f"{SINGLE_CAPTIONS[figure.number]} — Monte Carlo over {runs} runs"
+
+
+def test_band_median_and_envelope_are_the_files_samples(open_mc):
+    run = open_run(open_mc)
+    (fig2,) = figures_for([run])
+    fig = fig2.build([run], [run.name])
+    data = run.signals(MC_ERR)
+    assert len(data["t"]) == 2001  # short enough to be drawn undecimated
+    for ax, signal in zip(fig.axes, ("v_bar", "omega_bar"), strict=True):
+        t, lo, hi = _band(ax)
+        np.testing.assert_array_equal(t, data["t"])
+        np.testing.assert_array_equal(lo, data[f"{signal}_p05"])
+        np.testing.assert_array_equal(hi, data[f"{signal}_p95"])
+        median = _line(ax, "median")
+        np.testing.assert_array_equal(median[1], data[f"{signal}_p50"])
+        assert median[1].max() == data[f"{signal}_p50"].max()  # peaks kept
+        _assert_inside((t, lo, hi), median)
+        np.testing.assert_array_equal(_line(ax, "mean")[1], data[f"{signal}_mean"])
+        np.testing.assert_array_equal(_line(ax, "max |·|")[1], data[f"{signal}_max_abs"])
+        np.testing.assert_array_equal(_line(ax, "_−max |·|")[1], -data[f"{signal}_max_abs"])
+    assert [text.get_text() for text in fig.legends[0].get_texts()] == [
+        "5–95 %",
+        "median",
+        "mean",
+        "max |·|",
+    ]
+
+
+def test_a_decimated_band_never_shrinks_and_holds_the_median(open_mc, monkeypatch):
+    monkeypatch.setattr(figures_mc, "COLUMNS_PX", 150)  # 2001 ticks → decimated
+    run = open_run(open_mc)
+    (fig2,) = figures_for([run])
+    fig = fig2.build([run], [run.name])
+    data = run.signals(MC_ERR)
+    for ax, signal in zip(fig.axes, ("v_bar", "omega_bar"), strict=True):
+        p05, p50, p95 = (data[f"{signal}_{stat}"] for stat in ("p05", "p50", "p95"))
+        t, lo, hi = _band(ax)
+        assert len(t) <= 2 * 150 + 2 < len(data["t"])
+        assert np.isin(t, data["t"]).all()  # every point at a logged tick
+        assert np.isin(lo, p05).all() and np.isin(hi, p95).all()  # values of the file's own
+        assert np.all(np.interp(data["t"], t, lo) <= p05)  # the full band is inside
+        assert np.all(np.interp(data["t"], t, hi) >= p95)
+        assert lo.min() == p05.min() and hi.max() == p95.max()
+        tm, ym = _line(ax, "median")
+        index = np.rint(tm * run.spec["log"]["rate_hz"]).astype(int)
+        np.testing.assert_array_equal(ym, p50[index])
+        assert ym.max() == p50.max() and ym.min() == p50.min()
+        _assert_inside((t, lo, hi), (tm, ym))
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_band_decimate_holds_a_minmax_decimated_line(seed):
+    rng = np.random.default_rng(seed)
+    t = np.arange(50_000) * 1e-3
+    mid = np.cumsum(rng.standard_normal(t.size)) + 20 * (t > 17.3)  # a walk with a step
+    lo = mid - rng.exponential(0.5, t.size)
+    hi = mid + rng.exponential(0.5, t.size)
+    band = band_decimate(t, lo, hi, columns=100)
+    assert len(band[0]) == 200 and np.all(np.diff(band[0]) > 0)
+    assert np.all(np.interp(t, band[0], band[1]) <= lo)
+    assert np.all(np.interp(t, band[0], band[2]) >= hi)
+    _assert_inside(band, minmax_decimate(t, mid, columns=100))
+
+
+def test_mc_page_has_the_bands_and_the_statistics_table(tmp_path, open_mc):
+    run = open_run(open_mc)
+    html = render_report([run], tmp_path / "mc.html").read_text(encoding="utf-8")
+    assert "Fig. 2. Transient behavior of v̄ and ω̄ — Monte Carlo over 6 runs" in html
+    assert html.count("<svg") == 1
+    assert "6 runs, 0 failed; varied observer.a1 ~ uniform [5, 9]" in html
+    assert 'id="metrics"' not in html  # no single-run metrics for an MC file
+    table = re.search(r'<table class="mc-stats" id="mc-stats-1">(.*?)</table>', html, re.S)
+    rows = re.findall(r"<tr><td>(\w+)</td><td>[^<]*</td><td>([^<]*)</td>", table.group(1))
+    names = [name for name, _ in rows]
+    assert names[:4] == ["v_bar", "omega_bar", "theta_bar", "r_v_bar"]
+    assert sorted(names[4:]) == ["H_z", "z_v"]
+    p50 = run.signals(MC_ERR)["v_bar_p50"][-1]
+    assert rows[0][1] == f"{p50:.3g}"  # the final tick's median
+    assert "<script" not in html
+
+
+def test_closed_loop_mc_page(tmp_path, closed_mc):
+    html = render_report([open_run(closed_mc)], tmp_path / "mc.html").read_text(encoding="utf-8")
+    for number in ("3", "4", "5", "6"):
+        assert f"Fig. {number}. {SINGLE_CAPTIONS[number]} — Monte Carlo over 4 runs" in html
+    assert "Fig. 2." not in html and "Fig. 7." not in html
+    assert "<td>x_err</td>" in html and "4 runs, 0 failed" in html
+
+
+def test_mc_beside_a_single_run_renders(tmp_path, open_mc, open_loop_mcap):
+    mc, single = open_run(open_mc), open_run(open_loop_mcap)
+    assert run_metrics(mc) == [] and velocity_error_fit(mc) is None
+    html = render_report([single, mc], tmp_path / "mixed.html").read_text(encoding="utf-8")
+    header = re.search(r"<tr><th>signal</th><th>metric</th>(.*?)</tr>", html).group(1)
+    assert header == "<th>paper-open-loop</th>"  # the MC file has no single-run metrics
+    assert 'id="mc-stats-1"' in html
+
+
+def test_info_on_an_mc_file(open_mc):
+    result = CliRunner().invoke(main, ["info", str(open_mc)])
+    assert result.exit_code == 0, result.output
+    assert "monte carlo 6 runs, 0 failed; varied observer.a1 ~ uniform [5, 9]" in result.output
+    assert re.search(r"/mc/observer/error\s+2001 messages", result.output), result.output
