@@ -13,8 +13,9 @@ import io
 import json
 import multiprocessing
 import os
+import signal
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,6 +29,10 @@ Report = Callable[[int, int, dict], None]  # (runs done, runs in all, the finish
 class BatchResult:
     folder: Path
     rows: list[dict]
+
+    @property
+    def interrupted(self) -> bool:
+        return any(r["status"] in ("interrupted", "not-run") for r in self.rows)
 
     @property
     def failed(self) -> list[dict]:
@@ -49,41 +54,99 @@ def run_experiment(
     workers: int | None = None,
     report: Report | None = None,
     command: list[str] | None = None,
+    should_stop: Callable[[], bool] = lambda: False,
 ) -> BatchResult:
-    """Simulate every run of ``experiment`` into ``out_dir/<name>/`` and write the index."""
+    """Simulate every run of ``experiment`` into ``out_dir/<name>/`` and write the index.
+
+    When ``should_stop()`` turns true (Ctrl-C, SIGTERM), the running runs finish their files
+    as ``interrupted``, the runs not started are listed as ``not-run``, and the index is
+    still written.
+    """
     folder = Path(out_dir) / experiment.name
     folder.mkdir(parents=True, exist_ok=True)
     planned = list(experiment.runs)
     rows: list[dict | None] = [None] * len(planned)
     workers = workers or workers_for(len(planned))
     done = 0
+
+    def finished(i: int, row: dict) -> None:
+        nonlocal done
+        rows[i] = row
+        done += 1
+        if report:
+            report(done, len(planned), row)
+
     if workers == 1:
         for i, run in enumerate(planned):
-            rows[i] = run_planned(run, str(folder), command)
-            done += 1
-            if report:
-                report(done, len(planned), rows[i])
+            if should_stop():
+                break
+            finished(i, run_planned(run, str(folder), command, should_stop))
     else:
         context = multiprocessing.get_context("fork")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        stop = context.Event()
+        with ProcessPoolExecutor(
+            max_workers=workers, mp_context=context, initializer=_init_worker, initargs=(stop,)
+        ) as pool:
             futures = {
                 pool.submit(run_planned, run, str(folder), command): i
                 for i, run in enumerate(planned)
             }
-            for future in as_completed(futures):
-                rows[futures[future]] = future.result()
-                done += 1
-                if report:
-                    report(done, len(planned), rows[futures[future]])
-    finished = [row for row in rows if row is not None]
-    write_index(folder, experiment, finished)
-    return BatchResult(folder, finished)
+            pending = set(futures)
+            while pending:
+                ready, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
+                for future in ready:
+                    if not future.cancelled():
+                        finished(futures[future], future.result())
+                if should_stop() and not stop.is_set():
+                    stop.set()  # running runs finish their files as interrupted
+                    for future in pending:
+                        future.cancel()
+    for i, run in enumerate(planned):
+        if rows[i] is None:
+            rows[i] = {
+                "file": "",
+                "variant": run.variant,
+                "overrides": run.overrides,
+                "status": "not-run",
+                "t_end": 0.0,
+                "checks_passed": False,
+                "checks": [],
+                "metrics": {},
+            }
+    write_index(folder, experiment, rows)
+    return BatchResult(folder, rows)
 
 
-def run_planned(run: PlannedRun, folder: str, command: list[str] | None) -> dict:
-    """One run in a worker; returns its index row (plain data, so it crosses processes)."""
+_WORKER_STOP = None  # the parent's stop Event, in a worker process
+
+
+def _init_worker(stop) -> None:
+    """In each worker: the parent decides about Ctrl-C; the worker watches its Event."""
+    global _WORKER_STOP
+    _WORKER_STOP = stop
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+
+
+def worker_stop() -> Callable[[], bool] | None:
+    """In a worker process: whether the parent asked the runs to stop."""
+    return _WORKER_STOP.is_set if _WORKER_STOP is not None else None
+
+
+def run_planned(
+    run: PlannedRun,
+    folder: str,
+    command: list[str] | None,
+    should_stop: Callable[[], bool] | None = None,
+) -> dict:
+    """One run (in a worker, or inline); returns its index row (plain data, crosses processes)."""
+    should_stop = should_stop or worker_stop()
     result = run_spec(
-        run.loaded, Path(folder) / f"{run.stem}.mcap", variant=run.variant, command=command
+        run.loaded,
+        Path(folder) / f"{run.stem}.mcap",
+        variant=run.variant,
+        command=command,
+        should_stop=should_stop,
     )
     return index_row(run, result.path.name, result.summary)
 

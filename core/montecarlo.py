@@ -14,13 +14,21 @@ from __future__ import annotations
 import json
 import multiprocessing
 import os
-from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
 import numpy as np
 
-from .batch import BatchResult, Report, index_row, workers_for, write_index
+from .batch import (
+    BatchResult,
+    Report,
+    _init_worker,
+    index_row,
+    worker_stop,
+    workers_for,
+    write_index,
+)
 from .errors import SpecError
 from .experiment import Experiment, PlannedRun
 from .mcap_out import ChannelDef, RunWriter
@@ -55,7 +63,11 @@ def run_monte_carlo(
     workers: int | None = None,
     report: Report | None = None,
     command: list[str] | None = None,
+    should_stop: Callable[[], bool] = lambda: False,
 ) -> BatchResult:
+    """Run the Monte Carlo; if ``should_stop()`` turns true, the batches not started are
+    dropped, no statistics file is written (they would not be over N runs) and the index
+    lists what ran."""
     mc = experiment.monte_carlo
     runs = list(experiment.runs)
     folder = Path(out_dir) / experiment.name
@@ -95,15 +107,29 @@ def run_monte_carlo(
     args = [(batch, str(folder), mc.keep, signals, command) for batch in batches]
     if workers == 1:
         for a in args:
+            if should_stop():
+                break
             collect(_simulate_batch(*a))
     else:
         context = multiprocessing.get_context("fork")
-        with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            for future in as_completed([pool.submit(_simulate_batch, *a) for a in args]):
-                collect(future.result())
+        stop = context.Event()
+        with ProcessPoolExecutor(
+            max_workers=workers, mp_context=context, initializer=_init_worker, initargs=(stop,)
+        ) as pool:
+            pending = {pool.submit(_simulate_batch, *a) for a in args}
+            while pending:
+                ready, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
+                for future in ready:
+                    if not future.cancelled():
+                        collect(future.result())
+                if should_stop() and not stop.is_set():
+                    stop.set()
+                    for future in pending:
+                        future.cancel()
     finished = [row for row in rows if row is not None]
-    stats_file = folder / f"{experiment.name}-mc.mcap"
-    write_statistics(stats_file, experiment, values, signals, grid.tick_ns, finished, command)
+    if len(finished) == len(runs):
+        stats_file = folder / f"{experiment.name}-mc.mcap"
+        write_statistics(stats_file, experiment, values, signals, grid.tick_ns, finished, command)
     write_index(folder, experiment, finished)
     return BatchResult(folder, finished)
 
@@ -119,6 +145,7 @@ def _simulate_batch(batch: list[PlannedRun], folder: str, keep: int, signals, co
             path,
             variant=run.variant,
             command=command,
+            should_stop=worker_stop(),
             on_block=lambda first, rows, series=series: series.append(rows[:, columns].copy()),
         )
         row = index_row(run, path.name if path else "", result.summary)

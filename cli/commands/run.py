@@ -104,11 +104,19 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
         )
 
     command = ["diffobs", *sys.argv[1:]]
-    if experiment.monte_carlo is not None:
-        result = run_monte_carlo(experiment, out_dir, report=report, command=command)
-    else:
-        result = run_experiment(experiment, out_dir, report=report, command=command)
+    stop = _StopOnSignal()
+    with stop:
+        if experiment.monte_carlo is not None:
+            result = run_monte_carlo(
+                experiment, out_dir, report=report, command=command, should_stop=stop.requested
+            )
+        else:
+            result = run_experiment(
+                experiment, out_dir, report=report, command=command, should_stop=stop.requested
+            )
     for row in result.failed:
+        if row["status"] == "not-run":
+            continue
         if row["status"] != "ok":
             click.echo(f"Error: {row['file']} {row['status']} at t = {row['t_end']:g} s", err=True)
         for check in row["checks"]:
@@ -119,6 +127,8 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
             f"{len(result.rows)} runs, {len(result.failed)} failed -> {result.folder}/ "
             "(index.json, index.csv)"
         )
+    if stop.signum is not None:
+        sys.exit(EXIT_SIGNAL.get(stop.signum, 130))
     sys.exit(result.exit_code)
 
 

@@ -187,3 +187,29 @@ def test_without_source_date_epoch_only_provenance_differs(tmp_path):
         "created",
         "created_ns",
     }
+
+
+def test_sigint_stops_an_experiment_and_keeps_its_index(tmp_path):
+    spec = tmp_path / "big.yaml"
+    spec.write_text(
+        f"extends: {EXPERIMENTS / 'ablations.yaml'}\nname: big\nduration: 300\nchecks: []\n",
+        encoding="utf-8",
+    )
+    proc = subprocess.Popen(
+        [str(DIFFOBS), "run", str(spec), "--out-dir", str(tmp_path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    _wait_for_data(tmp_path / "big" / "base.mcap.part", proc)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and "Traceback" not in stderr, stderr
+    index = json.loads((tmp_path / "big" / "index.json").read_text())
+    statuses = [r["status"] for r in index["runs"]]
+    assert len(statuses) == 7 and set(statuses) <= {"interrupted", "not-run"}, statuses
+    assert statuses[0] == "interrupted"
+    for row in index["runs"]:
+        if row["file"]:
+            assert open_run(tmp_path / "big" / row["file"]).truncated is None  # whole files
+    assert not list((tmp_path / "big").glob("*.part"))
