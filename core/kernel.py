@@ -13,19 +13,31 @@ the noise-free run is exactly the paper's continuous-time system.
 measured signal m ∈ {x_m, y_m, θ_m} goes through a first-order low-pass, q̇ = ω_c·(m − q),
 whose output ω_c·(m − q) is the derivative estimate ṁ̂; then v̂ = φ(θ_m)ᵀ(ẋ̂, ẏ̂) and
 ω̂ = θ̇̂_m. Its filter states sit in the v_I, ω_I, θ̂ slots (q_x, q_y, q_θ) and r_v stays 1.
+
+The hot loop is written for speed without changing the arithmetic beyond rounding (the
+results move by ≤ 6e-14 from the straightforward version's; tests/bench measures the speed):
+
+- the parameters are read once per block into :class:`Model`, a named tuple of scalars;
+- the state is a 9-tuple and every stage returns one, so nothing is allocated per step;
+- numba inlines :func:`rhs` and :func:`rk4_step` into :func:`run_ticks` (``inline=
+  "always"``: LLVM does not, and a call passes all of ``Model``); LLVM inlines the rest;
+- each stage computes cos, sin of θ and θ̂ once, and those of θ_m = θ + n_θ by the angle
+  sum from cos n_θ, sin n_θ, computed once per noise draw (exact when n_θ = 0);
+- each tanh is computed once per stage (the controller's friction compensation of
+  output-feedback reuses the observer's tanh(α̂1·v̂), tanh(α̂2·ω̂)), by :func:`tanh`.
 """
 
 from __future__ import annotations
 
 import math
-
-import numpy as np
+from collections import namedtuple
 
 from .params import (  # packed (ruff I001 off for this file): the kernel uses them all
     A1, A3, ALPHA1, ALPHA2, COULOMB, CTRL_KIND, DV, DW, EXC_A, EXC_PHI, EXC_W,
     FINITE_DIFFERENCE, FRIC_COMP, FV1, FV2, FW1, FW2, HALF_AXLE, INERTIA, KC, KI, KX, LAMBDA5,
-    MASS, N_STATE, OALPHA1, OALPHA2, OBS_KIND, OFV1, OFV2, OFW1, OFW2, POSITION_FEEDBACK, PV,
-    PW, RV, SCALING, STATE_FEEDBACK, TH, THD, THH, VI, W_C, WHEEL_R, WI, XD, YD, V, W, X, Y,
+    MASS, N_STATE, OALPHA1, OALPHA2, OBS_KIND, OFV1, OFV2, OFW1, OFW2, OUTPUT_FEEDBACK,
+    POSITION_FEEDBACK, PV, PW, SCALING, STATE_FEEDBACK, TH, THD, THH, VI, W_C, WHEEL_R, WI,
+    XD, YD, V, W, X, Y,
 )  # fmt: skip
 from .signals import N_COLUMNS
 
@@ -36,39 +48,125 @@ if _PLAIN:
     def jit(function):
         return function
 
+    jit_inline = jit
+
 else:
     from numba import njit
 
-    jit = njit(cache=True)
+    # boundscheck off (numba's default, stated); the "numpy" error model drops the
+    # zero-divisor checks, which no divisor here needs: steps_per_draw ≥ 1, the robot's R > 0
+    # (spec), e^{2|x|} + 1 > 1, and r_v ≥ 1 in z_v = v̄/r_v (eq. 22 from r_v(0) > 1, or held).
+    jit = njit(cache=True, error_model="numpy", boundscheck=False)
+    jit_inline = njit(cache=True, error_model="numpy", boundscheck=False, inline="always")
 
 # A state entry beyond this (or NaN/inf) stops the run as diverged. 1e9 is far beyond any
 # physical value of the paper's robot (metres, rad, m/s, rad/s) yet far below overflow.
 DIVERGENCE_BOUND = 1e9
 
+# The spec's numbers as the kernel reads them (params.py for their meaning); the switches
+# are booleans. tanh_u: the controller's friction compensation needs tanh(α̂1·v̂), tanh(α̂2·ω̂)
+# (output-feedback); tanh_rhs: a stage needs them (tanh_u, or the observer's Coulomb terms).
+Model = namedtuple(
+    "Model",
+    (
+        "mass", "inertia", "wheel_r", "half_axle",  # robot
+        "fv1", "fv2", "alpha1", "fw1", "fw2", "alpha2",  # plant friction
+        "a1", "a3", "lambda5", "coulomb", "scaling",  # observer
+        "ofv1", "ofv2", "oalpha1", "ofw1", "ofw2", "oalpha2",  # observer's friction belief
+        "ctrl_kind", "kx", "kc", "x_d", "y_d", "theta_d",  # controller
+        "p_v", "d_v", "p_w", "d_w", "k_i", "exc_a", "exc_w", "exc_phi", "fric_comp",
+        "fd", "w_c",  # finite-difference baseline
+        "tanh_u", "tanh_rhs",
+    ),
+)  # fmt: skip
+
 
 @jit
-def measure(s, nz, p):
+def model(p):
+    """The :class:`Model` of the parameter vector ``p`` (``params.pack_params``)."""
+    fd = p[OBS_KIND] == FINITE_DIFFERENCE
+    coulomb = p[COULOMB] != 0.0
+    fric_comp = p[FRIC_COMP] != 0.0
+    tanh_u = fric_comp and p[CTRL_KIND] == OUTPUT_FEEDBACK
+    tanh_rhs = tanh_u or (coulomb and not fd)
+    return Model(
+        p[MASS], p[INERTIA], p[WHEEL_R], p[HALF_AXLE],
+        p[FV1], p[FV2], p[ALPHA1], p[FW1], p[FW2], p[ALPHA2],
+        p[A1], p[A3], p[LAMBDA5], coulomb, p[SCALING] != 0.0,
+        p[OFV1], p[OFV2], p[OALPHA1], p[OFW1], p[OFW2], p[OALPHA2],
+        p[CTRL_KIND], p[KX], p[KC], p[XD], p[YD], p[THD],
+        p[PV], p[DV], p[PW], p[DW], p[KI], p[EXC_A], p[EXC_W], p[EXC_PHI], fric_comp,
+        fd, p[W_C],
+        tanh_u, tanh_rhs,
+    )  # fmt: skip
+
+
+@jit
+def tanh(x):
+    """tanh x: ``math.tanh`` below |x| = 1, and from there glibc's own formula (s_tanh.c),
+    1 − 2/(expm1(2|x|) + 2) with x's sign, written 1 − 2/(exp(2|x|) + 1).
+
+    The two are equal but for the rounding of the sum: against the exact tanh both err by
+    at most 1 ulp (measured on 4·10⁵ arguments in 1 ≤ |x| < 400, where they differ by
+    1 ulp in 0.12 % of them). exp costs half of what expm1 does on such arguments (3.6 against
+    8.1 ns here), and they are common: over paper_open_loop, α̂·v̂ and α̂·ω̂ lie there 93 % of
+    the time with the noise, α·v and α·ω 37 % (α = 110-120); the kernel's step went from 0.27
+    to 0.19 µs. From |x| = 22 on the result is ±1, as glibc returns (exp would overflow in
+    plain Python); NaN fails both tests and stays NaN.
+    """
+    a = abs(x)
+    if a < 1.0:
+        return math.tanh(x)
+    if a >= 22.0:
+        return math.copysign(1.0, x)
+    return math.copysign(1.0 - 2.0 / (math.exp(2.0 * a) + 1.0), x)
+
+
+@jit
+def angles(s, c_n, s_n, q):
+    """cos, sin of θ, θ̂ and θ_m = θ + n_θ, from four calls: θ_m's by the angle sum with the
+    held c_n = cos n_θ, s_n = sin n_θ. θ̂'s are 0 for finite-difference (the slot is q_θ)."""
+    c_th = math.cos(s[TH])
+    s_th = math.sin(s[TH])
+    c_m = c_th * c_n - s_th * s_n
+    s_m = s_th * c_n + c_th * s_n
+    if q.fd:
+        return c_th, s_th, 0.0, 0.0, c_m, s_m
+    return c_th, s_th, math.cos(s[THH]), math.sin(s[THH]), c_m, s_m
+
+
+@jit
+def measure(s, n, c_h, s_h, c_m, s_m, q):
     """z_m, θ_m and the estimates v̂ = v_I + a3·z_mᵀφ(θ̂), ω̂ = ω_I + a1·θ_m (eqs. 6, 11).
 
     finite-difference: v̂ = φ(θ_m)ᵀ·ω_c·(z_m − q_z), ω̂ = ω_c·(θ_m − q_θ).
     """
-    x_m = s[X] + nz[0]
-    y_m = s[Y] + nz[1]
-    th_m = s[TH] + nz[2]
-    if p[OBS_KIND] == FINITE_DIFFERENCE:
-        dx_m = p[W_C] * (x_m - s[VI])
-        dy_m = p[W_C] * (y_m - s[WI])
-        v_hat = math.cos(th_m) * dx_m + math.sin(th_m) * dy_m
-        w_hat = p[W_C] * (th_m - s[THH])
+    x_m = s[X] + n[0]
+    y_m = s[Y] + n[1]
+    th_m = s[TH] + n[2]
+    if q.fd:
+        dx_m = q.w_c * (x_m - s[VI])
+        dy_m = q.w_c * (y_m - s[WI])
+        v_hat = c_m * dx_m + s_m * dy_m
+        w_hat = q.w_c * (th_m - s[THH])
         return x_m, y_m, th_m, v_hat, w_hat
-    v_hat = s[VI] + p[A3] * (x_m * math.cos(s[THH]) + y_m * math.sin(s[THH]))
-    w_hat = s[WI] + p[A1] * th_m
+    v_hat = s[VI] + q.a3 * (x_m * c_h + y_m * s_h)
+    w_hat = s[WI] + q.a1 * th_m
     return x_m, y_m, th_m, v_hat, w_hat
 
 
 @jit
-def control(t, s, x_m, y_m, th_m, v_hat, w_hat, p):
-    """u = (u1, u2) of the spec's controller.
+def hat_tanh(v_hat, w_hat, needed, q):
+    """tanh(α̂1·v̂), tanh(α̂2·ω̂) if ``needed`` (``q.tanh_rhs`` or ``q.tanh_u``), else 0."""
+    if needed:
+        return tanh(q.oalpha1 * v_hat), tanh(q.oalpha2 * w_hat)
+    return 0.0, 0.0
+
+
+@jit
+def control(t, s, x_m, y_m, th_m, c_m, s_m, v_hat, w_hat, tv_hat, tw_hat, q):
+    """u = (u1, u2) of the spec's controller; c_m, s_m = cos θ_m, sin θ_m and tv_hat, tw_hat
+    = tanh(α̂1·v̂), tanh(α̂2·ω̂) (:func:`hat_tanh`).
 
     position-feedback (IV-A): u1 = −kx·φ(θ_m)ᵀz_m, u2 = −kc·θ_m.
     output-feedback (eq. 30) with v̂, ω̂; state-feedback (eq. 29) with the true v, ω:
@@ -77,150 +175,172 @@ def control(t, s, x_m, y_m, th_m, v_hat, w_hat, p):
     with z̃ = z_m − z_d, θ̃ = θ_m − θ_d, f(t) = A·sin(ω_e·t + φ) and the bracketed friction
     compensation taken from the observer's friction belief.
     """
-    c_m = math.cos(th_m)
-    s_m = math.sin(th_m)
-    if p[CTRL_KIND] == POSITION_FEEDBACK:
-        return -p[KX] * (c_m * x_m + s_m * y_m), -p[KC] * th_m
-    if p[CTRL_KIND] == STATE_FEEDBACK:
+    if q.ctrl_kind == POSITION_FEEDBACK:
+        return -q.kx * (c_m * x_m + s_m * y_m), -q.kc * th_m
+    if q.ctrl_kind == STATE_FEEDBACK:
         v_c = s[V]
         w_c = s[W]
     else:
         v_c = v_hat
         w_c = w_hat
-    ex = x_m - p[XD]
-    ey = y_m - p[YD]
-    f_t = p[EXC_A] * math.sin(p[EXC_W] * t + p[EXC_PHI])
-    u1 = -p[PV] * (c_m * ex + s_m * ey) - p[DV] * v_c
-    u2 = -p[PW] * (th_m - p[THD]) - p[DW] * w_c + p[KI] * f_t * (-s_m * ex + c_m * ey)
-    if p[FRIC_COMP] != 0.0:
-        u1 += p[OFV1] * v_c + p[OFV2] * math.tanh(p[OALPHA1] * v_c)
-        u2 += p[OFW1] * w_c + p[OFW2] * math.tanh(p[OALPHA2] * w_c)
+    ex = x_m - q.x_d
+    ey = y_m - q.y_d
+    f_t = q.exc_a * math.sin(q.exc_w * t + q.exc_phi)
+    u1 = -q.p_v * (c_m * ex + s_m * ey) - q.d_v * v_c
+    u2 = -q.p_w * (th_m - q.theta_d) - q.d_w * w_c + q.k_i * f_t * (-s_m * ex + c_m * ey)
+    if q.fric_comp:
+        if q.ctrl_kind == STATE_FEEDBACK:
+            tv_hat = tanh(q.oalpha1 * v_c)  # here tanh of the true v, ω
+            tw_hat = tanh(q.oalpha2 * w_c)
+        u1 += q.ofv1 * v_c + q.ofv2 * tv_hat
+        u2 += q.ofw1 * w_c + q.ofw2 * tw_hat
     return u1, u2
 
 
-@jit
-def rhs(t, s, nz, p, ds):
-    """ds = ṡ for the nine states x, y, θ, v, ω, v_I, ω_I, θ̂, r_v (q_x, q_y, q_θ, 1 for
-    finite-difference)."""
-    x_m, y_m, th_m, v_hat, w_hat = measure(s, nz, p)
-    u1, u2 = control(t, s, x_m, y_m, th_m, v_hat, w_hat, p)
-    v = s[V]
-    w = s[W]
+@jit_inline
+def rhs(t, s, n, c_n, s_n, q):
+    """ṡ for the nine states x, y, θ, v, ω, v_I, ω_I, θ̂, r_v (q_x, q_y, q_θ, 1 for
+    finite-difference), as a tuple; n is the held noise row, c_n, s_n = cos n_θ, sin n_θ."""
+    _, _, _, v, w, v_i, w_i, th_h, r_v = s
+    c_th, s_th, c_h, s_h, c_m, s_m = angles(s, c_n, s_n, q)
+    x_m, y_m, th_m, v_hat, w_hat = measure(s, n, c_h, s_h, c_m, s_m, q)
+    tv_hat, tw_hat = hat_tanh(v_hat, w_hat, q.tanh_rhs, q)
+    u1, u2 = control(t, s, x_m, y_m, th_m, c_m, s_m, v_hat, w_hat, tv_hat, tw_hat, q)
     # Plant, eqs. (3)-(4).
-    ds[X] = math.cos(s[TH]) * v
-    ds[Y] = math.sin(s[TH]) * v
-    ds[TH] = w
-    ds[V] = u1 - p[FV1] * v - p[FV2] * math.tanh(p[ALPHA1] * v)
-    ds[W] = u2 - p[FW1] * w - p[FW2] * math.tanh(p[ALPHA2] * w)
-    if p[OBS_KIND] == FINITE_DIFFERENCE:
+    dx = c_th * v
+    dy = s_th * v
+    dv = u1 - q.fv1 * v - q.fv2 * tanh(q.alpha1 * v)
+    dw = u2 - q.fw1 * w - q.fw2 * tanh(q.alpha2 * w)
+    if q.fd:
         # The low-pass of each measured signal, q̇ = ω_c·(m − q); r_v is held at 1.
-        ds[VI] = p[W_C] * (x_m - s[VI])
-        ds[WI] = p[W_C] * (y_m - s[WI])
-        ds[THH] = p[W_C] * (th_m - s[THH])
-        ds[RV] = 0.0
-        return
+        return (
+            dx, dy, w, dv, dw,
+            q.w_c * (x_m - v_i), q.w_c * (y_m - w_i), q.w_c * (th_m - th_h), 0.0,
+        )  # fmt: skip
     # Observer, eqs. (8)-(10), (12), (22), fed only z_m, θ_m. φ⊥ is exactly dφ/dθ (eq. 18
     # needs it; the paper's "any orthogonal vector" is a slip).
-    c_h = math.cos(s[THH])
-    s_h = math.sin(s[THH])
-    th_bar = s[THH] - th_m
-    r_v = s[RV]
+    th_bar = th_h - th_m
     r_bar = r_v - 1.0
-    k_a = p[LAMBDA5] + 0.5 + 2.0 * p[A3] * r_bar * r_v
+    k_a = q.lambda5 + 0.5 + 2.0 * q.a3 * r_bar * r_v
     th_hat_dot = w_hat - k_a * th_bar
-    f_v = p[OFV1] * v_hat
-    f_w = p[OFW1] * w_hat
-    if p[COULOMB] != 0.0:
-        f_v += p[OFV2] * math.tanh(p[OALPHA1] * v_hat)
-        f_w += p[OFW2] * math.tanh(p[OALPHA2] * w_hat)
-    phi_dot_phi_m = c_h * math.cos(th_m) + s_h * math.sin(th_m)
-    ds[VI] = -p[A3] * (-s_h * x_m + c_h * y_m) * th_hat_dot - p[A3] * phi_dot_phi_m * v_hat
-    ds[VI] += u1 - f_v
-    ds[WI] = -p[A1] * w_hat + u2 - f_w
-    ds[THH] = th_hat_dot
-    if p[SCALING] != 0.0:
-        ds[RV] = -(p[A3] / 4.0) * r_bar + 2.0 * p[A3] * r_v * th_bar * th_bar
+    f_v = q.ofv1 * v_hat
+    f_w = q.ofw1 * w_hat
+    if q.coulomb:
+        f_v += q.ofv2 * tv_hat
+        f_w += q.ofw2 * tw_hat
+    phi_dot_phi_m = c_h * c_m + s_h * s_m
+    dv_i = -q.a3 * (-s_h * x_m + c_h * y_m) * th_hat_dot - q.a3 * phi_dot_phi_m * v_hat
+    dv_i += u1 - f_v
+    dw_i = -q.a1 * w_hat + u2 - f_w
+    if q.scaling:
+        dr_v = -(q.a3 / 4.0) * r_bar + 2.0 * q.a3 * r_v * th_bar * th_bar
     else:
-        ds[RV] = 0.0
+        dr_v = 0.0
+    return dx, dy, w, dv, dw, dv_i, dw_i, th_hat_dot, dr_v
 
 
 @jit
-def outputs(t, s, nz, p, row):
-    """Fill one log row (``signals.COLUMNS`` order) from the state at time t.
+def outputs(t, s, n, c_n, s_n, q, out, i):
+    """Fill log row ``out[i]`` (``signals.COLUMNS`` order) from the state at time t.
 
     For finite-difference the observer-only columns hold what their slots hold (theta_hat
     is q_θ, v_I and omega_I are q_x, q_y, r_v is 1) and the errors built on them follow.
     """
-    x_m, y_m, th_m, v_hat, w_hat = measure(s, nz, p)
-    u1, u2 = control(t, s, x_m, y_m, th_m, v_hat, w_hat, p)
-    v_bar = v_hat - s[V]
-    w_bar = w_hat - s[W]
-    th_bar = s[THH] - s[TH]
-    r_bar = s[RV] - 1.0
-    z_v = v_bar / s[RV]
+    x, y, th, v, w, v_i, w_i, th_h, r_v = s
+    _, _, c_h, s_h, c_m, s_m = angles(s, c_n, s_n, q)
+    x_m, y_m, th_m, v_hat, w_hat = measure(s, n, c_h, s_h, c_m, s_m, q)
+    tv_hat, tw_hat = hat_tanh(v_hat, w_hat, q.tanh_u, q)  # the controller's only
+    u1, u2 = control(t, s, x_m, y_m, th_m, c_m, s_m, v_hat, w_hat, tv_hat, tw_hat, q)
+    v_bar = v_hat - v
+    w_bar = w_hat - w
+    th_bar = th_h - th
+    r_bar = r_v - 1.0
+    z_v = v_bar / r_v
     # τ = B⁻¹·M·u with B = (1/r)[[1, 1], [2R, −2R]] (eq. 2).
-    half_m_u1 = 0.5 * p[MASS] * u1
-    i_u2 = p[INERTIA] * u2 / (4.0 * p[HALF_AXLE])
-    row[0] = t
-    row[1] = s[X]
-    row[2] = s[Y]
-    row[3] = s[TH]
-    row[4] = s[V]
-    row[5] = s[W]
-    row[6] = x_m
-    row[7] = y_m
-    row[8] = th_m
-    row[9] = nz[0]
-    row[10] = nz[1]
-    row[11] = nz[2]
-    row[12] = v_hat
-    row[13] = w_hat
-    row[14] = s[THH]
-    row[15] = s[RV]
-    row[16] = s[VI]
-    row[17] = s[WI]
-    row[18] = v_bar
-    row[19] = w_bar
-    row[20] = th_bar
-    row[21] = r_bar
-    row[22] = z_v
+    half_m_u1 = 0.5 * q.mass * u1
+    i_u2 = q.inertia * u2 / (4.0 * q.half_axle)
+    out[i, 0] = t
+    out[i, 1] = x
+    out[i, 2] = y
+    out[i, 3] = th
+    out[i, 4] = v
+    out[i, 5] = w
+    out[i, 6] = x_m
+    out[i, 7] = y_m
+    out[i, 8] = th_m
+    out[i, 9] = n[0]
+    out[i, 10] = n[1]
+    out[i, 11] = n[2]
+    out[i, 12] = v_hat
+    out[i, 13] = w_hat
+    out[i, 14] = th_h
+    out[i, 15] = r_v
+    out[i, 16] = v_i
+    out[i, 17] = w_i
+    out[i, 18] = v_bar
+    out[i, 19] = w_bar
+    out[i, 20] = th_bar
+    out[i, 21] = r_bar
+    out[i, 22] = z_v
     # Eq. (25), with the plant's α1, α2.
-    row[23] = 0.5 * (p[ALPHA2] * w_bar**2 + p[ALPHA1] * z_v**2 + th_bar**2 + r_bar**2)
-    row[24] = u1
-    row[25] = u2
-    row[26] = p[WHEEL_R] * (half_m_u1 + i_u2)
-    row[27] = p[WHEEL_R] * (half_m_u1 - i_u2)
-    row[28] = s[X] - p[XD]
-    row[29] = s[Y] - p[YD]
-    row[30] = s[TH] - p[THD]
+    out[i, 23] = 0.5 * (q.alpha2 * w_bar**2 + q.alpha1 * z_v**2 + th_bar**2 + r_bar**2)
+    out[i, 24] = u1
+    out[i, 25] = u2
+    out[i, 26] = q.wheel_r * (half_m_u1 + i_u2)
+    out[i, 27] = q.wheel_r * (half_m_u1 - i_u2)
+    out[i, 28] = x - q.x_d
+    out[i, 29] = y - q.y_d
+    out[i, 30] = th - q.theta_d
 
 
 @jit
-def rk4_step(t, dt, s, nz, p, k1, k2, k3, k4, tmp):
-    """One classic RK4 step of length dt from time t, in place; the noise is held."""
-    rhs(t, s, nz, p, k1)
-    for i in range(N_STATE):
-        tmp[i] = s[i] + 0.5 * dt * k1[i]
-    rhs(t + 0.5 * dt, tmp, nz, p, k2)
-    for i in range(N_STATE):
-        tmp[i] = s[i] + 0.5 * dt * k2[i]
-    rhs(t + 0.5 * dt, tmp, nz, p, k3)
-    for i in range(N_STATE):
-        tmp[i] = s[i] + dt * k3[i]
-    rhs(t + dt, tmp, nz, p, k4)
-    for i in range(N_STATE):
-        s[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+def _axpy(s, h, k):
+    """s + h·k for 9-tuples."""
+    return (
+        s[0] + h * k[0], s[1] + h * k[1], s[2] + h * k[2],
+        s[3] + h * k[3], s[4] + h * k[4], s[5] + h * k[5],
+        s[6] + h * k[6], s[7] + h * k[7], s[8] + h * k[8],
+    )  # fmt: skip
+
+
+@jit_inline
+def rk4_step(t, dt, s, n, c_n, s_n, q):
+    """One classic RK4 step of length dt from time t; the noise is held. Returns s(t + dt)."""
+    h = 0.5 * dt
+    k1 = rhs(t, s, n, c_n, s_n, q)
+    k2 = rhs(t + h, _axpy(s, h, k1), n, c_n, s_n, q)
+    k3 = rhs(t + h, _axpy(s, h, k2), n, c_n, s_n, q)
+    k4 = rhs(t + dt, _axpy(s, dt, k3), n, c_n, s_n, q)
+    sixth = dt / 6.0
+    return (
+        s[0] + sixth * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+        s[1] + sixth * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+        s[2] + sixth * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+        s[3] + sixth * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]),
+        s[4] + sixth * (k1[4] + 2.0 * k2[4] + 2.0 * k3[4] + k4[4]),
+        s[5] + sixth * (k1[5] + 2.0 * k2[5] + 2.0 * k3[5] + k4[5]),
+        s[6] + sixth * (k1[6] + 2.0 * k2[6] + 2.0 * k3[6] + k4[6]),
+        s[7] + sixth * (k1[7] + 2.0 * k2[7] + 2.0 * k3[7] + k4[7]),
+        s[8] + sixth * (k1[8] + 2.0 * k2[8] + 2.0 * k3[8] + k4[8]),
+    )
 
 
 @jit
-def _healthy(s, row):
-    for i in range(N_STATE):
-        if not abs(s[i]) <= DIVERGENCE_BOUND:  # also catches NaN
+def _healthy(s, out, i):
+    for j in range(N_STATE):
+        if not abs(s[j]) <= DIVERGENCE_BOUND:  # also catches NaN
             return False
-    for i in range(N_COLUMNS):
-        if not math.isfinite(row[i]):
+    for j in range(N_COLUMNS):
+        if not math.isfinite(out[i, j]):
             return False
     return True
+
+
+@jit
+def _store(s, state):
+    """Write the 9-tuple ``state`` back into the array ``s``."""
+    for j in range(N_STATE):
+        s[j] = state[j]
 
 
 @jit
@@ -232,23 +352,32 @@ def run_ticks(s, k0, n_ticks, steps_per_tick, last_step, dt_ns, p, noise, steps_
     logged ``t`` is the correctly rounded decimal time (0.0003, not 0.00030000000000000003).
     Step k holds noise row ``noise[k // steps_per_draw - j0]``.
     Returns the number of rows recorded; fewer than ``n_ticks`` means the state diverged
-    (non-finite or beyond ``DIVERGENCE_BOUND``) and ``s`` holds the offending state.
+    (non-finite or beyond ``DIVERGENCE_BOUND``) and ``s`` holds the offending state. ``s``
+    holds the state reached in every case.
     """
-    k1 = np.empty(N_STATE)
-    k2 = np.empty(N_STATE)
-    k3 = np.empty(N_STATE)
-    k4 = np.empty(N_STATE)
-    tmp = np.empty(N_STATE)
+    q = model(p)
     dt = dt_ns / 1e9
+    state = (s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8])
     for i in range(n_ticks):
         k = k0 + i * steps_per_tick
-        outputs(k * dt_ns / 1e9, s, noise[k // steps_per_draw - j0], p, out[i])
-        if not _healthy(s, out[i]):
+        j = k // steps_per_draw - j0
+        n = (noise[j, 0], noise[j, 1], noise[j, 2])
+        c_n = math.cos(n[2])
+        s_n = math.sin(n[2])
+        outputs(k * dt_ns / 1e9, state, n, c_n, s_n, q, out, i)
+        if not _healthy(state, out, i):
+            _store(s, state)
             return i
         if k >= last_step:
+            _store(s, state)
             return i + 1
-        for m in range(steps_per_tick):
-            step = k + m
-            nz = noise[step // steps_per_draw - j0]
-            rk4_step(step * dt_ns / 1e9, dt, s, nz, p, k1, k2, k3, k4, tmp)
+        for step in range(k, k + steps_per_tick):
+            j_step = step // steps_per_draw - j0
+            if j_step != j:  # a new noise draw
+                j = j_step
+                n = (noise[j, 0], noise[j, 1], noise[j, 2])
+                c_n = math.cos(n[2])
+                s_n = math.sin(n[2])
+            state = rk4_step(step * dt_ns / 1e9, dt, state, n, c_n, s_n, q)
+    _store(s, state)
     return n_ticks

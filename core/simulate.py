@@ -46,35 +46,39 @@ class Simulation:
         return max(self.ticks_done - 1, 0) * self.grid.tick_ns / 1e9
 
     def __iter__(self) -> Iterator[tuple[int, np.ndarray]]:
-        kernel = self.kernel or compiled_kernel()
+        run_ticks = (self.kernel or compiled_kernel()).run_ticks
         g = self.grid
+        # The grid as plain ints, read once: the loop below runs once per block.
+        n_ticks, n_steps, dt_ns = g.n_ticks, g.n_steps, g.dt_ns
+        steps_per_tick, steps_per_draw = g.steps_per_tick, g.steps_per_draw
         p = pack_params(self.spec)
         noise = NoiseSource(self.spec.noise, self.spec.seed)
         buffer = np.empty((self.block_ticks, N_COLUMNS))
+        start_filter = self.spec.observer.kind == "finite-difference"
         self.status = "running"
-        while self.ticks_done < g.n_ticks:
+        while self.ticks_done < n_ticks:
             if self.should_stop():
                 self.status = "interrupted"
                 return
-            n = min(self.block_ticks, g.n_ticks - self.ticks_done)
-            k0 = self.ticks_done * g.steps_per_tick
-            k_end = min(k0 + n * g.steps_per_tick, g.n_steps)
-            j0 = k0 // g.steps_per_draw
-            draws = noise.window(j0, k_end // g.steps_per_draw)
-            if k0 == 0 and self.spec.observer.kind == "finite-difference":
+            n = min(self.block_ticks, n_ticks - self.ticks_done)
+            k0 = self.ticks_done * steps_per_tick
+            k_end = min(k0 + n * steps_per_tick, n_steps)
+            j0 = k0 // steps_per_draw
+            draws = noise.window(j0, k_end // steps_per_draw)
+            if k0 == 0 and start_filter:
                 # The filter starts at the first measurement, q(0) = (z_m(0), θ_m(0)), so the
                 # derivative estimate starts at 0; initial_state set q to the true pose.
                 self.state[[VI, WI, THH]] += draws[0]
-            done = kernel.run_ticks(
+            done = run_ticks(
                 self.state,
                 k0,
                 n,
-                g.steps_per_tick,
-                g.n_steps,
-                g.dt_ns,
+                steps_per_tick,
+                n_steps,
+                dt_ns,
                 p,
                 draws,
-                g.steps_per_draw,
+                steps_per_draw,
                 j0,
                 buffer,
             )
@@ -89,6 +93,11 @@ class Simulation:
 
 
 def simulate_arrays(spec: Spec, kernel: ModuleType | None = None) -> np.ndarray:
-    """The whole run as one (n_ticks, N_COLUMNS) array; for tests and short runs."""
+    """The whole run as one (n_ticks, N_COLUMNS) array; for tests and short runs.
+
+    A diverged run gives the rows it logged."""
     sim = Simulation(spec, kernel=kernel)
-    return np.concatenate([rows.copy() for _, rows in sim] or [np.empty((0, N_COLUMNS))])
+    rows = np.empty((sim.grid.n_ticks, N_COLUMNS))
+    for first, block in sim:  # one copy per block, into place
+        rows[first : first + len(block)] = block
+    return rows if sim.ticks_done == len(rows) else rows[: sim.ticks_done].copy()
