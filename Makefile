@@ -36,6 +36,9 @@ reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/, checked
 	$(BIN)/diffobs checks $(PAPER) || status=1; \
 	exit $$status
 
+bench: $(STAMP)  ## the benchmark suite: ratios measured in one process, and the machine
+	$(BIN)/python tests/bench/run.py
+
 lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .

@@ -24,3 +24,22 @@ def plain_kernel() -> ModuleType:
     module._PLAIN = True
     spec.loader.exec_module(module)
     return module
+
+
+def compile_needed() -> bool:
+    """Whether the next run compiles the kernel: numba has no cache index for ``run_ticks``.
+
+    numba names the index ``kernel.run_ticks-<first line>.py<XY>.nbi`` and keeps it beside the
+    source (``__pycache__``) or under ``NUMBA_CACHE_DIR``.
+    """
+    import os
+    import sys
+    from pathlib import Path
+
+    from . import kernel
+
+    line = kernel.run_ticks.py_func.__code__.co_firstlineno
+    name = f"kernel.run_ticks-{line}.py{sys.version_info.major}{sys.version_info.minor}.nbi"
+    override = os.environ.get("NUMBA_CACHE_DIR")
+    places = [Path(override)] if override else [Path(kernel.__file__).parent / "__pycache__"]
+    return not any(place.is_dir() and any(place.rglob(name)) for place in places)

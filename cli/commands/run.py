@@ -52,8 +52,15 @@ def run(
       diffobs run experiments/ablation_coulomb.yaml --out-dir runs
     """
     from diffobs.core import load_experiment, run_spec
+    from diffobs.core.kernels import compile_needed
 
     experiment = load_experiment(resolve_spec_path(spec), overrides)
+    if compile_needed() and not quiet:
+        click.echo(
+            "diffobs: compiling the simulation kernel (once after an install or an "
+            "update, a few seconds; later runs reuse it)",
+            err=True,
+        )
     if not experiment.is_single:
         if output is not None:
             raise click.UsageError(

@@ -1,0 +1,34 @@
+"""The first run after an install says once that it compiles; the numba cache then serves
+every later process (a fresh NUMBA_CACHE_DIR stands for a fresh install)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
+DIFFOBS = Path(sys.executable).parent / "diffobs"
+NOTICE = "compiling the simulation kernel"
+
+
+def test_compiles_once_then_reuses_the_cache(tmp_path):
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    command = [
+        str(DIFFOBS),
+        "run",
+        str(EXPERIMENTS / "paper_open_loop.yaml"),
+        "--set",
+        "duration=0.1",
+        "--set",
+        "checks=[]",
+        "-o",
+        str(tmp_path / "run.mcap"),
+    ]
+    first = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
+    second = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
+    assert first.returncode == second.returncode == 0, first.stderr + second.stderr
+    assert first.stderr.count(NOTICE) == 1, first.stderr
+    assert NOTICE not in second.stderr, second.stderr
+    assert list((tmp_path / "numba").rglob("kernel.run_ticks-*.nbi"))
