@@ -31,7 +31,8 @@ from .batch import (
 )
 from .errors import SpecError
 from .experiment import Experiment, PlannedRun
-from .mcap_out import ChannelDef, RunWriter
+from .mcap_fast import FastRunWriter
+from .mcap_out import ChannelDef
 from .provenance import created_ns, provenance, version
 from .run import run_spec, spec_record, summary_record, summary_signals
 from .signals import COL, REGULATION_SIGNALS, UNITS
@@ -203,7 +204,7 @@ def write_statistics(
     created = created_ns()
     part = path.with_name(path.name + ".part")
     with open(part, "wb") as stream:
-        writer = RunWriter(stream, channels, version("diffobs"))
+        writer = FastRunWriter(stream, channels, version("diffobs"))
         loaded = experiment.base
         for name, text in loaded.sources or ((loaded.path.name, loaded.text),):
             writer.add_attachment(name, "application/yaml", text.encode(), created)

@@ -25,7 +25,8 @@ from .foxglove import (
     foxglove_channels,
     log_message,
 )
-from .mcap_out import ContractEncoder, RunWriter
+from .mcap_fast import FastRunWriter
+from .mcap_out import ContractEncoder
 from .metrics import RunningStats
 from .provenance import created_ns, provenance, version
 from .signals import (
@@ -113,7 +114,7 @@ def run_spec(
     scene = PathsAndScene(tick_ns, sim.grid.n_ticks, target)
     channels = [e.channel() for e in contract] + foxglove_channels(target is not None)
     with stream:
-        writer = RunWriter(stream, channels, version("diffobs")) if part else _NoWriter()
+        writer = FastRunWriter(stream, channels, version("diffobs")) if part else _NoWriter()
         for name, text in loaded.sources or ((loaded.path.name, loaded.text),):
             writer.add_attachment(name, "application/yaml", text.encode(), created)
         writer.add_metadata("diffobs.spec", spec_record(loaded, variant))
