@@ -16,6 +16,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # bench_kernel, however run
 
 import bench_kernel as bench  # noqa: E402
+import bench_pipeline as pipeline  # noqa: E402
+import bench_writer as writer  # noqa: E402
 
 # The noise-free run is smooth enough for a 10× longer step to stay within the bound (RK4's
 # error grows as dt⁴: 4e-12 at 1e-4, measured): the kernel beside LSODA at a like accuracy.
@@ -64,6 +66,8 @@ def run(quick: bool, repeats: int) -> dict:
             coarse=bench.open_loop(duration, noise=False, dt=COARSE_DT),
         ),
         "plain": bench.time_plain(bench.open_loop(0.1 if quick else PLAIN_DURATION), repeats),
+        "writer": writer.bench_writer(1 if quick else 3),
+        "pipeline": pipeline.run_all(quick),
     }
     return results
 
@@ -73,23 +77,49 @@ def table(results: dict) -> str:
     noisy, free, plain = results["noisy"], results["noise_free"], results["plain"]
     steps = noisy["kernel"]["steps"]
     rows = [
-        ("kernel µs per RK4 step, paper's noise", f"{noisy['kernel']['us_per_step']:.3f}",
-         _kernel_note(noisy["kernel"])),
-        ("kernel µs per RK4 step, noise-free", f"{free['kernel']['us_per_step']:.3f}",
-         _kernel_note(free["kernel"])),
-        ("simulate_arrays µs per step, paper's noise",
-         f"{noisy['kernel']['simulate_arrays_us_per_step']:.3f}",
-         "the kernel plus simulate.py's blocks and the noise draws"),
-        ("LSODA time / kernel time, paper's noise", _ratio(noisy["ratio"]),
-         _lsoda_note(noisy["lsoda"]) + "; restarted at each of the 1 kHz draws"),
-        ("LSODA time / kernel time, noise-free", _ratio(free["ratio"]),
-         _lsoda_note(free["lsoda"])),
-        (f"LSODA time / kernel time at dt {free['coarse']['dt']:g}, noise-free",
-         _ratio(free["coarse_ratio"]), _kernel_note(free["coarse"])),
-        (f"plain Python / compiled, {plain['duration']:g} s run", _ratio(plain["ratio"]),
-         f"{plain['plain_seconds']:.2f} s against {plain['compiled_seconds'] * 1e3:.2f} ms"
-         f" ({plain['plain_us_per_step']:.1f} µs per step)"),
-    ]  # fmt: skip
+        (
+            "kernel µs per RK4 step, paper's noise",
+            f"{noisy['kernel']['us_per_step']:.3f}",
+            _kernel_note(noisy["kernel"]),
+        ),
+        (
+            "kernel µs per RK4 step, noise-free",
+            f"{free['kernel']['us_per_step']:.3f}",
+            _kernel_note(free["kernel"]),
+        ),
+        (
+            "simulate_arrays µs per step, paper's noise",
+            f"{noisy['kernel']['simulate_arrays_us_per_step']:.3f}",
+            "the kernel plus simulate.py's blocks and the noise draws",
+        ),
+        (
+            "LSODA time / kernel time, paper's noise",
+            _ratio(noisy["ratio"]),
+            _lsoda_note(noisy["lsoda"]) + "; restarted at each of the 1 kHz draws",
+        ),
+        ("LSODA time / kernel time, noise-free", _ratio(free["ratio"]), _lsoda_note(free["lsoda"])),
+        (
+            f"LSODA time / kernel time at dt {free['coarse']['dt']:g}, noise-free",
+            _ratio(free["coarse_ratio"]),
+            _kernel_note(free["coarse"]),
+        ),
+        (
+            f"plain Python / compiled, {plain['duration']:g} s run",
+            _ratio(plain["ratio"]),
+            f"{plain['plain_seconds']:.2f} s against {plain['compiled_seconds'] * 1e3:.2f} ms"
+            f" ({plain['plain_us_per_step']:.1f} µs per step)",
+        ),
+    ]
+    w = results["writer"]
+    rows.append(
+        (
+            "MCAP writing: mcap Writer / FastRunWriter",
+            f"{w['mcap_writer'] / w['fast_run_writer']:.1f}×",
+            f"{w['mcap_writer'] * 1e3:.0f} ms against {w['fast_run_writer'] * 1e3:.0f} ms for "
+            f"{int(w['messages']):,} messages of {w['mean_message_bytes']:.0f} B (same bytes)",
+        )
+    )
+    rows += pipeline.rows(results["pipeline"])
     width = max(len(r[0]) for r in rows)
     value_width = max(len(r[1]) for r in rows)
     lines = [

@@ -1,0 +1,186 @@
+"""Whole-command benchmarks (subprocesses of the installed `diffobs`): a run against its
+writing floor, `--help`, memory of a long against a short run, a 1000-run Monte Carlo, and
+a report. Ratios are measured here, in one bench process, on this machine."""
+
+from __future__ import annotations
+
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from mcap.reader import make_reader
+from mcap.writer import CompressionType, Writer
+
+EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
+DIFFOBS = str(Path(sys.executable).parent / "diffobs")
+
+
+def _wall(command: list[str], repeats: int = 3, **kwargs) -> float:
+    best = float("inf")
+    for _ in range(repeats):
+        start = time.perf_counter()
+        subprocess.run(command, check=True, capture_output=True, **kwargs)
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
+def run_against_floor(tmp: Path, repeats: int = 3) -> dict:
+    """`diffobs run paper_open_loop.yaml` against Python's start-up plus the plain mcap
+    writer (zstd) writing the same messages, byte for byte, already encoded."""
+    out = tmp / "run.mcap"
+    command = [DIFFOBS, "run", str(EXPERIMENTS / "paper_open_loop.yaml"), "-q", "-o", str(out)]
+    subprocess.run(command, check=True, capture_output=True)  # warm the numba cache
+    run = _wall(command, repeats)
+    with open(out, "rb") as stream:
+        reader = make_reader(stream)
+        summary = reader.get_summary()
+        messages = [
+            (m.channel_id, m.log_time, m.data)
+            for _, _, m in reader.iter_messages(log_time_order=False)
+        ]
+    startup = _wall([sys.executable, "-c", "import mcap.writer"], repeats)
+    best = float("inf")
+    for _ in range(repeats):
+        start = time.perf_counter()
+        with open(tmp / "floor.mcap", "wb") as stream:
+            writer = Writer(stream, compression=CompressionType.ZSTD)
+            writer.start()
+            ids = {}
+            for cid, channel in summary.channels.items():
+                schema = summary.schemas[channel.schema_id]
+                sid = writer.register_schema(schema.name, schema.encoding, schema.data)
+                ids[cid] = writer.register_channel(channel.topic, channel.message_encoding, sid)
+            for cid, t, data in messages:
+                writer.add_message(ids[cid], t, data, t)
+            writer.finish()
+        best = min(best, time.perf_counter() - start)
+    floor = startup + best
+    return {
+        "messages": len(messages),
+        "run_s": run,
+        "startup_s": startup,
+        "write_s": best,
+        "floor_s": floor,
+        "ratio": run / floor,
+    }
+
+
+def help_seconds(repeats: int = 5) -> float:
+    return _wall([DIFFOBS, "--help"], repeats)
+
+
+def peak_rss_kb(command: list[str]) -> int:
+    probe = (
+        "import resource, subprocess, sys; subprocess.run(sys.argv[1:], check=True, "
+        "capture_output=True); print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", probe, *command], check=True, capture_output=True, text=True
+    )
+    return int(out.stdout.strip())
+
+
+def memory(tmp: Path) -> dict:
+    rss = {}
+    for duration in (20, 200):
+        rss[duration] = peak_rss_kb(
+            [
+                DIFFOBS,
+                "run",
+                str(EXPERIMENTS / "paper_open_loop.yaml"),
+                "-q",
+                "--set",
+                f"duration={duration}",
+                "--set",
+                "checks=[]",
+                "-o",
+                str(tmp / f"m{duration}.mcap"),
+            ]
+        )
+    return {"rss_20s_kb": rss[20], "rss_200s_kb": rss[200], "ratio": rss[200] / rss[20]}
+
+
+def monte_carlo(tmp: Path, runs: int = 1000) -> dict:
+    spec = tmp / "mc.yaml"
+    spec.write_text(
+        f"extends: {EXPERIMENTS / 'paper_open_loop.yaml'}\nname: mc\n"
+        "integrator: {method: rk4, dt: 1.0e-3}\nchecks: []\n"
+        f"monte_carlo: {{runs: {runs}, keep: 0, vary: {{observer.a1: {{uniform: [5, 9]}}}}}}\n",
+        encoding="utf-8",
+    )
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    subprocess.run(
+        [DIFFOBS, "run", str(spec), "-q", "--out-dir", str(tmp / "mc")],
+        check=True,
+        capture_output=True,
+    )
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return {"runs": runs, "wall_s": wall, "cpu_s": cpu, "parallel_efficiency": cpu / wall}
+
+
+def report_seconds(tmp: Path) -> dict:
+    out = tmp / "closed.mcap"
+    subprocess.run(
+        [
+            DIFFOBS,
+            "run",
+            str(EXPERIMENTS / "paper_closed_loop.yaml"),
+            "-q",
+            "--set",
+            "duration=60",
+            "--set",
+            "checks=[]",
+            "-o",
+            str(out),
+        ],
+        check=True,
+    )
+    return {"report_60s_s": _wall([DIFFOBS, "report", str(out)], 1)}
+
+
+def run_all(quick: bool = False) -> dict:
+    with tempfile.TemporaryDirectory() as folder:
+        tmp = Path(folder)
+        return {
+            "help_s": help_seconds(),
+            "run": run_against_floor(tmp, 1 if quick else 3),
+            "memory": memory(tmp),
+            "monte_carlo": monte_carlo(tmp, 50 if quick else 1000),
+            "report": report_seconds(tmp),
+        }
+
+
+def rows(results: dict) -> list[tuple[str, str, str]]:
+    r, m, mc, rep = results["run"], results["memory"], results["monte_carlo"], results["report"]
+    return [
+        ("diffobs --help [s]", f"{results['help_s']:.3f}", "target ≤ 0.3"),
+        (
+            "whole run / writing floor",
+            f"{r['ratio']:.2f}×",
+            f"run {r['run_s']:.2f} s; floor {r['floor_s']:.2f} s = start-up {r['startup_s']:.2f} + "
+            f"plain mcap writer {r['write_s']:.2f} ({r['messages']:,} messages); target ≤ 1.5×",
+        ),
+        (
+            "peak RSS 200 s / 20 s run",
+            f"{m['ratio']:.2f}×",
+            f"{m['rss_200s_kb'] / 1024:.0f} MB against {m['rss_20s_kb'] / 1024:.0f} MB; "
+            "target ≤ 1.2×",
+        ),
+        (
+            f"Monte Carlo {mc['runs']} × 20 s at dt 1e-3 [s]",
+            f"{mc['wall_s']:.1f}",
+            f"parallel efficiency {mc['parallel_efficiency']:.2f} (CPU / wall); "
+            "target ≤ 3.2 s, ≥ 1.8",
+        ),
+        (
+            "report of a 60 s closed-loop run [s]",
+            f"{rep['report_60s_s']:.1f}",
+            "against a bare matplotlib script: not yet measured",
+        ),
+    ]
