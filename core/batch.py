@@ -76,31 +76,8 @@ def run_experiment(
         if report:
             report(done, len(planned), row)
 
-    if workers == 1:
-        for i, run in enumerate(planned):
-            if should_stop():
-                break
-            finished(i, run_planned(run, str(folder), command, should_stop))
-    else:
-        context = multiprocessing.get_context("fork")
-        stop = context.Event()
-        with ProcessPoolExecutor(
-            max_workers=workers, mp_context=context, initializer=_init_worker, initargs=(stop,)
-        ) as pool:
-            futures = {
-                pool.submit(run_planned, run, str(folder), command): i
-                for i, run in enumerate(planned)
-            }
-            pending = set(futures)
-            while pending:
-                ready, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
-                for future in ready:
-                    if not future.cancelled():
-                        finished(futures[future], future.result())
-                if should_stop() and not stop.is_set():
-                    stop.set()  # running runs finish their files as interrupted
-                    for future in pending:
-                        future.cancel()
+    args = [(run, str(folder), command) for run in planned]
+    map_in_pool(run_planned, args, finished, workers, should_stop)
     for i, run in enumerate(planned):
         if rows[i] is None:
             rows[i] = {
@@ -117,7 +94,49 @@ def run_experiment(
     return BatchResult(folder, rows)
 
 
+def map_in_pool(
+    function: Callable,
+    args: Sequence[tuple],
+    on_result: Callable[[int, object], None],
+    workers: int,
+    should_stop: Callable[[], bool],
+) -> None:
+    """``on_result(i, function(*args[i]))`` for every task, over ``workers`` processes.
+
+    Once ``should_stop()`` is true the tasks not started are cancelled and the running ones
+    see :func:`worker_stop` turn true (they finish their files as interrupted).
+    """
+    global _INLINE_STOP
+    if workers == 1:
+        _INLINE_STOP = should_stop
+        try:
+            for i, a in enumerate(args):
+                if should_stop():
+                    break
+                on_result(i, function(*a))
+        finally:
+            _INLINE_STOP = None
+        return
+    context = multiprocessing.get_context("fork")
+    stop = context.Event()
+    with ProcessPoolExecutor(
+        max_workers=workers, mp_context=context, initializer=_init_worker, initargs=(stop,)
+    ) as pool:
+        futures = {pool.submit(function, *a): i for i, a in enumerate(args)}
+        pending = set(futures)
+        while pending:
+            ready, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
+            for future in ready:
+                if not future.cancelled():
+                    on_result(futures[future], future.result())
+            if should_stop() and not stop.is_set():
+                stop.set()
+                for future in pending:
+                    future.cancel()
+
+
 _WORKER_STOP = None  # the parent's stop Event, in a worker process
+_INLINE_STOP = None  # the caller's should_stop, when tasks run in this process
 
 
 def _init_worker(stop) -> None:
@@ -130,17 +149,12 @@ def _init_worker(stop) -> None:
 
 def worker_stop() -> Callable[[], bool] | None:
     """In a worker process: whether the parent asked the runs to stop."""
-    return _WORKER_STOP.is_set if _WORKER_STOP is not None else None
+    return _WORKER_STOP.is_set if _WORKER_STOP is not None else _INLINE_STOP
 
 
-def run_planned(
-    run: PlannedRun,
-    folder: str,
-    command: list[str] | None,
-    should_stop: Callable[[], bool] | None = None,
-) -> dict:
+def run_planned(run: PlannedRun, folder: str, command: list[str] | None) -> dict:
     """One run (in a worker, or inline); returns its index row (plain data, crosses processes)."""
-    should_stop = should_stop or worker_stop()
+    should_stop = worker_stop()
     result = run_spec(
         run.loaded,
         Path(folder) / f"{run.stem}.mcap",

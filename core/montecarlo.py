@@ -12,10 +12,8 @@ percentiles (numpy's linear interpolation) and max |·| over the runs, on ``/mc/
 from __future__ import annotations
 
 import json
-import multiprocessing
 import os
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
 import numpy as np
@@ -23,8 +21,8 @@ import numpy as np
 from .batch import (
     BatchResult,
     Report,
-    _init_worker,
     index_row,
+    map_in_pool,
     worker_stop,
     workers_for,
     write_index,
@@ -106,27 +104,7 @@ def run_monte_carlo(
                 report(done, len(runs), row)
 
     args = [(batch, str(folder), mc.keep, signals, command) for batch in batches]
-    if workers == 1:
-        for a in args:
-            if should_stop():
-                break
-            collect(_simulate_batch(*a))
-    else:
-        context = multiprocessing.get_context("fork")
-        stop = context.Event()
-        with ProcessPoolExecutor(
-            max_workers=workers, mp_context=context, initializer=_init_worker, initargs=(stop,)
-        ) as pool:
-            pending = {pool.submit(_simulate_batch, *a) for a in args}
-            while pending:
-                ready, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
-                for future in ready:
-                    if not future.cancelled():
-                        collect(future.result())
-                if should_stop() and not stop.is_set():
-                    stop.set()
-                    for future in pending:
-                        future.cancel()
+    map_in_pool(_simulate_batch, args, lambda i, result: collect(result), workers, should_stop)
     finished = [row for row in rows if row is not None]
     if len(finished) == len(runs):
         stats_file = folder / f"{experiment.name}-mc.mcap"
