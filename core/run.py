@@ -88,6 +88,7 @@ def run_spec(
     should_stop: Callable[[], bool] | None = None,
     command: list[str] | None = None,
     on_block: Callable[[int, np.ndarray], None] | None = None,
+    on_start: Callable[[], None] | None = None,
 ) -> RunResult:
     """Simulate ``loaded.spec`` and write every signal to ``out`` (via ``out.part``).
 
@@ -106,6 +107,8 @@ def run_spec(
     stats = RunningStats(summary_signals(spec))
     checks, unavailable = _split_checks(spec)
     evaluator = CheckEvaluator(checks, variant)
+    if on_start:
+        on_start()
     sim = Simulation(spec, should_stop=should_stop or (lambda: False))
     tick_ns = sim.grid.tick_ns
     contract = [ContractEncoder(t, channel_fields(t, spec.observer.kind)) for t in topics_of(spec)]

@@ -52,15 +52,8 @@ def run(
       diffobs run experiments/ablation_coulomb.yaml --out-dir runs
     """
     from diffobs.core import load_experiment, run_spec
-    from diffobs.core.kernels import compile_needed
 
     experiment = load_experiment(resolve_spec_path(spec), overrides)
-    if compile_needed() and not quiet:
-        click.echo(
-            "diffobs: compiling the simulation kernel (once after an install or an "
-            "update, a few seconds; later runs reuse it)",
-            err=True,
-        )
     if not experiment.is_single:
         if output is not None:
             raise click.UsageError(
@@ -77,6 +70,7 @@ def run(
         result = run_spec(
             loaded,
             out,
+            on_start=_announce_compile if not quiet else None,
             progress=progress,
             should_stop=stop.requested,
             command=["diffobs", *sys.argv[1:]],
@@ -137,6 +131,17 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
     if stop.signum is not None:
         sys.exit(EXIT_SIGNAL.get(stop.signum, 130))
     sys.exit(result.exit_code)
+
+
+def _announce_compile() -> None:
+    from diffobs.core.kernels import compile_needed
+
+    if compile_needed():
+        click.echo(
+            "diffobs: compiling the simulation kernel (once after an install or an "
+            "update, a few seconds; later runs reuse it)",
+            err=True,
+        )
 
 
 def _say_failed(check: dict, run: str) -> None:
