@@ -4,7 +4,7 @@ What the other packages may use is re-exported here.
 """
 
 from .batch import BatchResult, run_experiment
-from .errors import DiffobsError, InputFileError, RunFailed, SpecError
+from .errors import DiffobsError, InputFileError, SpecError
 from .examples import example_path, examples_dir, list_examples
 from .experiment import Experiment, PlannedRun, load_experiment
 from .montecarlo import run_monte_carlo
@@ -25,7 +25,6 @@ __all__ = [
     "UNITS",
     "DiffobsError",
     "InputFileError",
-    "RunFailed",
     "SpecError",
     "BatchResult",
     "Experiment",

@@ -1,7 +1,8 @@
 """The exceptions of diffobs: one base, a few subclasses that read like the built-ins.
 
 The CLI turns each into one ``Error: ...`` line and the exit code it carries
-(DESIGN §4: 1 a check failed or a run diverged, 2 bad input).
+(DESIGN §4: 2 bad input; a failed check or a diverged run is a result, not an error,
+and the CLI exits 1 for it).
 """
 
 from __future__ import annotations
@@ -33,9 +34,3 @@ class InputFileError(DiffobsError, OSError):
     def __init__(self, path: str, reason: str) -> None:
         self.path, self.reason = path, reason
         super().__init__(f"{path}: {reason}")
-
-
-class RunFailed(DiffobsError):
-    """A run finished but a check failed or the state diverged (exit 1)."""
-
-    exit_code = 1

@@ -31,7 +31,12 @@ class ChannelDef:
 
 
 class RunWriter:
-    """An MCAP writer (zstd chunks) for one run's channels over a binary stream."""
+    """An MCAP writer (zstd chunks) for one run's channels over a binary stream.
+
+    Runs write through :class:`diffobs.core.mcap_fast.FastRunWriter`, which has this
+    interface and writes the same bytes faster; this plain wrapper of mcap's own Writer is
+    the reference the tests and the bench compare it with.
+    """
 
     def __init__(self, stream: BinaryIO, channels: Sequence[ChannelDef], library: str) -> None:
         self._writer = Writer(stream, compression=CompressionType.ZSTD)

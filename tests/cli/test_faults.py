@@ -140,10 +140,9 @@ def _sha(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def test_same_spec_and_seed_give_identical_bytes_across_processes(tmp_path):
-    """The command line is in the provenance, so both processes run the same one, in two
-    folders; SOURCE_DATE_EPOCH fixes the created time."""
-    env = {**os.environ, "SOURCE_DATE_EPOCH": "1700000000"}
+def _run_in(folder: Path, env: dict) -> None:
+    """The same command line in another folder: ``diffobs run … -o run.mcap``."""
+    folder.mkdir()
     command = [
         str(DIFFOBS),
         "run",
@@ -155,29 +154,23 @@ def test_same_spec_and_seed_give_identical_bytes_across_processes(tmp_path):
         "-o",
         "run.mcap",
     ]
+    subprocess.run(command, check=True, capture_output=True, env=env, cwd=folder)
+
+
+def test_same_spec_and_seed_give_identical_bytes_across_processes(tmp_path):
+    """The command line is in the provenance, so both processes run the same one, in two
+    folders; SOURCE_DATE_EPOCH fixes the created time."""
+    env = {**os.environ, "SOURCE_DATE_EPOCH": "1700000000"}
     for name in ("a", "b"):
-        (tmp_path / name).mkdir()
-        subprocess.run(command, check=True, capture_output=True, env=env, cwd=tmp_path / name)
+        _run_in(tmp_path / name, env)
     assert _sha(tmp_path / "a" / "run.mcap") == _sha(tmp_path / "b" / "run.mcap")
 
 
 def test_without_source_date_epoch_only_provenance_differs(tmp_path):
     env = {k: v for k, v in os.environ.items() if k != "SOURCE_DATE_EPOCH"}
-    command = [
-        str(DIFFOBS),
-        "run",
-        str(OPEN_LOOP),
-        "--set",
-        "duration=2",
-        "--set",
-        "checks=[]",
-        "-o",
-        "run.mcap",
-    ]
     runs = []
     for name in ("a", "b"):
-        (tmp_path / name).mkdir()
-        subprocess.run(command, check=True, capture_output=True, env=env, cwd=tmp_path / name)
+        _run_in(tmp_path / name, env)
         time.sleep(1.1)  # created times a second apart
         runs.append(open_run(tmp_path / name / "run.mcap"))
     a, b = runs
