@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .json_rows import number_rows
 from .mcap_out import ChannelDef
 from .signals import COL
 
@@ -83,32 +84,23 @@ class TfEncoder:
     """The two FrameTransforms of every tick, from the log rows."""
 
     _TEMPLATE = (
-        '{"timestamp":{"sec":%d,"nsec":%d},"parent_frame_id":"world","child_frame_id":"%s",'
-        '"translation":{"x":%r,"y":%r,"z":0.0},"rotation":{"x":0.0,"y":0.0,"z":%r,"w":%r}}'
+        '{"timestamp":{"sec":%%d,"nsec":%%d},"parent_frame_id":"world","child_frame_id":"%s",'
+        '"translation":{"x":%%s,"y":%%s,"z":0.0},"rotation":{"x":0.0,"y":0.0,"z":%%s,"w":%%s}}'
     )
+    _FRAMES = ((BASE, "x", "y", "theta"), (BASE_EST, "x_m", "y_m", "theta_hat"))
 
     def encode(self, times_ns: list[int], rows: np.ndarray) -> tuple[list[bytes], list[bytes]]:
+        stamps = [divmod(t, 1_000_000_000) for t in times_ns]
         out = []
-        for child, x, y, theta in (
-            (BASE, "x", "y", "theta"),
-            (BASE_EST, "x_m", "y_m", "theta_hat"),
-        ):
+        for child, x, y, theta in self._FRAMES:
+            pattern = (self._TEMPLATE % child).encode()
             half = 0.5 * rows[:, COL[theta]]
-            columns = zip(
-                times_ns,
-                rows[:, COL[x]].tolist(),
-                rows[:, COL[y]].tolist(),
-                np.sin(half).tolist(),
-                np.cos(half).tolist(),
-                strict=True,
-            )
+            columns = [rows[:, COL[x]], rows[:, COL[y]], np.sin(half), np.cos(half)]
+            numbers = np.column_stack(columns)
             out.append(
                 [
-                    (
-                        self._TEMPLATE
-                        % (t // 1_000_000_000, t % 1_000_000_000, child, px, py, qz, qw)
-                    ).encode()
-                    for t, px, py, qz, qw in columns
+                    pattern % (sec, nsec, *row)
+                    for (sec, nsec), row in zip(stamps, number_rows(numbers), strict=True)
                 ]
             )
         return out[0], out[1]

@@ -2,16 +2,52 @@
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
+import sys
 from functools import cache
 from types import ModuleType
 
 
 def compiled_kernel() -> ModuleType:
     """The numba build (compiled on first call, then cached on disk across processes)."""
+    _numba_without_blas()
     from . import kernel
 
     return kernel
+
+
+@cache
+def _numba_without_blas() -> None:
+    """Load numba's array support before scipy is imported, and without it.
+
+    The first compile or cache load in a process makes numba import ``numba.np.arraymath``,
+    which probes for BLAS by importing ``scipy.linalg`` (0.16 s of a 1.1 s run here). The
+    kernels use no BLAS, so scipy is hidden while that module loads; numba then records that
+    it has no BLAS (np.dot and the like would not compile in this process; nothing here uses
+    them). A process that has imported scipy already pays nothing more.
+    """
+    if "scipy" in sys.modules or "numba.np.arraymath" in sys.modules:
+        return
+    finder = _Hide("scipy")
+    sys.meta_path.insert(0, finder)
+    try:
+        with contextlib.suppress(ImportError):
+            import numba.np.arraymath  # noqa: F401
+    finally:
+        sys.meta_path.remove(finder)
+
+
+class _Hide:
+    """An import finder that makes one package (and its submodules) fail to import."""
+
+    def __init__(self, package: str) -> None:
+        self.package = package
+
+    def find_spec(self, name, path=None, target=None):
+        if name == self.package or name.startswith(self.package + "."):
+            raise ImportError(f"{name} hidden while numba loads")
+        return None
 
 
 @cache

@@ -1,11 +1,13 @@
 """A faster drop-in for :class:`~diffobs.core.mcap_out.RunWriter`: the same MCAP, built in bulk.
 
 mcap's ``Writer.add_message`` costs ~10 µs a message in Python (a dataclass, a ``BytesIO`` with
-a seek back per record, a dict of ``MessageIndex`` objects). :class:`FastRunWriter` packs each
-Message record's 31-byte header with one ``struct`` call, keeps the chunk as a list of byte
-strings joined once, and keeps each channel's message index as a flat ``[log_time, offset, ...]``
-list packed in one call when the chunk ends. The rare records (header, schemas, channels,
-metadata, attachments, indexes, statistics, footer) go through ``mcap.records``.
+a seek back per record, a dict of ``MessageIndex`` objects). :class:`FastRunWriter` takes a
+block of messages at once: their 31-byte Message headers are one packed numpy record array
+(sequence numbers, offsets and the chunk boundary come from cumulative sums), interleaved with
+the data by one ``bytes.join``; each channel's message index is kept as numpy arrays of
+``(log_time, offset)`` and packed in one call when the chunk ends. The rare records (header,
+schemas, channels, metadata, attachments, indexes, statistics, footer) go through
+``mcap.records``.
 
 The layout is mcap's ``Writer(compression=ZSTD)`` with its defaults, decision for decision, so
 the file is byte for byte the one :class:`RunWriter` writes: a chunk ends right after the message
@@ -30,6 +32,7 @@ from collections.abc import Sequence
 from io import BufferedWriter, RawIOBase
 from typing import BinaryIO
 
+import numpy as np
 import zstandard
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
@@ -58,6 +61,17 @@ ZSTD_LEVEL = 3  # zstandard.compress's default, which mcap's Writer uses
 _MESSAGE = struct.Struct("<BQHIQQ")
 _MESSAGE_HEADER = _MESSAGE.size  # 31
 _MESSAGE_FIELDS = _MESSAGE_HEADER - 9  # 22: the record length without the data
+_MESSAGE_DTYPE = np.dtype(  # the same header as a packed numpy record, for many at once
+    [
+        ("opcode", "u1"),
+        ("length", "<u8"),
+        ("channel_id", "<u2"),
+        ("sequence", "<u4"),
+        ("log_time", "<u8"),
+        ("publish_time", "<u8"),
+    ]
+)
+assert _MESSAGE_DTYPE.itemsize == _MESSAGE_HEADER
 # Chunk record up to its data: opcode, length, start, end, uncompressed size and crc,
 # compression (length-prefixed "zstd"), compressed size
 _CHUNK = struct.Struct("<BQQQQII4sQ")
@@ -149,10 +163,10 @@ class FastRunWriter:
             record.write(builder)
         opening = builder.end()  # schemas and channels open the first chunk
         # the chunk being built: its byte strings, size, and message index per channel
-        # ({channel_id: [log_time, offset, log_time, offset, ...]}, in order of first message)
+        # ({channel_id: [(log_times, offsets), ...]}, in order of first message)
         self._parts: list[bytes] = [opening]
         self._size = len(opening)
-        self._index: dict[int, list[int]] = {}
+        self._index: dict[int, list[tuple[np.ndarray, np.ndarray]]] = {}
 
     # --- messages
 
@@ -201,33 +215,52 @@ class FastRunWriter:
 
     def _add(self, ids: Sequence[int], times: Sequence[int], datas: Sequence[bytes]) -> None:
         """Append messages (log_time = publish_time) to the chunk, ending chunks as they fill."""
-        pack = _MESSAGE.pack
-        opcode = Opcode.MESSAGE.value
-        sequence = self._sequence
-        parts = self._parts
-        append = parts.append
-        index = self._index
-        size = self._size
-        for channel_id, time_ns, data in zip(ids, times, datas, strict=True):
-            seq = sequence[channel_id]
-            sequence[channel_id] = seq + 1
-            entries = index.get(channel_id)
-            if entries is None:
-                entries = index[channel_id] = []
-            entries.append(time_ns)
-            entries.append(size)
-            length = len(data)
-            append(pack(opcode, _MESSAGE_FIELDS + length, channel_id, seq, time_ns, time_ns))
-            append(data)
-            size += _MESSAGE_HEADER + length
-            if size > CHUNK_SIZE:  # mcap ends the chunk after the message that overflows it
-                self._size = size
+        n = len(datas)
+        if len(ids) != n or len(times) != n:
+            raise ValueError("_add: ids, times and datas differ in length")
+        if n == 0:
+            return
+        ids = np.asarray(ids, dtype=np.int64)
+        times = np.asarray(times, dtype=np.int64)
+        lengths = np.fromiter(map(len, datas), dtype=np.int64, count=n)
+        records = lengths + _MESSAGE_HEADER
+        start = 0
+        while start < n:
+            # mcap ends the chunk after the message that takes it past CHUNK_SIZE
+            over = np.flatnonzero(self._size + np.cumsum(records[start:]) > CHUNK_SIZE)
+            stop = start + int(over[0]) + 1 if len(over) else n
+            part = slice(start, stop)
+            self._append(ids[part], times[part], datas[part], lengths[part], records[part])
+            if len(over):
                 self._end_chunk()
-                parts = self._parts
-                append = parts.append
-                index = self._index
-                size = self._size
-        self._size = size
+            start = stop
+
+    def _append(self, ids, times, datas, lengths, records) -> None:
+        """Messages that all go into the chunk being built: their records, packed at once."""
+        m = len(datas)
+        offsets = self._size + np.cumsum(records) - records
+        sequence = np.empty(m, dtype=np.int64)
+        _, first = np.unique(ids, return_index=True)
+        for channel_id in ids[np.sort(first)].tolist():  # in order of first message
+            where = np.flatnonzero(ids == channel_id)
+            base = self._sequence[channel_id]
+            sequence[where] = base + np.arange(len(where))
+            self._sequence[channel_id] = base + len(where)
+            self._index.setdefault(channel_id, []).append((times[where], offsets[where]))
+        header = np.empty(m, dtype=_MESSAGE_DTYPE)
+        header["opcode"] = Opcode.MESSAGE.value
+        header["length"] = lengths + _MESSAGE_FIELDS
+        header["channel_id"] = ids
+        header["sequence"] = sequence
+        header["log_time"] = times
+        header["publish_time"] = times
+        heads = header.tobytes()
+        pieces: list[bytes | None] = [None] * (2 * m)
+        size = _MESSAGE_HEADER
+        pieces[0::2] = [heads[i : i + size] for i in range(0, len(heads), size)]
+        pieces[1::2] = datas
+        self._parts.append(b"".join(pieces))
+        self._size += int(records.sum())
 
     # --- chunks
 
@@ -251,8 +284,15 @@ class FastRunWriter:
         self._pending = None
         compressed, crc = job.result()
         uncompressed_size = len(job.data)
-        start = min(min(entries[0::2]) for entries in index.values())
-        end = max(max(entries[0::2]) for entries in index.values())
+        index = {
+            channel_id: (
+                np.concatenate([times for times, _ in pieces]),
+                np.concatenate([offsets for _, offsets in pieces]),
+            )
+            for channel_id, pieces in index.items()
+        }
+        start = int(min(times.min() for times, _ in index.values()))
+        end = int(max(times.max() for times, _ in index.values()))
 
         chunk_start = self._offset
         head = _CHUNK.pack(
@@ -275,10 +315,14 @@ class FastRunWriter:
         offsets = {}
         length = 0
         counts = self._counts
-        for channel_id, entries in index.items():
+        for channel_id, (times, message_offsets) in index.items():
+            entries = np.empty(2 * len(times), dtype="<u8")
+            entries[0::2] = times
+            entries[1::2] = message_offsets
             n = len(entries)
-            record = struct.pack(
-                f"<BQHI{n}Q", Opcode.MESSAGE_INDEX.value, 6 + 8 * n, channel_id, 8 * n, *entries
+            record = (
+                struct.pack("<BQHI", Opcode.MESSAGE_INDEX.value, 6 + 8 * n, channel_id, 8 * n)
+                + entries.tobytes()
             )
             offsets[channel_id] = index_start + length
             records.append(record)

@@ -17,6 +17,7 @@ from typing import BinaryIO
 import numpy as np
 from mcap.writer import CompressionType, Writer
 
+from .json_rows import encode_rows, template
 from .signals import CHANNELS, COL, UNITS
 
 PROFILE = ""  # plain JSON channels; Foxglove reads them without a profile
@@ -124,7 +125,7 @@ class ContractEncoder:
         self.topic = topic
         self.fields = fields
         self._columns = np.array([COL[column] for _, column in fields])
-        self._template = "{" + ",".join(f'"{name}":%r' for name, _ in fields) + "}"
+        self._template = template([name for name, _ in fields])
 
     def channel(self) -> ChannelDef:
         schema = channel_schema(self.topic, [name for name, _ in self.fields])
@@ -133,5 +134,4 @@ class ContractEncoder:
         )
 
     def encode(self, rows: np.ndarray) -> list[bytes]:
-        template = self._template
-        return [(template % tuple(values)).encode() for values in rows[:, self._columns].tolist()]
+        return encode_rows(self._template, rows[:, self._columns])
