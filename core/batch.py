@@ -21,6 +21,7 @@ from pathlib import Path
 
 from .experiment import Experiment, PlannedRun
 from .run import run_spec
+from .simulate import load_kernel
 
 Report = Callable[[int, int, dict], None]  # (runs done, runs in all, the finished run's row)
 
@@ -29,6 +30,7 @@ Report = Callable[[int, int, dict], None]  # (runs done, runs in all, the finish
 class BatchResult:
     folder: Path
     rows: list[dict]
+    statistics: Path | None = None  # a Monte Carlo's <name>-mc.mcap, when it was written
 
     @property
     def interrupted(self) -> bool:
@@ -77,6 +79,7 @@ def run_experiment(
             report(done, len(planned), row)
 
     args = [(run, str(folder), command) for run in planned]
+    load_kernel()  # once here, not in every worker
     map_in_pool(run_planned, args, finished, workers, should_stop)
     for i, run in enumerate(planned):
         if rows[i] is None:

@@ -37,11 +37,15 @@ from .signals import (
     TARGET_TOPICS,
     channel_fields,
 )
-from .simulate import Simulation
+from .simulate import BLOCK_TICKS, Simulation
 from .spec_load import LoadedSpec
 from .spec_model import Spec
 
 Progress = Callable[[int, int], None]  # (ticks done, ticks in all)
+
+# Ticks per block when nothing is written (a Monte Carlo run not kept): longer blocks spend
+# less Python between kernel calls (a stop request is seen between blocks, milliseconds apart).
+UNWRITTEN_BLOCK_TICKS = 8192
 
 
 @dataclass(frozen=True)
@@ -96,40 +100,23 @@ def run_spec(
     metrics and checks are the same. ``on_block(first_tick, rows)`` sees every block.
     """
     spec = loaded.spec
-    part = None
+    stream = None
     if out is not None:
         out = Path(out)
         part = out.with_name(out.name + ".part")
         stream = open_exclusive(part, out)
-    else:
-        stream = contextlib.nullcontext()
-    created = created_ns()
     stats = RunningStats(summary_signals(spec))
     checks, unavailable = _split_checks(spec)
     evaluator = CheckEvaluator(checks, variant)
     if on_start:
         on_start()
-    sim = Simulation(spec, should_stop=should_stop or (lambda: False))
-    tick_ns = sim.grid.tick_ns
-    contract = [ContractEncoder(t, channel_fields(t, spec.observer.kind)) for t in topics_of(spec)]
-    tf = TfEncoder()
-    target = spec.controller.target.model_dump() if has_target(spec) else None
-    scene = PathsAndScene(tick_ns, sim.grid.n_ticks, target)
-    channels = [e.channel() for e in contract] + foxglove_channels(target is not None)
-    with stream:
-        writer = FastRunWriter(stream, channels, version("diffobs")) if part else _NoWriter()
-        for name, text in loaded.sources or ((loaded.path.name, loaded.text),):
-            writer.add_attachment(name, "application/yaml", text.encode(), created)
-        writer.add_metadata("diffobs.spec", spec_record(loaded, variant))
-        writer.add_metadata("diffobs.provenance", provenance(command, created))
-        writer.write_message(LOG, 0, log_message(0, INFO, start_text(spec, variant)))
+    blocks = BLOCK_TICKS if stream else UNWRITTEN_BLOCK_TICKS
+    sim = Simulation(spec, block_ticks=blocks, should_stop=should_stop or (lambda: False))
+    with stream or contextlib.nullcontext():
+        record = _RunRecord(stream, loaded, variant, command, sim) if stream else None
         for first, rows in sim:
-            if part:
-                times = [(first + i) * tick_ns for i in range(len(rows))]
-                dense = [(e.topic, e.encode(rows)) for e in contract]
-                tf_true, tf_est = tf.encode(times, rows)
-                dense += [(TF, tf_true), (TF, tf_est)]
-                writer.write_ticks(times, dense, scene.block(first, times, rows))
+            if record:
+                record.block(first, rows)
             stats.add(rows)
             evaluator.add(rows)
             if on_block:
@@ -146,25 +133,53 @@ def run_spec(
             "metrics": stats.result(),
             "checks": [r.as_dict() for r in results],
         }
-        end_ns = max(sim.ticks_done - 1, 0) * tick_ns
-        for result in results:
-            level = INFO if result.passed else WARNING
-            writer.write_message(LOG, end_ns, log_message(end_ns, level, check_text(result)))
-        level = {"ok": INFO, "interrupted": WARNING}.get(sim.status, ERROR)
-        writer.write_message(LOG, end_ns, log_message(end_ns, level, end_text(summary)))
-        writer.add_metadata("diffobs.summary", summary_record(summary))
-        writer.finish()
-        if part:  # rename while still holding the lock, so no second run slips in between
+        if record:
+            record.finish(results, summary)
+            # rename while still holding the lock, so no second run slips in between
             stream.flush()
             os.replace(part, out)
     return RunResult(path=out, status=sim.status, t_reached=sim.t_reached, summary=summary)
 
 
-class _NoWriter:
-    """Stands in for RunWriter when a run is not written (messages are not even encoded)."""
+class _RunRecord:
+    """The MCAP of one run: its opening records, every block's messages, the closing log."""
 
-    def __getattr__(self, name: str):
-        return lambda *args, **kwargs: None
+    def __init__(self, stream, loaded: LoadedSpec, variant: str, command, sim: Simulation):
+        spec = loaded.spec
+        created = created_ns()
+        self._tick_ns = sim.grid.tick_ns
+        self._sim = sim
+        self._contract = [
+            ContractEncoder(t, channel_fields(t, spec.observer.kind)) for t in topics_of(spec)
+        ]
+        self._tf = TfEncoder()
+        target = spec.controller.target.model_dump() if has_target(spec) else None
+        self._scene = PathsAndScene(self._tick_ns, sim.grid.n_ticks, target)
+        channels = [e.channel() for e in self._contract] + foxglove_channels(target is not None)
+        self.writer = writer = FastRunWriter(stream, channels, version("diffobs"))
+        for name, text in loaded.sources or ((loaded.path.name, loaded.text),):
+            writer.add_attachment(name, "application/yaml", text.encode(), created)
+        writer.add_metadata("diffobs.spec", spec_record(loaded, variant))
+        writer.add_metadata("diffobs.provenance", provenance(command, created))
+        writer.write_message(LOG, 0, log_message(0, INFO, start_text(spec, variant)))
+
+    def block(self, first: int, rows: np.ndarray) -> None:
+        times = [(first + i) * self._tick_ns for i in range(len(rows))]
+        dense = [(e.topic, e.encode(rows)) for e in self._contract]
+        tf_true, tf_est = self._tf.encode(times, rows)
+        dense += [(TF, tf_true), (TF, tf_est)]
+        self.writer.write_ticks(times, dense, self._scene.block(first, times, rows))
+
+    def finish(self, results: list[CheckResult], summary: dict) -> None:
+        writer = self.writer
+        end_ns = max(self._sim.ticks_done - 1, 0) * self._tick_ns
+        for result in results:
+            level = INFO if result.passed else WARNING
+            writer.write_message(LOG, end_ns, log_message(end_ns, level, check_text(result)))
+        level = {"ok": INFO, "interrupted": WARNING}.get(summary["status"], ERROR)
+        writer.write_message(LOG, end_ns, log_message(end_ns, level, end_text(summary)))
+        writer.add_metadata("diffobs.summary", summary_record(summary))
+        writer.finish()
 
 
 def open_exclusive(part: Path, out: Path):

@@ -10,7 +10,7 @@ import numpy as np
 
 from .kernels import compiled_kernel
 from .noise import NoiseSource
-from .params import THH, VI, WI, initial_state, pack_params
+from .params import N_PARAMS, N_STATE, THH, VI, WI, initial_state, pack_params
 from .signals import N_COLUMNS
 from .spec_model import Spec
 from .timing import Timing, timing
@@ -90,6 +90,16 @@ class Simulation:
                 self.status = "diverged"
                 return
         self.status = "ok"
+
+
+def load_kernel() -> None:
+    """Load the compiled kernel into this process now (numba's disk cache, ~0.3 s), by a call
+    of zero ticks with the argument types :class:`Simulation` uses. A pool forked afterwards
+    shares it; otherwise every worker would load it again on its first run."""
+    compiled_kernel().run_ticks(
+        np.zeros(N_STATE), 0, 0, 1, 0, 1, np.zeros(N_PARAMS), np.zeros((1, 3)), 1, 0,
+        np.empty((1, N_COLUMNS)),
+    )  # fmt: skip
 
 
 def simulate_arrays(spec: Spec, kernel: ModuleType | None = None) -> np.ndarray:

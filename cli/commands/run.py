@@ -123,10 +123,20 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
         for check in row["checks"]:
             if not check["passed"]:
                 _say_failed(check, row["file"])
+    if experiment.monte_carlo is not None and result.statistics is None:
+        total = experiment.monte_carlo.runs
+        unfinished = total - sum(r["status"] == "ok" for r in result.rows)
+        click.echo(
+            f"Error: no Monte Carlo statistics written: {unfinished} of {total} runs did not "
+            "finish ok (see index.json)",
+            err=True,
+        )
     if not quiet:
         click.echo(
             f"{len(result.rows)} runs, {len(result.failed)} failed -> {result.folder}/ "
-            "(index.json, index.csv)"
+            "(index.json, index.csv"
+            + (f", {result.statistics.name}" if result.statistics else "")
+            + ")"
         )
     if stop.signum is not None:
         sys.exit(EXIT_SIGNAL.get(stop.signum, 130))

@@ -203,3 +203,19 @@ def test_o_is_refused_for_a_spec_of_several_runs(tmp_path):
     result = _cli("run", _write(tmp_path, GRID), "-o", tmp_path / "x.mcap")
     assert result.exit_code == 2 and "describes 12 runs" in result.output
     assert not (tmp_path / "x.mcap").exists()
+
+
+def test_a_monte_carlo_with_a_diverged_run_writes_no_statistics(tmp_path):
+    """kx < 0 is positive position feedback (x grows like e^(7t), past 1e9 in ~3 s): the
+    statistics would not be over every run, so there are none; the index says why."""
+    spec = MC.replace("duration: 1", "duration: 5").replace("keep: 5", "keep: 0")
+    spec = spec.replace("observer.a1: {uniform: [5, 9]}", "controller.kx: {uniform: [-60, -50]}")
+    folder = tmp_path / "out" / "mc"
+    done = _cli("run", _write(tmp_path, spec), "--out-dir", tmp_path / "out")
+    assert done.exit_code == 1, done.output
+    assert "no Monte Carlo statistics written: 5 of 5 runs did not finish ok" in done.output
+    assert not (folder / "mc-mc.mcap").exists()
+    assert not list(folder.glob("*.part"))
+    runs = json.loads((folder / "index.json").read_text())["runs"]
+    assert [r["status"] for r in runs] == ["diverged"] * 5
+    assert all(2.0 < r["t_end"] < 5.0 for r in runs)
