@@ -1,50 +1,61 @@
 """diffobs.core: the simulation library (no click, no matplotlib).
 
-What the other packages may use is re-exported here.
+What the other packages may use is re-exported here, imported on first use (PEP 562): a
+report needs ``InputFileError`` and ``UNITS``, not numba or pydantic, and ``import
+diffobs.core.errors`` runs this file first.
 """
 
-from .batch import BatchResult, run_experiment
-from .errors import DiffobsError, InputFileError, SpecError
-from .examples import example_path, examples_dir, list_examples
-from .experiment import Experiment, PlannedRun, load_experiment
-from .montecarlo import run_monte_carlo
-from .run import RunResult, has_target, run_spec, topics_of
-from .schema import spec_json_schema
-from .signals import CHANNELS, COL, COLUMNS, ERROR_SIGNALS, REGULATION_SIGNALS, UNITS
-from .simulate import Simulation, simulate_arrays
-from .spec_load import LoadedSpec, load_spec
-from .spec_model import Spec
-from .timing import Timing, timing
+from __future__ import annotations
 
-__all__ = [
-    "CHANNELS",
-    "COL",
-    "COLUMNS",
-    "ERROR_SIGNALS",
-    "REGULATION_SIGNALS",
-    "UNITS",
-    "DiffobsError",
-    "InputFileError",
-    "SpecError",
-    "BatchResult",
-    "Experiment",
-    "PlannedRun",
-    "load_experiment",
-    "run_experiment",
-    "run_monte_carlo",
-    "LoadedSpec",
-    "RunResult",
-    "Simulation",
-    "Spec",
-    "Timing",
-    "example_path",
-    "examples_dir",
-    "has_target",
-    "list_examples",
-    "load_spec",
-    "run_spec",
-    "simulate_arrays",
-    "spec_json_schema",
-    "timing",
-    "topics_of",
-]
+import importlib
+
+# ``timing`` is both a submodule and the function exported here: importing the submodule sets
+# the package attribute to the module, so the function is bound now (the module is light).
+from .timing import Timing as Timing
+from .timing import timing as timing
+
+_EXPORTS = {
+    "BatchResult": "batch",
+    "run_experiment": "batch",
+    "DiffobsError": "errors",
+    "InputFileError": "errors",
+    "SpecError": "errors",
+    "example_path": "examples",
+    "examples_dir": "examples",
+    "list_examples": "examples",
+    "Experiment": "experiment",
+    "PlannedRun": "experiment",
+    "load_experiment": "experiment",
+    "run_monte_carlo": "montecarlo",
+    "RunResult": "run",
+    "has_target": "run",
+    "run_spec": "run",
+    "topics_of": "run",
+    "spec_json_schema": "schema",
+    "CHANNELS": "signals",
+    "COL": "signals",
+    "COLUMNS": "signals",
+    "ERROR_SIGNALS": "signals",
+    "REGULATION_SIGNALS": "signals",
+    "UNITS": "signals",
+    "Simulation": "simulate",
+    "simulate_arrays": "simulate",
+    "LoadedSpec": "spec_load",
+    "load_spec": "spec_load",
+    "Spec": "spec_model",
+}
+
+__all__ = sorted([*_EXPORTS, "Timing", "timing"])
+
+
+def __getattr__(name: str):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-from .spec_model import Spec
+if TYPE_CHECKING:  # light to import: diffobs.core imports this module eagerly
+    from .spec_model import Spec
 
 
 @dataclass(frozen=True)

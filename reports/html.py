@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import io
+import multiprocessing
 import os
 import re
+import signal
 from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -42,30 +45,56 @@ def run_label(run: RunFile, runs: Sequence[RunFile]) -> str:
 def render_figures(
     runs: Sequence[RunFile], figures_dir: Path | None = None, fmt: str = "pdf"
 ) -> list[RenderedFigure]:
+    """Every figure of ``runs`` as inline SVG (and saved to ``figures_dir``), in page order.
+
+    The figures are drawn by a pool of forked processes, one per core: each figure is
+    independent, and drawing is most of a report's time. The runs reach the workers by the
+    fork, not by pickling; the SVG text comes back.
+    """
+    global _JOB
     names = [run_label(run, runs) for run in runs]
-    out = []
-    for definition in figures_for(runs):
-        with matplotlib.rc_context({**PAPER_RC, "svg.hashsalt": f"diffobs-{definition.key}"}):
-            fig = definition.build(runs, names)
-            buffer = io.StringIO()
-            fig.savefig(buffer, format="svg")
-            if figures_dir is not None:
-                figures_dir.mkdir(parents=True, exist_ok=True)
-                fig.savefig(
-                    figures_dir / f"{definition.key}.{fmt}",
-                    format=fmt,
-                    **({"dpi": 300} if fmt == "png" else {}),
-                )
-        out.append(
-            RenderedFigure(
-                definition.key,
-                definition.number,
-                definition.caption,
-                definition.paper,
-                _SVG_HEAD.sub("", buffer.getvalue(), 1),
+    definitions = figures_for(runs)
+    workers = min(len(definitions), os.cpu_count() or 1)
+    _JOB = (runs, names, definitions, figures_dir, fmt)
+    try:
+        if workers < 2:
+            return [_render(i) for i in range(len(definitions))]
+        context = multiprocessing.get_context("fork")
+        with ProcessPoolExecutor(workers, mp_context=context, initializer=_quiet) as pool:
+            return list(pool.map(_render, range(len(definitions))))
+    finally:
+        _JOB = None
+
+
+_JOB = None  # what render_figures is drawing, for the forked workers
+
+
+def _quiet() -> None:
+    """In a worker: Ctrl-C is the parent's to handle."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _render(i: int) -> RenderedFigure:
+    runs, names, definitions, figures_dir, fmt = _JOB
+    definition = definitions[i]
+    with matplotlib.rc_context({**PAPER_RC, "svg.hashsalt": f"diffobs-{definition.key}"}):
+        fig = definition.build(runs, names)
+        buffer = io.StringIO()
+        fig.savefig(buffer, format="svg", metadata={"Date": None})  # the same run, the same page
+        if figures_dir is not None:
+            figures_dir.mkdir(parents=True, exist_ok=True)
+            fig.savefig(
+                figures_dir / f"{definition.key}.{fmt}",
+                format=fmt,
+                **({"dpi": 300} if fmt == "png" else {}),
             )
-        )
-    return out
+    return RenderedFigure(
+        definition.key,
+        definition.number,
+        definition.caption,
+        definition.paper,
+        _SVG_HEAD.sub("", buffer.getvalue(), 1),
+    )
 
 
 def _environment() -> Environment:

@@ -1,6 +1,7 @@
 """Read a diffobs run back from its MCAP file: metadata, channel counts and signal arrays.
 
-The file is read front to back once with chunk CRCs checked, so the same code reads a whole
+The file is read front to back once (:mod:`.mcap_scan`) with chunk CRCs checked, so the same
+code reads a whole
 file and the ``.part`` of a killed run: a file that ends early (no summary section, a last
 chunk cut short) yields every message up to its last complete chunk and says where it was
 cut; a chunk whose CRC does not match, or that does not decompress, is a corrupt file.
@@ -14,13 +15,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import zstandard
+import orjson
 from diffobs.core import InputFileError
 from mcap.exceptions import McapError
-from mcap.records import Attachment, Channel, DataEnd, Footer, Header, Message, Metadata, Schema
-from mcap.stream_reader import CRCValidationError, StreamReader
+from mcap.records import Attachment, Channel, Header, Metadata, Schema
+from mcap.records import Message as McapMessage
 
-MCAP_MAGIC = b"\x89MCAP0\r\n"
+from .mcap_scan import MCAP_MAGIC, Corrupt, Scan, Truncated, scan
 
 
 @dataclass
@@ -57,12 +58,26 @@ class RunFile:
         if topic not in self._cache:
             if topic not in self.counts:
                 raise KeyError(f"{self.path} has no channel {topic}")
-            columns: dict[str, list[float]] = {}
-            for data in self.raw.get(topic, []):
-                for key, value in json.loads(data).items():
-                    columns.setdefault(key, []).append(value)
-            self._cache[topic] = {k: np.asarray(v, dtype=float) for k, v in columns.items()}
+            self._cache[topic] = _columns(self.raw.get(topic, []))
         return self._cache[topic]
+
+
+def _columns(messages: list[bytes]) -> dict[str, np.ndarray]:
+    """Flat JSON objects of numbers → one float array per key (keys in first-seen order).
+
+    One ``orjson.loads`` of all messages at once; a key missing from some messages gives an
+    array of the messages that have it, as the per-message reading did."""
+    if not messages:
+        return {}
+    objects = orjson.loads(b"[" + b",".join(messages) + b"]")
+    keys = list(dict.fromkeys(k for o in objects[:1] for k in o))
+    if all(list(o) == keys for o in objects):
+        return {k: np.fromiter((o[k] for o in objects), float, len(objects)) for k in keys}
+    columns: dict[str, list[float]] = {}
+    for o in objects:
+        for key, value in o.items():
+            columns.setdefault(key, []).append(value)
+    return {k: np.asarray(v, dtype=float) for k, v in columns.items()}
 
 
 @dataclass
@@ -75,42 +90,40 @@ class _Contents:
     metadata: dict[str, dict[str, str]] = field(default_factory=dict)
     attachments: list[Attachment] = field(default_factory=list)
     complete: bool = False
-    ordered: list[Message] | None = None  # every message in file order, when asked for
+    ordered: list[McapMessage] | None = None  # every message in file order, when asked for
 
 
 def read_contents(path: Path, keep_order: bool = False) -> tuple[_Contents, str | None]:
     """Every record of the file, and a note if it ends early; corruption is an error."""
     size = path.stat().st_size
-    contents = _Contents(ordered=[] if keep_order else None)
-    with open(path, "rb") as stream:
-        reader = StreamReader(stream, validate_crcs=True, record_size_limit=1 << 30)
-        try:
-            for record in reader.records:
-                _keep(contents, record)
-        except CRCValidationError as exc:
-            raise InputFileError(
-                str(path), f"corrupt MCAP: a chunk's CRC does not match ({exc})"
-            ) from None
-        except zstandard.ZstdError as exc:
-            raise InputFileError(
-                str(path), f"corrupt MCAP: a chunk does not decompress ({exc})"
-            ) from None
-        except (McapError, EOFError, struct.error, ValueError, OSError) as exc:
-            if contents.header is None:
-                raise InputFileError(str(path), f"unreadable MCAP: {exc}") from None
-            where = stream.tell()
-            note = (
-                f"truncated: the file ends at byte {size} inside a record; read every message "
-                f"up to its last complete chunk, t = {contents.last_time / 1e9:g} s "
-                f"(stopped at byte {min(where, size)})"
-            )
-            return contents, note
-    if not contents.complete:
-        return contents, (
-            f"truncated: no summary section after byte {size}; read every message, "
-            f"up to t = {contents.last_time / 1e9:g} s"
+    contents = _Contents()
+    read = Scan(ordered=keep_order)
+    try:
+        scan(path, lambda record: _keep(contents, record), read)
+        note = None
+    except Corrupt as exc:
+        raise InputFileError(str(path), f"corrupt MCAP: {exc}") from None
+    except (Truncated, McapError, EOFError, struct.error, ValueError, OSError) as exc:
+        if contents.header is None:
+            raise InputFileError(str(path), f"unreadable MCAP: {exc}") from None
+        note = (
+            f"truncated: the file ends at byte {size} inside a record; read every message "
+            f"up to its last complete chunk, t = {read.last_time / 1e9:g} s "
+            f"(stopped at byte {exc.at if isinstance(exc, Truncated) else size})"
         )
-    return contents, None
+    contents.messages, contents.last_time = read.messages, read.last_time
+    contents.complete = read.complete
+    if keep_order:
+        contents.ordered = [
+            McapMessage(channel_id=c, sequence=s, log_time=t, publish_time=p, data=d)
+            for c, s, t, p, d in read.ordered
+        ]
+    if note is None and not contents.complete:
+        note = (
+            f"truncated: the file ends at byte {size}, after its last complete chunk, with no "
+            f"summary section; read every message, up to t = {read.last_time / 1e9:g} s"
+        )
+    return contents, note
 
 
 def _keep(contents: _Contents, record) -> None:
@@ -120,17 +133,10 @@ def _keep(contents: _Contents, record) -> None:
         contents.schemas[record.id] = record
     elif isinstance(record, Channel):
         contents.channels[record.id] = record
-    elif isinstance(record, Message):
-        contents.messages.setdefault(record.channel_id, []).append(record.data)
-        if contents.ordered is not None:
-            contents.ordered.append(record)
-        contents.last_time = max(contents.last_time, record.log_time)
     elif isinstance(record, Metadata):
         contents.metadata[record.name] = dict(record.metadata)
     elif isinstance(record, Attachment):
         contents.attachments.append(record)
-    elif isinstance(record, DataEnd | Footer):
-        contents.complete = contents.complete or isinstance(record, Footer)
 
 
 def open_run(path: str | Path) -> RunFile:

@@ -124,7 +124,92 @@ def monte_carlo(tmp: Path, runs: int = 1000) -> dict:
     return {"runs": runs, "wall_s": wall, "cpu_s": cpu, "parallel_efficiency": cpu / wall}
 
 
-def report_seconds(tmp: Path) -> dict:
+# The bare script: the same figures drawn from arrays (an .npz of every plotted line) with
+# plain matplotlib and saved as SVG, as a user would without diffobs.
+BARE_SCRIPT = """
+import json, sys
+import numpy as np
+import matplotlib
+matplotlib.use("svg")
+import matplotlib.pyplot as plt
+spec = json.load(open(sys.argv[1]))
+data = np.load(sys.argv[2])
+matplotlib.rcParams.update(spec["rc"])
+for f, figure in enumerate(spec["figures"]):
+    fig, axes = plt.subplots(len(figure["axes"]), 1, figsize=figure["size"], squeeze=False,
+                             layout="constrained")
+    for a, (ax, axis) in enumerate(zip(axes[:, 0], figure["axes"])):
+        for l, line in enumerate(axis["lines"]):
+            key = f"{f}_{a}_{l}"
+            ax.plot(data[key + "_x"], data[key + "_y"], color=line["color"],
+                    linestyle=line["linestyle"], marker=line["marker"], label=line["label"])
+        for text in axis["texts"]:
+            ax.text(*text["xy"], text["text"], transform=ax.transAxes)
+        ax.set_xscale(axis["xscale"]); ax.set_yscale(axis["yscale"])
+        ax.set_xlabel(axis["xlabel"]); ax.set_ylabel(axis["ylabel"])
+        if axis["aspect"] != "auto":
+            ax.set_aspect(axis["aspect"])
+        if axis["legend"]:
+            ax.legend(loc="best")
+    fig.savefig(f"{sys.argv[3]}/{f}.svg", format="svg")
+    plt.close(fig)
+"""
+
+
+def _describe_figures(mcap: Path, tmp: Path) -> tuple[Path, Path]:
+    """What the report draws for ``mcap``, as the bare script's input: a JSON of the figures'
+    structure and an .npz of every line's points (the decimated points the report plots)."""
+    import json
+
+    import matplotlib
+    import numpy as np
+    from diffobs.reports.figures import figures_for
+    from diffobs.reports.html import run_label
+    from diffobs.reports.runfile import open_run
+    from diffobs.reports.style import PAPER_RC
+
+    run = open_run(mcap)
+    figures, arrays = [], {}
+    for f, definition in enumerate(figures_for([run])):
+        with matplotlib.rc_context(PAPER_RC):
+            fig = definition.build([run], [run_label(run, [run])])
+        axes = []
+        for a, ax in enumerate(fig.axes):
+            lines = []
+            for i, line in enumerate(ax.lines):
+                arrays[f"{f}_{a}_{i}_x"] = np.asarray(line.get_xdata(), dtype=float)
+                arrays[f"{f}_{a}_{i}_y"] = np.asarray(line.get_ydata(), dtype=float)
+                lines.append(
+                    {
+                        "color": matplotlib.colors.to_hex(line.get_color()),
+                        "linestyle": line.get_linestyle(),
+                        "marker": line.get_marker() or "None",
+                        "label": line.get_label(),
+                    }
+                )
+            axes.append(
+                {
+                    "lines": lines,
+                    "texts": [{"xy": [0.02, 0.9], "text": t.get_text()} for t in ax.texts],
+                    "xscale": ax.get_xscale(),
+                    "yscale": ax.get_yscale(),
+                    "xlabel": ax.get_xlabel(),
+                    "ylabel": ax.get_ylabel(),
+                    "aspect": "auto" if ax.get_aspect() == "auto" else float(ax.get_aspect()),
+                    "legend": ax.get_legend() is not None,
+                }
+            )
+        figures.append({"size": [float(x) for x in fig.get_size_inches()], "axes": axes})
+    rc = {k: v for k, v in PAPER_RC.items() if not k.startswith("svg.hashsalt")}
+    described, points = tmp / "figures.json", tmp / "figures.npz"
+    described.write_text(json.dumps({"rc": rc, "figures": figures}), encoding="utf-8")
+    np.savez(points, **arrays)
+    return described, points
+
+
+def report_against_matplotlib(tmp: Path, repeats: int = 3) -> dict:
+    """`diffobs report` of a 60 s closed-loop run against a bare matplotlib script that draws
+    and saves the same figures (same lines, points, sizes, scales, labels, legends, style)."""
     out = tmp / "closed.mcap"
     subprocess.run(
         [
@@ -141,7 +226,15 @@ def report_seconds(tmp: Path) -> dict:
         ],
         check=True,
     )
-    return {"report_60s_s": _wall([DIFFOBS, "report", str(out)], 1)}
+    report = _wall([DIFFOBS, "report", str(out)], repeats)
+    described, points = _describe_figures(out, tmp)
+    script = tmp / "bare.py"
+    script.write_text(BARE_SCRIPT, encoding="utf-8")
+    (tmp / "bare").mkdir(exist_ok=True)
+    bare = _wall(
+        [sys.executable, str(script), str(described), str(points), str(tmp / "bare")], repeats
+    )
+    return {"report_s": report, "bare_s": bare, "ratio": report / bare}
 
 
 def run_all(quick: bool = False) -> dict:
@@ -152,7 +245,7 @@ def run_all(quick: bool = False) -> dict:
             "run": run_against_floor(tmp, 1 if quick else 3),
             "memory": memory(tmp),
             "monte_carlo": monte_carlo(tmp, 50 if quick else 1000),
-            "report": report_seconds(tmp),
+            "report": report_against_matplotlib(tmp, 1 if quick else 3),
         }
 
 
@@ -179,8 +272,9 @@ def rows(results: dict) -> list[tuple[str, str, str]]:
             "target ≤ 3.2 s, ≥ 1.8",
         ),
         (
-            "report of a 60 s closed-loop run [s]",
-            f"{rep['report_60s_s']:.1f}",
-            "against a bare matplotlib script: not yet measured",
+            "report of a 60 s closed-loop run / bare matplotlib",
+            f"{rep['ratio']:.2f}×",
+            f"report {rep['report_s']:.2f} s; a bare matplotlib script drawing and saving the "
+            f"same figures from arrays {rep['bare_s']:.2f} s; target ≤ 1.5×",
         ),
     ]

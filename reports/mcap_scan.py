@@ -1,0 +1,162 @@
+"""Walk an MCAP file's records front to back, the messages of each chunk in bulk.
+
+mcap's ``StreamReader`` builds a ``Message`` object through a byte stream for every message
+(~20 µs each: 10 s of a report of a 60 s run at 1 kHz). :func:`scan` reads the file into
+memory once, checks and decompresses each chunk, and cuts its Message records apart with one
+``struct`` call each, straight into a list of data per channel (and, when asked, into full
+``(channel_id, sequence, log_time, publish_time, data)`` tuples in file order). The rare
+records (header, schemas, channels, metadata, attachments, footer) are parsed by
+``mcap.records`` as before; index, statistics and summary offset records are skipped
+(nothing here needs them).
+
+A file that ends inside a record raises :class:`Truncated` with the byte where that record
+starts (what came before it has been delivered); a chunk whose CRC does not match or that does
+not decompress raises :class:`Corrupt`.
+"""
+
+from __future__ import annotations
+
+import io
+import struct
+import zlib
+from collections.abc import Callable
+from pathlib import Path
+
+import zstandard
+from mcap.data_stream import ReadDataStream
+from mcap.opcode import Opcode
+from mcap.records import Attachment, Channel, DataEnd, Footer, Header, Metadata, Schema
+
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+_RECORD = struct.Struct("<BQ")  # opcode, record length
+_MESSAGE = struct.Struct("<HIQQ")  # channel_id, sequence, log_time, publish_time
+_CHUNK = struct.Struct("<QQQI")  # message start and end time, uncompressed size and CRC
+_PARSED = {
+    Opcode.HEADER: Header,
+    Opcode.FOOTER: Footer,
+    Opcode.SCHEMA: Schema,
+    Opcode.CHANNEL: Channel,
+    Opcode.METADATA: Metadata,
+    Opcode.ATTACHMENT: Attachment,
+    Opcode.DATA_END: DataEnd,
+}
+
+Message = tuple[int, int, int, int, bytes]  # channel_id, sequence, log_time, publish_time, data
+_CHANNEL_OF = struct.Struct("<BQH")  # a record's opcode and length, and a message's channel
+
+
+class Truncated(Exception):
+    """The file ends inside the record that starts at byte ``at``."""
+
+    def __init__(self, at: int, size: int) -> None:
+        super().__init__(f"the file ends at byte {size} inside the record at byte {at}")
+        self.at = at
+
+
+class Corrupt(Exception):
+    """A chunk fails its CRC or does not decompress."""
+
+
+class Scan:
+    """What :func:`scan` has read so far (all of it unless it raised)."""
+
+    def __init__(self, ordered: bool) -> None:
+        self.messages: dict[int, list[bytes]] = {}  # channel_id → data, in file order
+        self.ordered: list[Message] | None = [] if ordered else None
+        self.last_time = 0  # the latest log_time of a message read [ns]
+        self.complete = False  # the footer was reached
+
+
+def scan(path: Path, on_record: Callable[[object], None], into: Scan) -> Scan:
+    """Read ``path`` into ``into``; the parsed rare records go to ``on_record`` in file order.
+
+    The file must start with the MCAP magic. On :class:`Truncated` or :class:`Corrupt`,
+    ``into`` holds everything before the record in question.
+    """
+    data = Path(path).read_bytes()
+    size = len(data)
+    if not data.startswith(MCAP_MAGIC):
+        raise ValueError("no MCAP magic at the start")
+    pos = len(MCAP_MAGIC)
+    while pos < size:
+        if pos + _RECORD.size > size:
+            raise Truncated(pos, size)
+        opcode, length = _RECORD.unpack_from(data, pos)
+        body = pos + _RECORD.size
+        end = body + length
+        if end > size:
+            raise Truncated(pos, size)
+        if opcode == Opcode.CHUNK:
+            _read_chunk(data, body, end, on_record, into)
+        elif opcode == Opcode.MESSAGE:  # a message outside chunks (diffobs writes none)
+            channel_id, sequence, log_time, publish_time = _MESSAGE.unpack_from(data, body)
+            message = data[body + _MESSAGE.size : end]
+            into.messages.setdefault(channel_id, []).append(message)
+            into.last_time = max(into.last_time, log_time)
+            if into.ordered is not None:
+                into.ordered.append((channel_id, sequence, log_time, publish_time, message))
+        elif opcode in _PARSED:
+            on_record(_parse(opcode, data[body:end]))
+            if opcode == Opcode.FOOTER:
+                into.complete = True
+                return into
+        pos = end
+    return into
+
+
+def _parse(opcode: int, body: bytes):
+    return _PARSED[opcode].read(ReadDataStream(io.BytesIO(body)))
+
+
+def _read_chunk(data: bytes, body: int, end: int, on_record, into: Scan) -> None:
+    """The chunk record ``data[body:end]``: its schemas and channels to ``on_record``, its
+    messages into ``into``."""
+    start_time, end_time, uncompressed_size, crc = _CHUNK.unpack_from(data, body)
+    pos = body + _CHUNK.size
+    (name_length,) = struct.unpack_from("<I", data, pos)
+    compression = data[pos + 4 : pos + 4 + name_length].decode()
+    pos += 4 + name_length
+    (records_length,) = struct.unpack_from("<Q", data, pos)
+    pos += 8
+    if pos + records_length > end:
+        raise Corrupt("a chunk's records run past the chunk")
+    compressed = data[pos : pos + records_length]
+    if compression == "zstd":
+        try:
+            records = zstandard.ZstdDecompressor().decompress(
+                compressed, max_output_size=uncompressed_size
+            )
+        except zstandard.ZstdError as exc:
+            raise Corrupt(f"a chunk does not decompress ({exc})") from None
+    elif compression == "":
+        records = compressed
+    else:
+        raise Corrupt(f"a chunk is compressed with {compression!r}; diffobs writes zstd")
+    if len(records) != uncompressed_size:
+        raise Corrupt(f"a chunk holds {len(records)} bytes, its header says {uncompressed_size}")
+    if crc != 0 and zlib.crc32(records) != crc:
+        raise Corrupt(f"a chunk's CRC does not match (expected {crc}, got {zlib.crc32(records)})")
+    store = into.messages
+    header, fields = _RECORD.size, _RECORD.size + _MESSAGE.size
+    unpack = _CHANNEL_OF.unpack_from
+    pos, size, count = 0, len(records), 0
+    while pos < size:
+        opcode, length, channel_id = unpack(records, pos)
+        stop = pos + header + length
+        if stop > size:
+            raise Corrupt("a record runs past the end of its chunk")
+        if opcode == Opcode.MESSAGE:
+            entries = store.get(channel_id)
+            if entries is None:
+                entries = store[channel_id] = []
+            entries.append(records[pos + fields : stop])
+            count += 1
+            if into.ordered is not None:
+                into.ordered.append(
+                    (*_MESSAGE.unpack_from(records, pos + header), records[pos + fields : stop])
+                )
+        elif opcode in _PARSED:
+            on_record(_parse(opcode, records[pos + header : stop]))
+        pos = stop
+    if count:
+        into.last_time = max(into.last_time, end_time)  # the chunk's latest log_time
