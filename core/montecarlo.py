@@ -12,7 +12,7 @@ The statistics are then computed by a pool again, a range of ticks per task (cop
 (ticks, signals, N) so each group of N values is contiguous), and written by the parent to
 ``<name>-mc.mcap``: per tick and per error signal the mean, the (population) std, the 5th,
 50th and 95th percentiles (numpy's linear interpolation, bit for bit, by
-:func:`~diffobs.core.quantiles.percentiles`) and max |·| over the runs, on ``/mc/<topic>``.
+:func:`~diffobs.core.group_stats.group_statistics`) and max |·| over the runs, on ``/mc/<topic>``.
 If a run diverged (or the command was stopped), there are no statistics over N runs and no
 file; the index lists every run that ran.
 """
@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import quantiles
+from . import group_stats
 from .batch import (
     BatchResult,
     Report,
@@ -39,11 +39,11 @@ from .batch import (
 )
 from .errors import SpecError
 from .experiment import Experiment, PlannedRun
+from .group_stats import group_statistics
 from .json_rows import encode_rows, template
 from .mcap_fast import FastRunWriter
 from .mcap_out import ChannelDef
 from .provenance import created_ns, provenance, version
-from .quantiles import percentiles
 from .run import run_spec, spec_record, summary_record, summary_signals
 from .signals import COL, REGULATION_SIGNALS, UNITS
 from .simulate import load_kernel
@@ -120,7 +120,7 @@ def run_monte_carlo(
     global _VALUES
     _VALUES = shared_array((len(runs), grid.n_ticks, len(signals)))
     load_kernel()  # once here, not in every worker
-    quantiles.load_compiled()
+    group_stats.load_compiled()
     try:
         args = [(batch, str(folder), mc.keep, signals, command) for batch in batches]
         map_in_pool(_simulate_batch, args, lambda i, result: collect(result), workers, should_stop)
@@ -171,19 +171,12 @@ def _simulate_batch(batch: list[PlannedRun], folder: str, keep: int, signals, co
 
 def statistics(values: np.ndarray) -> dict[str, np.ndarray]:
     """Per tick and signal, over the runs (the last axis of ``values``, (ticks, signals, runs)):
-    the six ``STATS``. Mean, std and max |·| go 20 ticks at a time (their temporaries then stay
-    in cache: twice as fast); each value is numpy's all the same."""
+    the six ``STATS``, each equal to numpy's (:mod:`~diffobs.core.group_stats`)."""
     ticks, n_signals, n_runs = values.shape
-    p05, p50, p95 = percentiles(values.reshape(-1, n_runs), [5, 50, 95]).reshape(
-        3, ticks, n_signals
-    )
-    mean, std, max_abs = (np.empty((ticks, n_signals)) for _ in range(3))
-    for a in range(0, ticks, 20):
-        part = values[a : a + 20]
-        mean[a : a + 20] = part.mean(axis=-1)
-        std[a : a + 20] = part.std(axis=-1)
-        max_abs[a : a + 20] = np.abs(part).max(axis=-1)
-    return {"mean": mean, "std": std, "p05": p05, "p50": p50, "p95": p95, "max_abs": max_abs}
+    stats = group_statistics(values.reshape(-1, n_runs), [5, 50, 95])
+    p05, p50, p95 = stats.pop("percentiles").reshape(3, ticks, n_signals)
+    out = {name: array.reshape(ticks, n_signals) for name, array in stats.items()}
+    return {**out, "p05": p05, "p50": p50, "p95": p95}
 
 
 def _statistics_messages(start: int, stop: int, signals, tick_ns: int):

@@ -1,8 +1,8 @@
-"""The bucket selection of core/quantiles.py against np.percentile, bit for bit."""
+"""core/group_stats.py against numpy: mean, std, max |·| and percentiles, bit for bit."""
 
 import numpy as np
 import pytest
-from diffobs.core.quantiles import percentiles
+from diffobs.core.group_stats import group_statistics, percentiles
 
 Q = [5, 50, 95]
 RNG = np.random.default_rng(20261214)
@@ -22,13 +22,17 @@ def _cases(n: int):
     yield "two values", RNG.choice([-1.0, 3.0], size=(20, n))
 
 
-@pytest.mark.parametrize("n", [1, 2, 3, 5, 8, 20, 101, 1000, 1003])
+@pytest.mark.parametrize("n", [1, 2, 3, 5, 8, 20, 101, 128, 129, 1000, 1003, 4097])
 def test_equals_numpy_bit_for_bit(n):
     for name, values in _cases(n):
         ours = percentiles(values, Q)
         theirs = np.percentile(values, Q, axis=-1)
         assert ours.shape == theirs.shape == (3, len(values))
         np.testing.assert_array_equal(ours, theirs, err_msg=f"{name}, n = {n}")
+        stats = group_statistics(values, Q)
+        np.testing.assert_array_equal(stats["mean"], values.mean(axis=-1), err_msg=name)
+        np.testing.assert_array_equal(stats["std"], values.std(axis=-1), err_msg=name)
+        np.testing.assert_array_equal(stats["max_abs"], np.abs(values).max(axis=-1))
 
 
 def test_other_percentiles_and_the_ends():
