@@ -24,7 +24,10 @@ results move by ≤ 6e-14 from the straightforward version's; tests/bench measur
 - each stage computes cos, sin of θ and θ̂ once, and those of θ_m = θ + n_θ by the angle
   sum from cos n_θ, sin n_θ, computed once per noise draw (exact when n_θ = 0);
 - each tanh is computed once per stage (the controller's friction compensation of
-  output-feedback reuses the observer's tanh(α̂1·v̂), tanh(α̂2·ω̂)), by :func:`tanh`.
+  output-feedback reuses the observer's tanh(α̂1·v̂), tanh(α̂2·ω̂)), by :func:`tanh`;
+- a tick's log row takes z_m, θ_m, v̂, ω̂ and u from the first RK4 stage of the step that
+  follows it (:func:`stage`), rather than evaluating them again (the rows are bit for bit
+  the same: 10 % of a step when every step is logged).
 """
 
 from __future__ import annotations
@@ -198,9 +201,14 @@ def control(t, s, x_m, y_m, th_m, c_m, s_m, v_hat, w_hat, tv_hat, tw_hat, q):
 
 
 @jit_inline
-def rhs(t, s, n, c_n, s_n, q):
+def stage(t, s, n, c_n, s_n, q):
     """ṡ for the nine states x, y, θ, v, ω, v_I, ω_I, θ̂, r_v (q_x, q_y, q_θ, 1 for
-    finite-difference), as a tuple; n is the held noise row, c_n, s_n = cos n_θ, sin n_θ."""
+    finite-difference), as a tuple; n is the held noise row, c_n, s_n = cos n_θ, sin n_θ.
+
+    Also returns what a log row takes from the same evaluation, ``seen`` = (x_m, y_m, θ_m,
+    v̂, ω̂, u1, u2), so a tick's row and the first RK4 stage of its step share one evaluation.
+    (u is the same whether or not tanh(α̂·v̂) was needed here: the controller reads it only
+    for output-feedback friction compensation, and then ``tanh_rhs`` holds.)"""
     _, _, _, v, w, v_i, w_i, th_h, r_v = s
     c_th, s_th, c_h, s_h, c_m, s_m = angles(s, c_n, s_n, q)
     x_m, y_m, th_m, v_hat, w_hat = measure(s, n, c_h, s_h, c_m, s_m, q)
@@ -216,7 +224,7 @@ def rhs(t, s, n, c_n, s_n, q):
         return (
             dx, dy, w, dv, dw,
             q.w_c * (x_m - v_i), q.w_c * (y_m - w_i), q.w_c * (th_m - th_h), 0.0,
-        )  # fmt: skip
+        ), (x_m, y_m, th_m, v_hat, w_hat, u1, u2)  # fmt: skip
     # Observer, eqs. (8)-(10), (12), (22), fed only z_m, θ_m. φ⊥ is exactly dφ/dθ (eq. 18
     # needs it; the paper's "any orthogonal vector" is a slip).
     th_bar = th_h - th_m
@@ -236,21 +244,31 @@ def rhs(t, s, n, c_n, s_n, q):
         dr_v = -(q.a3 / 4.0) * r_bar + 2.0 * q.a3 * r_v * th_bar * th_bar
     else:
         dr_v = 0.0
-    return dx, dy, w, dv, dw, dv_i, dw_i, th_hat_dot, dr_v
+    derivative = (dx, dy, w, dv, dw, dv_i, dw_i, th_hat_dot, dr_v)
+    return derivative, (x_m, y_m, th_m, v_hat, w_hat, u1, u2)
+
+
+@jit_inline
+def rhs(t, s, n, c_n, s_n, q):
+    """ṡ alone (see :func:`stage`)."""
+    return stage(t, s, n, c_n, s_n, q)[0]
 
 
 @jit
 def outputs(t, s, n, c_n, s_n, q, out, i):
-    """Fill log row ``out[i]`` (``signals.COLUMNS`` order) from the state at time t.
+    """Fill log row ``out[i]`` (``signals.COLUMNS`` order) from the state at time t."""
+    write_row(t, s, n, stage(t, s, n, c_n, s_n, q)[1], q, out, i)
+
+
+@jit
+def write_row(t, s, n, seen, q, out, i):
+    """Log row ``out[i]`` from the state at time t and ``seen`` of :func:`stage` there.
 
     For finite-difference the observer-only columns hold what their slots hold (theta_hat
     is q_θ, v_I and omega_I are q_x, q_y, r_v is 1) and the errors built on them follow.
     """
     x, y, th, v, w, v_i, w_i, th_h, r_v = s
-    _, _, c_h, s_h, c_m, s_m = angles(s, c_n, s_n, q)
-    x_m, y_m, th_m, v_hat, w_hat = measure(s, n, c_h, s_h, c_m, s_m, q)
-    tv_hat, tw_hat = hat_tanh(v_hat, w_hat, q.tanh_u, q)  # the controller's only
-    u1, u2 = control(t, s, x_m, y_m, th_m, c_m, s_m, v_hat, w_hat, tv_hat, tw_hat, q)
+    x_m, y_m, th_m, v_hat, w_hat, u1, u2 = seen
     v_bar = v_hat - v
     w_bar = w_hat - w
     th_bar = th_h - th
@@ -306,8 +324,13 @@ def _axpy(s, h, k):
 @jit_inline
 def rk4_step(t, dt, s, n, c_n, s_n, q):
     """One classic RK4 step of length dt from time t; the noise is held. Returns s(t + dt)."""
+    return rk4_from(t, dt, s, rhs(t, s, n, c_n, s_n, q), n, c_n, s_n, q)
+
+
+@jit_inline
+def rk4_from(t, dt, s, k1, n, c_n, s_n, q):
+    """The RK4 step of :func:`rk4_step` with its first stage k1 = ṡ(t, s) given."""
     h = 0.5 * dt
-    k1 = rhs(t, s, n, c_n, s_n, q)
     k2 = rhs(t + h, _axpy(s, h, k1), n, c_n, s_n, q)
     k3 = rhs(t + h, _axpy(s, h, k2), n, c_n, s_n, q)
     k4 = rhs(t + dt, _axpy(s, dt, k3), n, c_n, s_n, q)
@@ -327,13 +350,17 @@ def rk4_step(t, dt, s, n, c_n, s_n, q):
 
 @jit
 def _healthy(s, out, i):
+    """Every state entry within ±DIVERGENCE_BOUND and every output of row i finite.
+
+    The outputs are tested all at once: Σ 0·out[i, j] is 0 if all are finite and NaN if one
+    is not (0·±inf = NaN), and the sum has no branch to stop LLVM from vectorising it."""
     for j in range(N_STATE):
         if not abs(s[j]) <= DIVERGENCE_BOUND:  # also catches NaN
             return False
+    zero = 0.0
     for j in range(N_COLUMNS):
-        if not math.isfinite(out[i, j]):
-            return False
-    return True
+        zero += 0.0 * out[i, j]
+    return zero == 0.0
 
 
 @jit
@@ -364,14 +391,17 @@ def run_ticks(s, k0, n_ticks, steps_per_tick, last_step, dt_ns, p, noise, steps_
         n = (noise[j, 0], noise[j, 1], noise[j, 2])
         c_n = math.cos(n[2])
         s_n = math.sin(n[2])
-        outputs(k * dt_ns / 1e9, state, n, c_n, s_n, q, out, i)
+        t_k = k * dt_ns / 1e9
+        k1, seen = stage(t_k, state, n, c_n, s_n, q)  # the row and the first RK4 stage
+        write_row(t_k, state, n, seen, q, out, i)
         if not _healthy(state, out, i):
             _store(s, state)
             return i
         if k >= last_step:
             _store(s, state)
             return i + 1
-        for step in range(k, k + steps_per_tick):
+        state = rk4_from(t_k, dt, state, k1, n, c_n, s_n, q)  # step k: draw j holds
+        for step in range(k + 1, k + steps_per_tick):
             j_step = step // steps_per_draw - j0
             if j_step != j:  # a new noise draw
                 j = j_step
