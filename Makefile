@@ -11,6 +11,7 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[test]'
+	$(BIN)/python -m compileall -q core cli reports experiments  # .pyc even under PYTHONDONTWRITEBYTECODE
 	touch $(STAMP)
 
 test: $(STAMP)  ## the fast suite (a few minutes)

@@ -224,14 +224,17 @@ class FastRunWriter:
         times = np.asarray(times, dtype=np.int64)
         lengths = np.fromiter(map(len, datas), dtype=np.int64, count=n)
         records = lengths + _MESSAGE_HEADER
+        total = np.cumsum(records)  # total[i]: the bytes of messages 0 … i
         start = 0
         while start < n:
-            # mcap ends the chunk after the message that takes it past CHUNK_SIZE
-            over = np.flatnonzero(self._size + np.cumsum(records[start:]) > CHUNK_SIZE)
-            stop = start + int(over[0]) + 1 if len(over) else n
+            # mcap ends the chunk after the message that takes it past CHUNK_SIZE: the first
+            # j ≥ start with size + total[j] − total[start − 1] > CHUNK_SIZE
+            before = int(total[start - 1]) if start else 0
+            last = int(np.searchsorted(total, CHUNK_SIZE - self._size + before, side="right"))
+            stop = min(last + 1, n)
             part = slice(start, stop)
             self._append(ids[part], times[part], datas[part], lengths[part], records[part])
-            if len(over):
+            if last < n:
                 self._end_chunk()
             start = stop
 

@@ -103,25 +103,33 @@ def memory(tmp: Path) -> dict:
     return {"rss_20s_kb": rss[20], "rss_200s_kb": rss[200], "ratio": rss[200] / rss[20]}
 
 
-def monte_carlo(tmp: Path, runs: int = 1000) -> dict:
+def monte_carlo(tmp: Path, runs: int = 1000, repeats: int = 2) -> dict:
+    """The whole `diffobs run` of a statistics-only Monte Carlo (best wall of ``repeats``,
+    after a 16-run one that loads or compiles the numba caches); CPU is that of the command
+    and its workers."""
     spec = tmp / "mc.yaml"
-    spec.write_text(
-        f"extends: {EXPERIMENTS / 'paper_open_loop.yaml'}\nname: mc\n"
-        "integrator: {method: rk4, dt: 1.0e-3}\nchecks: []\n"
-        f"monte_carlo: {{runs: {runs}, keep: 0, vary: {{observer.a1: {{uniform: [5, 9]}}}}}}\n",
-        encoding="utf-8",
-    )
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    start = time.perf_counter()
-    subprocess.run(
-        [DIFFOBS, "run", str(spec), "-q", "--out-dir", str(tmp / "mc")],
-        check=True,
-        capture_output=True,
-    )
-    wall = time.perf_counter() - start
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return {"runs": runs, "wall_s": wall, "cpu_s": cpu, "parallel_efficiency": cpu / wall}
+
+    def command(n: int) -> list[str]:
+        spec.write_text(
+            f"extends: {EXPERIMENTS / 'paper_open_loop.yaml'}\nname: mc\n"
+            "integrator: {method: rk4, dt: 1.0e-3}\nchecks: []\n"
+            f"monte_carlo: {{runs: {n}, keep: 0, vary: {{observer.a1: {{uniform: [5, 9]}}}}}}\n",
+            encoding="utf-8",
+        )
+        return [DIFFOBS, "run", str(spec), "-q", "--out-dir", str(tmp / "mc")]
+
+    subprocess.run(command(16), check=True, capture_output=True)
+    best = None
+    for _ in range(repeats):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        start = time.perf_counter()
+        subprocess.run(command(runs), check=True, capture_output=True)
+        wall = time.perf_counter() - start
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        if best is None or wall < best["wall_s"]:
+            best = {"runs": runs, "wall_s": wall, "cpu_s": cpu, "parallel_efficiency": cpu / wall}
+    return best
 
 
 # The bare script: the same figures drawn from arrays (an .npz of every plotted line) with
@@ -244,7 +252,7 @@ def run_all(quick: bool = False) -> dict:
             "help_s": help_seconds(),
             "run": run_against_floor(tmp, 1 if quick else 3),
             "memory": memory(tmp),
-            "monte_carlo": monte_carlo(tmp, 50 if quick else 1000),
+            "monte_carlo": monte_carlo(tmp, 50 if quick else 1000, 1 if quick else 2),
             "report": report_against_matplotlib(tmp, 1 if quick else 3),
         }
 
