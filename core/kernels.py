@@ -62,20 +62,29 @@ def plain_kernel() -> ModuleType:
     return module
 
 
-def compile_needed() -> bool:
-    """Whether the next run compiles the kernel: numba has no cache index for ``run_ticks``.
-
-    numba names the index ``kernel.run_ticks-<first line>.py<XY>.nbi`` and keeps it beside the
-    source (``__pycache__``) or under ``NUMBA_CACHE_DIR``.
-    """
-    import os
-    import sys
-    from pathlib import Path
-
+def compile_needed(monte_carlo: bool = False) -> bool:
+    """Whether the next run compiles: numba has no cache index for ``kernel.run_ticks`` (nor,
+    for a Monte Carlo, for the statistics pass of ``group_stats``)."""
     from . import kernel
 
-    line = kernel.run_ticks.py_func.__code__.co_firstlineno
-    name = f"kernel.run_ticks-{line}.py{sys.version_info.major}{sys.version_info.minor}.nbi"
+    functions = [kernel.run_ticks]
+    if monte_carlo:
+        from . import group_stats
+
+        functions.append(group_stats._group_pass)
+    return any(_no_cache_index(function) for function in functions)
+
+
+def _no_cache_index(dispatcher) -> bool:
+    """numba names a function's cache index ``<module>.<function>-<first line>.py<XY>.nbi``
+    and keeps it beside the source (``__pycache__``) or under ``NUMBA_CACHE_DIR``."""
+    import os
+    from pathlib import Path
+
+    code = dispatcher.py_func.__code__
+    source = Path(code.co_filename)
+    version = f"py{sys.version_info.major}{sys.version_info.minor}"
+    name = f"{source.stem}.{dispatcher.py_func.__name__}-{code.co_firstlineno}.{version}.nbi"
     override = os.environ.get("NUMBA_CACHE_DIR")
-    places = [Path(override)] if override else [Path(kernel.__file__).parent / "__pycache__"]
+    places = [Path(override)] if override else [source.parent / "__pycache__"]
     return not any(place.is_dir() and any(place.rglob(name)) for place in places)

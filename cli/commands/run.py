@@ -98,13 +98,16 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
             return
         checks = row["checks"]
         passed = sum(c["passed"] for c in checks)
+        name = row["file"] or "a run not kept (statistics only)"
         click.echo(
-            f"[{done}/{total}] {row['file']}: {row['status']}"
+            f"[{done}/{total}] {name}: {row['status']}"
             + (f", checks {passed}/{len(checks)}" if checks else ""),
             err=True,
         )
 
     command = ["diffobs", *sys.argv[1:]]
+    if not quiet:
+        _announce_compile(monte_carlo=experiment.monte_carlo is not None)
     stop = _StopOnSignal()
     with stop:
         if experiment.monte_carlo is not None:
@@ -143,10 +146,10 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
     sys.exit(result.exit_code)
 
 
-def _announce_compile() -> None:
+def _announce_compile(monte_carlo: bool = False) -> None:
     from diffobs.core.kernels import compile_needed
 
-    if compile_needed():
+    if compile_needed(monte_carlo):
         click.echo(
             "diffobs: compiling the simulation kernel (once after an install or an "
             "update, a few seconds; later runs reuse it)",

@@ -32,3 +32,22 @@ def test_compiles_once_then_reuses_the_cache(tmp_path):
     assert first.stderr.count(NOTICE) == 1, first.stderr
     assert NOTICE not in second.stderr, second.stderr
     assert list((tmp_path / "numba").rglob("kernel.run_ticks-*.nbi"))
+
+
+def test_a_first_monte_carlo_says_it_compiles_too(tmp_path):
+    """A Monte Carlo also compiles its statistics pass (core/group_stats.py) on first use."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    spec = tmp_path / "mc.yaml"
+    spec.write_text(
+        f"extends: {EXPERIMENTS / 'paper_open_loop.yaml'}\nname: mc\nduration: 0.1\n"
+        "checks: []\nmonte_carlo: {runs: 3, keep: 0, vary: {observer.a1: {uniform: [5, 9]}}}\n",
+        encoding="utf-8",
+    )
+    command = [str(DIFFOBS), "run", str(spec), "--out-dir", str(tmp_path / "out")]
+    first = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
+    second = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
+    assert first.returncode == second.returncode == 0, first.stderr + second.stderr
+    assert first.stderr.count(NOTICE) == 1, first.stderr
+    assert NOTICE not in second.stderr, second.stderr
+    assert list((tmp_path / "numba").rglob("group_stats._group_pass-*.nbi"))
+    assert (tmp_path / "out" / "mc" / "mc-mc.mcap").is_file()

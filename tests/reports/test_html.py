@@ -105,3 +105,18 @@ def test_a_60_s_run_at_1_khz_stays_under_5_mb(tmp_path, paper_closed_loop_path):
     mcap = run_spec(loaded, tmp_path / "long.mcap").path
     size = len(_page(tmp_path, mcap).encode())
     assert size < 5 * 2**20, size
+
+
+def test_figures_drawn_in_parallel_equal_those_drawn_in_one_process(monkeypatch, closed_loop_mcap):
+    """The pool draws each figure in a forked process; the page must not depend on that
+    (and, with SVG dates left out, two renderings are byte for byte the same)."""
+    from diffobs.reports import html
+
+    run = open_run(closed_loop_mcap)
+    parallel = html.render_figures([run])
+    monkeypatch.setattr(html.os, "cpu_count", lambda: 1)
+    serial = html.render_figures([open_run(closed_loop_mcap)])
+    assert [f.key for f in parallel] == [f.key for f in serial]
+    assert len(parallel) >= 5
+    for a, b in zip(parallel, serial, strict=True):
+        assert a.svg == b.svg, a.key
