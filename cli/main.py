@@ -1,8 +1,8 @@
 """``diffobs``: the command group. Each command lives in its own small file, thin over the library.
 
 Known errors (:class:`diffobs.core.errors.DiffobsError`) print one ``Error: ...`` line and exit
-with their code (2 bad input, 1 a failed check or a diverged run); anything else is a bug and
-keeps its traceback.
+with their code (2 bad input, 1 a failed check or a diverged run); Ctrl-C exits 130; anything
+else is a bug and keeps its traceback.
 """
 
 from __future__ import annotations
@@ -23,6 +23,9 @@ class _Group(click.Group):
         except DiffobsError as exc:
             click.echo(f"Error: {exc}", err=True)
             sys.exit(exc.exit_code)
+        except KeyboardInterrupt:  # Ctrl-C outside a run (run finishes its file itself)
+            click.echo("\nError: interrupted; nothing was written", err=True)
+            sys.exit(130)
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]})
@@ -41,7 +44,8 @@ def main() -> None:
       diffobs layout -o diffobs.json         a Foxglove layout for the runs
       diffobs checks runs/                   the checked claims of some runs, pass/fail
 
-    Exit codes: 0 success, 1 a check failed or a run diverged, 2 bad input.
+    Exit codes: 0 success, 1 a check failed or a run diverged, 2 bad input,
+    130 stopped by Ctrl-C (143 by SIGTERM for a run).
     """
 
 

@@ -93,14 +93,18 @@ def run(
 def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
     from diffobs.core import run_experiment, run_monte_carlo
 
+    bar = _progress_bar(not quiet and sys.stderr.isatty(), experiment.name)
+
     def report(done: int, total: int, row: dict) -> None:
         if quiet:
             return
+        if bar.enabled:  # on a terminal: one bar; failures are listed at the end
+            bar.update(done, total)
+            return
         checks = row["checks"]
         passed = sum(c["passed"] for c in checks)
-        name = row["file"] or "a run not kept (statistics only)"
         click.echo(
-            f"[{done}/{total}] {name}: {row['status']}"
+            f"[{done}/{total}] {_row_name(row)}: {row['status']}"
             + (f", checks {passed}/{len(checks)}" if checks else ""),
             err=True,
         )
@@ -109,7 +113,7 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
     if not quiet:
         _announce_compile(monte_carlo=experiment.monte_carlo is not None)
     stop = _StopOnSignal()
-    with stop:
+    with stop, bar:
         if experiment.monte_carlo is not None:
             result = run_monte_carlo(
                 experiment, out_dir, report=report, command=command, should_stop=stop.requested
@@ -122,10 +126,12 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
         if row["status"] == "not-run":
             continue
         if row["status"] != "ok":
-            click.echo(f"Error: {row['file']} {row['status']} at t = {row['t_end']:g} s", err=True)
+            click.echo(
+                f"Error: {_row_name(row)} {row['status']} at t = {row['t_end']:g} s", err=True
+            )
         for check in row["checks"]:
             if not check["passed"]:
-                _say_failed(check, row["file"])
+                _say_failed(check, _row_name(row))
     if experiment.monte_carlo is not None and result.statistics is None:
         total = experiment.monte_carlo.runs
         unfinished = total - sum(r["status"] == "ok" for r in result.rows)
@@ -144,6 +150,15 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
     if stop.signum is not None:
         sys.exit(EXIT_SIGNAL.get(stop.signum, 130))
     sys.exit(result.exit_code)
+
+
+def _row_name(row: dict) -> str:
+    """A run of an index: its file, or (a Monte Carlo run not kept) its drawn values."""
+    if row["file"]:
+        return row["file"]
+    drawn = ", ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
+                      for k, v in row["overrides"].items())  # fmt: skip
+    return f"the run with {drawn}" if drawn else "a run not kept"
 
 
 def _announce_compile(monte_carlo: bool = False) -> None:
@@ -208,9 +223,9 @@ class _progress_bar:
         self._bar = click.progressbar(
             length=1, label=self.label, file=sys.stderr, show_percent=True, show_eta=True
         ).__enter__()
-        return self._update
+        return self.update
 
-    def _update(self, done: int, total: int) -> None:
+    def update(self, done: int, total: int) -> None:
         self._bar.length = total
         self._bar.update(done - self._shown)
         self._shown = done

@@ -338,3 +338,17 @@ def test_installed_script_help_imports_no_heavy_library() -> None:
     assert "click" in imported, "importtime output not understood:\n" + proc.stderr[-2000:]
     heavy = sorted(set(HEAVY) & imported)
     assert not heavy, f"diffobs --help imports {heavy}"
+
+
+def test_ctrl_c_outside_a_run_exits_130_with_one_line(monkeypatch, tmp_path):
+    """A report stopped by Ctrl-C says so in one line and exits 130, as a run does."""
+    import diffobs.reports
+
+    def interrupted(path):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(diffobs.reports, "open_run", interrupted)
+    result = invoke("report", tmp_path / "any.mcap", "-o", tmp_path / "page.html")
+    assert result.exit_code == 130, shown(result)
+    assert "interrupted" in result.output and "Traceback" not in result.output
+    assert not list(tmp_path.iterdir())
