@@ -80,8 +80,9 @@ def run_monte_carlo(
     command: list[str] | None = None,
     should_stop: Callable[[], bool] = lambda: False,
 ) -> BatchResult:
-    """Run the Monte Carlo; if ``should_stop()`` turns true, the batches not started are
-    dropped, no statistics file is written (they would not be over N runs) and the index
+    """Run the Monte Carlo into ``out_dir/<name>/``. If ``should_stop()`` turns true the
+    batches not started are dropped; then, or if a run diverged, no statistics file is
+    written (it would not be over N runs; ``BatchResult.statistics`` is None) and the index
     lists what ran."""
     mc = experiment.monte_carlo
     runs = list(experiment.runs)
