@@ -206,3 +206,33 @@ def test_sigint_stops_an_experiment_and_keeps_its_index(tmp_path):
         if row["file"]:
             assert open_run(tmp_path / "big" / row["file"]).truncated is None  # whole files
     assert not list((tmp_path / "big").glob("*.part"))
+
+
+def test_sigint_stops_a_monte_carlo_without_statistics(tmp_path):
+    """Stopped part-way, a Monte Carlo has no statistics over N runs: no -mc.mcap, no
+    .part left, an index of the runs that ran, one line saying so, exit 130."""
+    spec = tmp_path / "mc.yaml"
+    spec.write_text(
+        f"extends: {OPEN_LOOP}\nname: mc\nduration: 300\nchecks: []\n"
+        "integrator: {method: rk4, dt: 1.0e-3}\n"
+        "monte_carlo: {runs: 64, keep: 2, vary: {observer.a1: {uniform: [5, 9]}}}\n",
+        encoding="utf-8",
+    )
+    proc = subprocess.Popen(
+        [str(DIFFOBS), "run", str(spec), "--out-dir", str(tmp_path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    _wait_for_data(tmp_path / "mc" / "mc-0000.mcap.part", proc)  # a kept run is under way
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "Traceback" not in stderr, stderr
+    assert "no Monte Carlo statistics written" in stderr, stderr
+    folder = tmp_path / "mc"
+    assert not (folder / "mc-mc.mcap").exists() and not list(folder.glob("*.part"))
+    runs = json.loads((folder / "index.json").read_text())["runs"]
+    assert 0 < len(runs) < 64 and "interrupted" in {r["status"] for r in runs}
+    for row in runs:
+        if row["file"]:
+            assert open_run(folder / row["file"]).truncated is None  # kept runs are whole
