@@ -62,7 +62,8 @@ def run_experiment(
 
     When ``should_stop()`` turns true (Ctrl-C, SIGTERM), the running runs finish their files
     as ``interrupted``, the runs not started are listed as ``not-run``, and the index is
-    still written.
+    still written. The index is also rewritten (atomically) as each run finishes, the others
+    listed as ``pending``: a command killed outright leaves the rows it finished.
     """
     folder = Path(out_dir) / experiment.name
     folder.mkdir(parents=True, exist_ok=True)
@@ -77,24 +78,35 @@ def run_experiment(
         done += 1
         if report:
             report(done, len(planned), row)
+        if done < len(planned):  # so a killed command leaves the rows it finished
+            write_index(folder, experiment, _filled(rows, planned, "pending"))
 
     args = [(run, str(folder), command) for run in planned]
     load_kernel()  # once here, not in every worker
     map_in_pool(run_planned, args, finished, workers, should_stop)
-    for i, run in enumerate(planned):
-        if rows[i] is None:
-            rows[i] = {
-                "file": "",
-                "variant": run.variant,
-                "overrides": run.overrides,
-                "status": "not-run",
-                "t_end": 0.0,
-                "checks_passed": False,
-                "checks": [],
-                "metrics": {},
-            }
+    rows = _filled(rows, planned, "not-run")
     write_index(folder, experiment, rows)
     return BatchResult(folder, rows)
+
+
+def _filled(rows: list[dict | None], planned: list[PlannedRun], status: str) -> list[dict]:
+    """``rows`` with a row of ``status`` (``pending``: still to finish; ``not-run``) for each
+    planned run that has none."""
+    return [
+        row
+        if row is not None
+        else {
+            "file": "",
+            "variant": run.variant,
+            "overrides": run.overrides,
+            "status": status,
+            "t_end": 0.0,
+            "checks_passed": False,
+            "checks": [],
+            "metrics": {},
+        }
+        for row, run in zip(rows, planned, strict=True)
+    ]
 
 
 def map_in_pool(

@@ -236,3 +236,30 @@ def test_sigint_stops_a_monte_carlo_without_statistics(tmp_path):
     for row in runs:
         if row["file"]:
             assert open_run(folder / row["file"]).truncated is None  # kept runs are whole
+
+
+def test_a_killed_experiment_leaves_the_index_of_the_runs_it_finished(tmp_path):
+    """The index is rewritten as each run finishes, so kill -9 of the whole command (its
+    process group) leaves a valid index.json: the short run ok, the long one pending."""
+    spec = tmp_path / "two.yaml"
+    spec.write_text(
+        f"extends: {OPEN_LOOP}\nname: two\nchecks: []\nsweep: {{duration: [0.5, 300]}}\n",
+        encoding="utf-8",
+    )
+    proc = subprocess.Popen(
+        [str(DIFFOBS), "run", str(spec), "-q", "--out-dir", str(tmp_path)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
+    index = tmp_path / "two" / "index.json"
+    deadline = time.monotonic() + 120
+    while not index.exists() and proc.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert index.exists(), proc.stderr.read() if proc.poll() is not None else "no index yet"
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=30)
+    rows = json.loads(index.read_text())["runs"]
+    assert [r["status"] for r in rows] == ["ok", "pending"]
+    assert rows[0]["file"] and open_run(tmp_path / "two" / rows[0]["file"]).truncated is None
+    assert (tmp_path / "two" / "index.csv").read_text().count("\n") == 3  # header + 2 rows
