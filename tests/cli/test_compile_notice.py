@@ -26,11 +26,7 @@ def test_compiles_once_then_reuses_the_cache(tmp_path):
         "-o",
         str(tmp_path / "run.mcap"),
     ]
-    first = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
-    second = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
-    assert first.returncode == second.returncode == 0, first.stderr + second.stderr
-    assert first.stderr.count(NOTICE) == 1, first.stderr
-    assert NOTICE not in second.stderr, second.stderr
+    _notice_once_then_not(command, env)
     assert list((tmp_path / "numba").rglob("kernel.run_ticks-*.nbi"))
 
 
@@ -44,10 +40,15 @@ def test_a_first_monte_carlo_says_it_compiles_too(tmp_path):
         encoding="utf-8",
     )
     command = [str(DIFFOBS), "run", str(spec), "--out-dir", str(tmp_path / "out")]
+    _notice_once_then_not(command, env)
+    assert list((tmp_path / "numba").rglob("group_stats._group_pass-*.nbi"))
+    assert (tmp_path / "out" / "mc" / "mc-mc.mcap").is_file()
+
+
+def _notice_once_then_not(command: list[str], env: dict) -> None:
+    """Run ``command`` twice with one cache: the first says it compiles, the second not."""
     first = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
     second = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
     assert first.returncode == second.returncode == 0, first.stderr + second.stderr
     assert first.stderr.count(NOTICE) == 1, first.stderr
     assert NOTICE not in second.stderr, second.stderr
-    assert list((tmp_path / "numba").rglob("group_stats._group_pass-*.nbi"))
-    assert (tmp_path / "out" / "mc" / "mc-mc.mcap").is_file()

@@ -32,6 +32,16 @@ def _start(out: Path, *extra: str, env: dict | None = None) -> subprocess.Popen:
     )
 
 
+def _start_spec(spec: Path, out_dir: Path) -> subprocess.Popen:
+    """``diffobs run SPEC --out-dir OUT_DIR`` (an experiment), its output piped."""
+    return subprocess.Popen(
+        [str(DIFFOBS), "run", str(spec), "--out-dir", str(out_dir)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
 def _wait_for_data(part: Path, proc: subprocess.Popen, size: int = 2_000_000) -> None:
     deadline = time.monotonic() + 60
     while not (part.exists() and part.stat().st_size > size):
@@ -188,12 +198,7 @@ def test_sigint_stops_an_experiment_and_keeps_its_index(tmp_path):
         f"extends: {EXPERIMENTS / 'ablations.yaml'}\nname: big\nduration: 300\nchecks: []\n",
         encoding="utf-8",
     )
-    proc = subprocess.Popen(
-        [str(DIFFOBS), "run", str(spec), "--out-dir", str(tmp_path)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    proc = _start_spec(spec, tmp_path)
     _wait_for_data(tmp_path / "big" / "base.mcap.part", proc)
     proc.send_signal(signal.SIGINT)
     _, stderr = proc.communicate(timeout=60)
@@ -218,12 +223,7 @@ def test_sigint_stops_a_monte_carlo_without_statistics(tmp_path):
         "monte_carlo: {runs: 64, keep: 2, vary: {observer.a1: {uniform: [5, 9]}}}\n",
         encoding="utf-8",
     )
-    proc = subprocess.Popen(
-        [str(DIFFOBS), "run", str(spec), "--out-dir", str(tmp_path)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    proc = _start_spec(spec, tmp_path)
     _wait_for_data(tmp_path / "mc" / "mc-0000.mcap.part", proc)  # a kept run is under way
     proc.send_signal(signal.SIGINT)
     _, stderr = proc.communicate(timeout=120)
