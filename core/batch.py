@@ -11,9 +11,11 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import multiprocessing
 import os
 import signal
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
@@ -24,6 +26,7 @@ from .run import run_spec
 from .simulate import load_kernel
 
 Report = Callable[[int, int, dict], None]  # (runs done, runs in all, the finished run's row)
+INDEX_PERIOD_S = 1.0  # the index is rewritten at most this often while runs finish
 
 
 @dataclass(frozen=True)
@@ -62,8 +65,9 @@ def run_experiment(
 
     When ``should_stop()`` turns true (Ctrl-C, SIGTERM), the running runs finish their files
     as ``interrupted``, the runs not started are listed as ``not-run``, and the index is
-    still written. The index is also rewritten (atomically) as each run finishes, the others
-    listed as ``pending``: a command killed outright leaves the rows it finished.
+    still written. The index is also rewritten (atomically, at most once a second) as runs
+    finish, the others listed as ``pending``: a command killed outright leaves the rows it
+    finished.
     """
     folder = Path(out_dir) / experiment.name
     folder.mkdir(parents=True, exist_ok=True)
@@ -71,15 +75,19 @@ def run_experiment(
     rows: list[dict | None] = [None] * len(planned)
     workers = workers or workers_for(len(planned))
     done = 0
+    written = -math.inf  # when the index was last rewritten (time.monotonic)
 
     def finished(i: int, row: dict) -> None:
-        nonlocal done
+        nonlocal done, written
         rows[i] = row
         done += 1
         if report:
             report(done, len(planned), row)
-        if done < len(planned):  # so a killed command leaves the rows it finished
+        # so a killed command leaves the rows it finished; at most once a second, so a
+        # sweep of many short runs does not rewrite a growing index after every one
+        if done < len(planned) and time.monotonic() - written >= INDEX_PERIOD_S:
             write_index(folder, experiment, _filled(rows, planned, "pending"))
+            written = time.monotonic()
 
     args = [(run, str(folder), command) for run in planned]
     load_kernel()  # once here, not in every worker

@@ -121,7 +121,6 @@ def run_monte_carlo(
     global _VALUES
     _VALUES = shared_array((len(runs), grid.n_ticks, len(signals)))
     load_kernel()  # once here, not in every worker
-    group_stats.load_compiled()
     try:
         args = [(batch, str(folder), mc.keep, signals, command) for batch in batches]
         map_in_pool(_simulate_batch, args, lambda i, result: collect(result), workers, should_stop)
@@ -253,6 +252,7 @@ def write_statistics(
                 written += 1
 
         args = [(a, b, signals, tick_ns) for a, b in ranges]
+        group_stats.load_compiled()  # once here, not in every worker
         map_in_pool(
             _statistics_messages, args, write_in_order, min(workers, len(args)), lambda: False
         )

@@ -43,10 +43,8 @@ def recover(part: Path, out: Path) -> tuple[int, str | None]:
         for name, record in contents.metadata.items():
             if name != "diffobs.summary":
                 writer.add_metadata(name, record)
-        for m in contents.ordered:
-            writer.add_message(
-                channel_ids[m.channel_id], m.log_time, m.data, m.publish_time, m.sequence
-            )
+        for channel_id, sequence, log_time, publish_time, data in contents.ordered:
+            writer.add_message(channel_ids[channel_id], log_time, data, publish_time, sequence)
         summary = dict(run.summary)
         if note:
             summary.update(

@@ -19,7 +19,6 @@ import orjson
 from diffobs.core import InputFileError
 from mcap.exceptions import McapError
 from mcap.records import Attachment, Channel, Header, Metadata, Schema
-from mcap.records import Message as McapMessage
 
 from .mcap_scan import MCAP_MAGIC, Corrupt, Scan, Truncated, scan
 
@@ -80,63 +79,56 @@ def _columns(messages: list[bytes]) -> dict[str, np.ndarray]:
     return {k: np.asarray(v, dtype=float) for k, v in columns.items()}
 
 
-@dataclass
-class _Contents:
-    header: Header | None = None
-    schemas: dict[int, Schema] = field(default_factory=dict)
-    channels: dict[int, Channel] = field(default_factory=dict)
-    messages: dict[int, list[bytes]] = field(default_factory=dict)
-    last_time: int = 0
-    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
-    attachments: list[Attachment] = field(default_factory=list)
-    complete: bool = False
-    ordered: list[McapMessage] | None = None  # every message in file order, when asked for
+class _Contents(Scan):
+    """What :func:`scan` reads (messages per channel, in file order if asked) and the rare
+    records kept: header, schemas, channels, metadata, attachments."""
+
+    def __init__(self, ordered: bool) -> None:
+        super().__init__(ordered)
+        self.header: Header | None = None
+        self.schemas: dict[int, Schema] = {}
+        self.channels: dict[int, Channel] = {}
+        self.metadata: dict[str, dict[str, str]] = {}
+        self.attachments: list[Attachment] = []
+
+    def keep(self, record) -> None:
+        if isinstance(record, Header):
+            self.header = record
+        elif isinstance(record, Schema):
+            self.schemas[record.id] = record
+        elif isinstance(record, Channel):
+            self.channels[record.id] = record
+        elif isinstance(record, Metadata):
+            self.metadata[record.name] = dict(record.metadata)
+        elif isinstance(record, Attachment):
+            self.attachments.append(record)
 
 
 def read_contents(path: Path, keep_order: bool = False) -> tuple[_Contents, str | None]:
-    """Every record of the file, and a note if it ends early; corruption is an error."""
+    """Every record of the file, and a note if it ends early; corruption is an error.
+
+    With ``keep_order``, ``ordered`` holds every message as ``(channel_id, sequence,
+    log_time, publish_time, data)`` in file order."""
     size = path.stat().st_size
-    contents = _Contents()
-    read = Scan(ordered=keep_order)
+    contents = _Contents(ordered=keep_order)
     try:
-        scan(path, lambda record: _keep(contents, record), read)
-        note = None
+        scan(path, contents.keep, contents)
     except Corrupt as exc:
         raise InputFileError(str(path), f"corrupt MCAP: {exc}") from None
     except (Truncated, McapError, EOFError, struct.error, ValueError, OSError) as exc:
         if contents.header is None:
             raise InputFileError(str(path), f"unreadable MCAP: {exc}") from None
-        note = (
+        return contents, (
             f"truncated: the file ends at byte {size} inside a record; read every message "
-            f"up to its last complete chunk, t = {read.last_time / 1e9:g} s "
+            f"up to its last complete chunk, t = {contents.last_time / 1e9:g} s "
             f"(stopped at byte {exc.at if isinstance(exc, Truncated) else size})"
         )
-    contents.messages, contents.last_time = read.messages, read.last_time
-    contents.complete = read.complete
-    if keep_order:
-        contents.ordered = [
-            McapMessage(channel_id=c, sequence=s, log_time=t, publish_time=p, data=d)
-            for c, s, t, p, d in read.ordered
-        ]
-    if note is None and not contents.complete:
-        note = (
+    if not contents.complete:
+        return contents, (
             f"truncated: the file ends at byte {size}, after its last complete chunk, with no "
-            f"summary section; read every message, up to t = {read.last_time / 1e9:g} s"
+            f"summary section; read every message, up to t = {contents.last_time / 1e9:g} s"
         )
-    return contents, note
-
-
-def _keep(contents: _Contents, record) -> None:
-    if isinstance(record, Header):
-        contents.header = record
-    elif isinstance(record, Schema):
-        contents.schemas[record.id] = record
-    elif isinstance(record, Channel):
-        contents.channels[record.id] = record
-    elif isinstance(record, Metadata):
-        contents.metadata[record.name] = dict(record.metadata)
-    elif isinstance(record, Attachment):
-        contents.attachments.append(record)
+    return contents, None
 
 
 def open_run(path: str | Path) -> RunFile:
