@@ -8,7 +8,6 @@ validated :class:`Spec`; a bad patch or sweep value is reported at its own line.
 
 from __future__ import annotations
 
-import copy
 import itertools
 import re
 from collections.abc import Sequence
@@ -21,7 +20,7 @@ from pydantic import Field, ValidationError, model_validator
 from pydantic_core import PydanticCustomError
 
 from .errors import SpecError
-from .spec_load import LoadedSpec, deep_merge, read_document, set_dotted, validate
+from .spec_load import LoadedSpec, deep_merge, patched, read_document, validate
 from .spec_model import Model
 
 BASE = "base"
@@ -149,11 +148,12 @@ def load_experiment(path: str | Path, overrides: Sequence[str] = ()) -> Experime
             variant_origins = {**origins, **_prefixed(origins, ("variants", variant))}
             keys = list(sweep)
             for values in itertools.product(*(sweep[k] for k in keys)):  # () when no sweep
-                run_data = copy.deepcopy(variant_data)
+                run_data = variant_data
                 run_origins = dict(variant_origins)
                 for key, value in zip(keys, values, strict=True):
-                    set_dotted(run_data, key, value, where=origins.get(("sweep", key), filename))
-                    run_origins[tuple(key.split("."))] = origins.get(("sweep", key), filename)
+                    where = origins.get(("sweep", key), filename)
+                    run_data = patched(run_data, key, value, where)
+                    run_origins[tuple(key.split("."))] = where
                 point = tuple(zip(keys, values, strict=True))
                 spec = _validate_as(run_data, run_origins, filename, variant, point)
                 runs.append(PlannedRun(variant, loaded(spec), point, index=len(runs)))
@@ -250,11 +250,11 @@ def _monte_carlo_runs(
     for i in range(mc.runs):
         draws = {key: float(values[i]) for key, values in columns.items()}
         draws["seed"] = int(np.random.SeedSequence([seed, 2, i]).generate_state(1)[0])
-        run_data = copy.deepcopy(data)
+        run_data = data
         run_origins = dict(origins)
         for key, value in draws.items():
             where = origins.get(("monte_carlo", "vary", key), filename)
-            set_dotted(run_data, key, value, where=where)
+            run_data = patched(run_data, key, value, where)
             run_origins[tuple(key.split("."))] = where
         spec = _validate_as(run_data, run_origins, filename, f"mc-{i:04d}", ())
         runs.append(PlannedRun(f"mc-{i:04d}", loaded(spec), (), draws, index=i))

@@ -162,6 +162,20 @@ def set_dotted(data: dict, key: str, value: Any, where: str) -> None:
     node[parts[-1]] = value
 
 
+def patched(data: dict, key: str, value: Any, where: str) -> dict:
+    """A copy of ``data`` patched at a dotted key (:func:`set_dotted`): the mappings on the
+    key's path are copied, everything else is shared with ``data`` (so the plan of a
+    1000-run Monte Carlo does not deep-copy the spec 1000 times)."""
+    out = node = dict(data)
+    for part in key.split(".")[:-1]:
+        child = node.get(part)
+        if not isinstance(child, dict):
+            break  # set_dotted makes the missing mappings, or refuses a non-mapping
+        node[part] = node = dict(child)
+    set_dotted(out, key, value, where)
+    return out
+
+
 # Mappings that are tagged unions: a patch naming another ``kind`` replaces them whole.
 _TAGGED = {("noise",), ("controller",)}
 
