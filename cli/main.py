@@ -7,9 +7,15 @@ else is a bug and keeps its traceback.
 
 from __future__ import annotations
 
+import os
 import sys
 
 import click
+
+# diffobs makes no BLAS calls worth threads, and runs its own threads and processes: one
+# BLAS thread, so OpenBLAS does not start a spinning server thread per core (set before
+# numpy loads; a value the user set is kept).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 from .commands import checks, examples, info, layout, recover, report, run, schema, validate
 

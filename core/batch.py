@@ -101,20 +101,23 @@ def _filled(rows: list[dict | None], planned: list[PlannedRun], status: str) -> 
     """``rows`` with a row of ``status`` (``pending``: still to finish; ``not-run``) for each
     planned run that has none."""
     return [
-        row
-        if row is not None
-        else {
-            "file": "",
-            "variant": run.variant,
-            "overrides": run.overrides,
-            "status": status,
-            "t_end": 0.0,
-            "checks_passed": False,
-            "checks": [],
-            "metrics": {},
-        }
+        row if row is not None else not_run_row(run, status)
         for row, run in zip(rows, planned, strict=True)
     ]
+
+
+def not_run_row(run: PlannedRun, status: str = "not-run") -> dict:
+    """The index row of a run with no result (yet)."""
+    return {
+        "file": "",
+        "variant": run.variant,
+        "overrides": run.overrides,
+        "status": status,
+        "t_end": 0.0,
+        "checks_passed": False,
+        "checks": [],
+        "metrics": {},
+    }
 
 
 def map_in_pool(

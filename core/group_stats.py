@@ -25,7 +25,10 @@ one bucket is a plain sort).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from .kernels import numba_njit
+
+njit = numba_njit()
 
 
 def group_statistics(values: np.ndarray, q) -> dict[str, np.ndarray]:
@@ -74,6 +77,42 @@ def load_compiled() -> None:
     one = np.empty(1)
     ranks, program = np.zeros(1, np.int64), _pairwise_program(1)
     _group_pass(np.zeros((1, 1)), ranks, program, np.empty((1, 1)), one, one, one)
+    slab = np.zeros((1, 1, 1, 8))
+    scatter_runs(np.zeros((1, 1, 1)), np.ones(1, np.int64), np.zeros(1, np.int64), slab, 0)
+    gather_groups(slab, 0, 1, np.empty((1, 1, 1)))
+
+
+@njit(cache=True, boundscheck=False, nogil=True)
+def scatter_runs(rows, counts, columns, slab, first):
+    """Runs ``first … first + m − 1`` into a Monte Carlo slab: ``slab[s, t // 8, first + k,
+    t % 8] = rows[k, t, columns[s]]`` for the ``counts[k]`` rows t of run k (m = len(counts)).
+
+    The slab is (signals, ticks / 8, runs, 8): eight ticks of a run are one cache line, so
+    eight consecutive runs written together fill 512 contiguous bytes (one run alone would
+    touch a line every 64·N bytes, each a cache miss), and eight ticks of all runs are one
+    contiguous block for :func:`gather_groups`."""
+    for block in range((max(counts) + 7) >> 3):
+        for k in range(len(counts)):
+            for j in range(8):
+                t = block * 8 + j
+                if t < counts[k]:
+                    for s in range(len(columns)):
+                        slab[s, block, first + k, j] = rows[k, t, columns[s]]
+
+
+@njit(cache=True, boundscheck=False, nogil=True)
+def gather_groups(slab, start, stop, out):
+    """``out[t − start, s, r]`` = tick t of signal s of run r in ``slab`` (:func:`scatter_runs`)
+    for ``start ≤ t < stop``: the groups laid out for :func:`group_statistics`, each tick's
+    N values of a signal contiguous."""
+    n_signals, _, n_runs, _ = slab.shape
+    for s in range(n_signals):
+        for block in range(start >> 3, (stop + 7) >> 3):
+            for r in range(n_runs):
+                for j in range(8):
+                    t = block * 8 + j
+                    if start <= t < stop:
+                        out[t - start, s, r] = slab[s, block, r, j]
 
 
 def _pairwise_program(n: int) -> np.ndarray:
@@ -97,7 +136,7 @@ def _pairwise_program(n: int) -> np.ndarray:
     return np.array(program, dtype=np.int64)
 
 
-@njit(cache=True, boundscheck=False)
+@njit(cache=True, boundscheck=False, nogil=True)
 def _block_sum(a, lo, n):
     """numpy's pairwise_sum of ``a[lo : lo + n]`` for n ≤ 128 (plain below 8)."""
     if n < 8:
@@ -125,7 +164,7 @@ def _block_sum(a, lo, n):
     return res
 
 
-@njit(cache=True, boundscheck=False)
+@njit(cache=True, boundscheck=False, nogil=True)
 def _pairwise_sum(a, program, stack):
     """Run a :func:`_pairwise_program` over ``a``; ``stack`` is scratch of its depth."""
     top = 0
@@ -140,7 +179,7 @@ def _pairwise_sum(a, program, stack):
     return stack[0]
 
 
-@njit(cache=True, boundscheck=False)
+@njit(cache=True, boundscheck=False, nogil=True)
 def _group_pass(values, ranks, program, out, mean, std, max_abs):
     """Per group g: mean, std, max |·| and ``out[g, j]`` = the ``ranks[j]``-th smallest
     (0-based) of ``values[g]`` (ranks ascending)."""

@@ -54,13 +54,17 @@ if _PLAIN:
     jit_inline = jit
 
 else:
-    from numba import njit
+    from .kernels import numba_njit
+
+    njit = numba_njit()
 
     # boundscheck off (numba's default, stated); the "numpy" error model drops the
     # zero-divisor checks, which no divisor here needs: steps_per_draw ≥ 1, the robot's R > 0
     # (spec), e^{2|x|} + 1 > 1, and r_v ≥ 1 in z_v = v̄/r_v (eq. 22 from r_v(0) > 1, or held).
-    jit = njit(cache=True, error_model="numpy", boundscheck=False)
-    jit_inline = njit(cache=True, error_model="numpy", boundscheck=False, inline="always")
+    jit = njit(cache=True, error_model="numpy", boundscheck=False, nogil=True)
+    jit_inline = njit(
+        cache=True, error_model="numpy", boundscheck=False, nogil=True, inline="always"
+    )
 
 # A state entry beyond this (or NaN/inf) stops the run as diverged. 1e9 is far beyond any
 # physical value of the paper's robot (metres, rad, m/s, rad/s) yet far below overflow.

@@ -17,6 +17,15 @@ def compiled_kernel() -> ModuleType:
     return kernel
 
 
+def numba_njit():
+    """``numba.njit``, numba loaded by :func:`_numba_without_blas` (every compiled module of
+    diffobs gets numba here, so whichever loads first keeps scipy out)."""
+    _numba_without_blas()
+    from numba import njit
+
+    return njit
+
+
 @cache
 def _numba_without_blas() -> None:
     """Load numba's array support before scipy is imported, and without it.
@@ -63,15 +72,15 @@ def plain_kernel() -> ModuleType:
 
 
 def compile_needed(monte_carlo: bool = False) -> bool:
-    """Whether the next run compiles: numba has no cache index for ``kernel.run_ticks`` (nor,
-    for a Monte Carlo, for the statistics pass of ``group_stats``)."""
-    from . import kernel
+    """Whether the next run compiles: numba has no cache index for ``kernel.run_ticks`` or
+    the metrics' pass (nor, for a Monte Carlo, for the statistics passes of ``group_stats``)."""
+    from . import kernel, metrics
 
-    functions = [kernel.run_ticks]
+    functions = [kernel.run_ticks, metrics._accumulate()]
     if monte_carlo:
         from . import group_stats
 
-        functions.append(group_stats._group_pass)
+        functions += [group_stats._group_pass, group_stats.gather_groups, group_stats.scatter_runs]
     return any(_no_cache_index(function) for function in functions)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from functools import cache
 
 import numpy as np
 
@@ -14,7 +15,7 @@ class RunningStats:
 
     def __init__(self, names: tuple[str, ...]) -> None:
         self.names = names
-        self._cols = [COL[n] for n in names]
+        self._cols = np.array([COL[n] for n in names], dtype=np.int64)
         self._count = 0
         self._sum_sq = np.zeros(len(names))
         self._peak = np.zeros(len(names))
@@ -25,19 +26,11 @@ class RunningStats:
     def add(self, rows: np.ndarray) -> None:
         if not len(rows):
             return
-        # one contiguous row per signal (4x faster to reduce than the strided columns)
-        values = rows.T[self._cols]
-        if self._count == 0:
-            self._initial = values[:, 0].copy()
+        _accumulate()(
+            rows, self._cols, COL["t"], self._count == 0,
+            self._initial, self._final, self._sum_sq, self._peak, self._t_peak,
+        )  # fmt: skip
         self._count += len(rows)
-        self._sum_sq += np.einsum("ij,ij->i", values, values)
-        self._final = values[:, -1].copy()
-        magnitude = np.abs(values, out=values)
-        at = magnitude.argmax(axis=1)
-        block_peak = magnitude[range(len(self._cols)), at]
-        better = block_peak > self._peak
-        self._peak = np.where(better, block_peak, self._peak)
-        self._t_peak = np.where(better, rows[at, COL["t"]], self._t_peak)
 
     def result(self) -> dict[str, dict[str, float]]:
         """{signal: {initial, final, peak, t_peak, rms}}; empty when nothing was added."""
@@ -54,3 +47,37 @@ class RunningStats:
             }
             for i, name in enumerate(self.names)
         }
+
+
+def _accumulate_rows(rows, cols, t_col, first, initial, final, sum_sq, peak, t_peak):
+    """One block into the running values of columns ``cols``: the first row's (if ``first``),
+    the last row's, Σ x², and the first largest |x| with its time (a later block must beat
+    it strictly)."""
+    n = rows.shape[0]
+    for j in range(len(cols)):
+        c = cols[j]
+        if first:
+            initial[j] = rows[0, c]
+        final[j] = rows[n - 1, c]
+        total = 0.0
+        best = peak[j]
+        at = -1
+        for i in range(n):
+            x = rows[i, c]
+            total += x * x
+            if abs(x) > best:
+                best = abs(x)
+                at = i
+        sum_sq[j] += total
+        if at >= 0:
+            peak[j] = best
+            t_peak[j] = rows[at, t_col]
+
+
+@cache
+def _accumulate():
+    """:func:`_accumulate_rows` compiled (on first use, so importing this module does not
+    load numba; cached on disk like the kernel)."""
+    from .kernels import numba_njit
+
+    return numba_njit()(cache=True, nogil=True, boundscheck=False)(_accumulate_rows)

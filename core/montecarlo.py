@@ -1,60 +1,53 @@
-"""Monte Carlo: N runs of one spec in parallel, reduced to statistics per log tick.
+"""Monte Carlo: N runs of one spec, reduced to statistics per log tick.
 
 The runs (drawn by ``experiment.load_experiment``: each with its own values of the varied
-keys and its own noise seed) are split into batches over a process pool. A worker simulates
-its runs, keeps the first K as full MCAPs, and writes their error signals straight into one
-(N, ticks, signals) float64 array in shared memory (an anonymous shared mmap the forked
-workers inherit; nothing is pickled back but the index rows), each run into its own
-contiguous row. It holds N·ticks·signals·8 bytes: 960 MB for 1000 runs × 20 001 ticks ×
-6 signals; refused past ``MAX_BYTES``.
+keys and its own noise seed) advance together a slab of ticks at a time on one thread per
+core (:mod:`~diffobs.core.slabs`); after each slab the threads compute the statistics of
+its ticks and this module writes them to ``<name>-mc.mcap``: per tick and per error signal
+the mean, the (population) std, the 5th, 50th and 95th percentiles (numpy's linear
+interpolation, bit for bit, by :func:`~diffobs.core.group_stats.group_statistics`) and
+max |·| over the runs, on ``/mc/<topic>``. The memory is two slab arrays of about
+``SLAB_BYTES`` each, whatever the duration.
 
-The statistics are then computed by a pool again, a range of ticks per task (copied to
-(ticks, signals, N) so each group of N values is contiguous), and written by the parent to
-``<name>-mc.mcap``: per tick and per error signal the mean, the (population) std, the 5th,
-50th and 95th percentiles (numpy's linear interpolation, bit for bit, by
-:func:`~diffobs.core.group_stats.group_statistics`) and max |·| over the runs, on ``/mc/<topic>``.
-If a run diverged (or the command was stopped), there are no statistics over N runs and no
-file; the index lists every run that ran.
+The first K runs (``keep``) are also written whole as MCAPs, before the slabs start (their
+index rows are their files' summaries). If a run diverged, or the command was stopped,
+there are no statistics over N runs and no file; the index lists every run and how it
+ended.
 """
 
 from __future__ import annotations
 
+import gc
 import json
-import mmap
 import os
+import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
 
 from . import group_stats
-from .batch import (
-    BatchResult,
-    Report,
-    index_row,
-    map_in_pool,
-    worker_stop,
-    workers_for,
-    write_index,
-)
+from .batch import BatchResult, Report, index_row, not_run_row, workers_for, write_index
 from .errors import SpecError
-from .experiment import Experiment, PlannedRun
-from .group_stats import group_statistics
+from .experiment import Experiment
+from .group_stats import gather_groups, group_statistics
 from .json_rows import encode_rows, template
 from .mcap_fast import FastRunWriter
 from .mcap_out import ChannelDef
 from .provenance import created_ns, provenance, version
 from .run import run_spec, spec_record, summary_record, summary_signals
-from .signals import COL, REGULATION_SIGNALS, UNITS
+from .signals import REGULATION_SIGNALS, UNITS
 from .simulate import load_kernel
+from .slabs import SlabRunner
 from .timing import timing
 
 STATS = ("mean", "std", "p05", "p50", "p95", "max_abs")
-MAX_BYTES = 8 * 2**30  # the signals of every run, held in memory for the percentiles
-BATCH = 8  # runs per task: large enough to amortise the process hop, small to balance
-STATS_TICKS = 500  # ticks per statistics task: its (ticks, signals, runs) copy is 24 MB
-
-_VALUES: np.ndarray | None = None  # the shared (runs, ticks, signals) array, seen by workers
+SLAB_BYTES = 128 * 2**20  # one slab array, every run's signals over its ticks; two alternate
+MIN_SLAB_TICKS = 256  # shorter slabs and the Python between a run's blocks would dominate
+MAX_SLAB_TICKS = 4096  # longer ones gain nothing, and each thread holds 8 runs' rows of one
+MAX_BYTES = 8 * 2**30  # both slab arrays; refused beyond
+GATHER_TICKS = 64  # ticks per statistics pass: their (ticks, signals, runs) copy stays in cache
+Progress = Callable[[int, int], None]  # (slabs done, slabs in all)
 
 
 def mc_topic(signal: str) -> str:
@@ -77,13 +70,18 @@ def run_monte_carlo(
     *,
     workers: int | None = None,
     report: Report | None = None,
+    progress: Progress | None = None,
     command: list[str] | None = None,
     should_stop: Callable[[], bool] = lambda: False,
+    slab_ticks: int | None = None,
 ) -> BatchResult:
-    """Run the Monte Carlo into ``out_dir/<name>/``. If ``should_stop()`` turns true the
-    batches not started are dropped; then, or if a run diverged, no statistics file is
-    written (it would not be over N runs; ``BatchResult.statistics`` is None) and the index
-    lists what ran."""
+    """Run the Monte Carlo into ``out_dir/<name>/`` on ``workers`` threads (one per core).
+
+    ``report(done, total, row)`` sees every run's index row at the end, ``progress`` every
+    slab. If ``should_stop()`` turns true the runs stop where they are; then, or if a run
+    diverged, no statistics file is written (``BatchResult.statistics`` is None) and the
+    index lists how every run ended. ``slab_ticks`` overrides the slab length (tests).
+    """
     mc = experiment.monte_carlo
     runs = list(experiment.runs)
     folder = Path(out_dir) / experiment.name
@@ -97,76 +95,87 @@ def run_monte_carlo(
         )
     (grid,) = grids
     signals = summary_signals(experiment.base.spec)
-    size = len(runs) * grid.n_ticks * len(signals) * 8
+    length = slab_ticks or slab_length(grid.n_ticks, len(signals), len(runs))
+    size = 2 * len(signals) * len(runs) * length * 8
     if size > MAX_BYTES:
         raise SpecError(
             str(experiment.base.path),
             "monte_carlo.runs",
-            f"{len(runs)} runs × {grid.n_ticks} ticks need {size / 2**30:.1f} GiB; "
-            "lower log.rate_hz or the number of runs",
+            f"{len(runs)} runs need {size / 2**30:.1f} GiB for their slabs of {length} ticks; "
+            "lower the number of runs",
         )
-    rows: list[dict | None] = [None] * len(runs)
-    batches = [runs[i : i + BATCH] for i in range(0, len(runs), BATCH)]
-    workers = workers or workers_for(len(batches))
-    done = 0
+    stop = threading.Event()
+    threads = min(workers or workers_for(len(runs)), len(runs))
+    runner = SlabRunner(runs, signals, grid.n_ticks, length, threads, stop)
+    load_kernel()  # in this thread, before the threads call it
+    group_stats.load_compiled()
+    kept: dict[int, dict] = {}
+    to_keep = iter(runs[: mc.keep])  # shared by the threads
 
-    def collect(batch_result) -> None:
-        nonlocal done
-        for index, row in batch_result:
-            rows[index] = row
-            done += 1
-            if report:
-                report(done, len(runs), row)
-
-    global _VALUES
-    _VALUES = shared_array((len(runs), grid.n_ticks, len(signals)))
-    load_kernel()  # once here, not in every worker
-    try:
-        args = [(batch, str(folder), mc.keep, signals, command) for batch in batches]
-        map_in_pool(_simulate_batch, args, lambda i, result: collect(result), workers, should_stop)
-        finished = [row for row in rows if row is not None]
-        stats_file = None
-        if len(finished) == len(runs) and all(r["status"] == "ok" for r in finished):
-            stats_file = folder / f"{experiment.name}-mc.mcap"
-            write_statistics(
-                stats_file, experiment, signals, grid.tick_ns, finished, command, workers
+    def write_kept() -> None:
+        for run in to_keep:
+            if stop.is_set():
+                return
+            path = folder / f"{run.stem}.mcap"
+            result = run_spec(
+                run.loaded, path, variant=run.variant, command=command, should_stop=stop.is_set
             )
-    finally:
-        _VALUES = None
-    write_index(folder, experiment, finished)
-    return BatchResult(folder, finished, stats_file)
+            kept[run.index] = {**index_row(run, path.name, result.summary), "kept": True}
 
+    def on_slab(array: np.ndarray, lo: int, hi: int, first: int):
+        return slab_messages(array, lo, hi, first, signals, grid.tick_ns)
 
-def shared_array(shape: tuple[int, ...]) -> np.ndarray:
-    """A zeroed float64 array in anonymous shared memory: processes forked after see it."""
-    size = int(np.prod(shape)) * 8
-    return np.frombuffer(mmap.mmap(-1, max(size, 8)), dtype=np.float64)[: size // 8].reshape(shape)
-
-
-def _simulate_batch(batch: list[PlannedRun], folder: str, keep: int, signals, command):
-    """Simulate ``batch``, each run's error signals straight into its row of the shared array."""
-    values = _VALUES
-    columns = [COL[s] for s in signals]
-    out = []
-    for run in batch:
-        path = Path(folder) / f"{run.stem}.mcap" if run.index < keep else None
-        mine = values[run.index]
-
-        def into_shared(first, block, mine=mine):
-            mine[first : first + len(block)] = block[:, columns]
-
-        result = run_spec(
-            run.loaded,
-            path,
-            variant=run.variant,
-            command=command,
-            should_stop=worker_stop(),
-            on_block=into_shared,
+    stats_file = _StatisticsFile(
+        folder / f"{experiment.name}-mc.mcap", experiment, signals, grid.tick_ns, command
+    )
+    # The runs' objects live until the end: the collector's passes over them would be
+    # wasted (8 % of the time of 1000 runs); what the loop allocates is freed by refcount.
+    gc.freeze()
+    try:
+        runner.run(
+            write_kept,
+            on_slab,
+            lambda k, parts: _write_slab(stats_file, k, parts, progress, len(runner.slabs)),
+            should_stop,
         )
-        row = index_row(run, path.name if path else "", result.summary)
-        row["kept"] = path is not None
-        out.append((run.index, row))
-    return out
+    except BaseException:
+        stats_file.discard()
+        raise
+    finally:
+        gc.unfreeze()
+    rows = []
+    for run in runs:
+        summary = runner.summary(run.index)
+        if run.index in kept:
+            row = kept[run.index]
+        elif summary is None:
+            row = {**not_run_row(run), "kept": False}
+        else:
+            row = {**index_row(run, "", summary), "kept": False}
+        rows.append(row)
+    whole = not runner.broken and all(r["status"] == "ok" for r in rows)
+    statistics_path = stats_file.finish(rows) if whole else stats_file.discard()
+    write_index(folder, experiment, rows)
+    if report:
+        for done, row in enumerate(rows, start=1):
+            report(done, len(rows), row)
+    return BatchResult(folder, rows, statistics_path)
+
+
+def slab_length(n_ticks: int, n_signals: int, n_runs: int) -> int:
+    """Ticks per slab: as many as fit ``SLAB_BYTES``, within ``MIN_SLAB_TICKS`` …
+    ``MAX_SLAB_TICKS``, spread evenly over the run (20 001 ticks of 1000 runs in 8 slabs of
+    2 501, not 7 of 2 796 and one of 429)."""
+    fit = min(MAX_SLAB_TICKS, max(MIN_SLAB_TICKS, SLAB_BYTES // (n_signals * n_runs * 8)))
+    slabs = -(-n_ticks // fit)
+    return -(-n_ticks // slabs)
+
+
+def _write_slab(stats_file, k: int, parts: list, progress: Progress | None, n_slabs: int):
+    for times, dense in parts:
+        stats_file.write(times, dense)
+    if progress:
+        progress(k + 1, n_slabs)
 
 
 def statistics(values: np.ndarray) -> dict[str, np.ndarray]:
@@ -179,13 +188,22 @@ def statistics(values: np.ndarray) -> dict[str, np.ndarray]:
     return {**out, "p05": p05, "p50": p50, "p95": p95}
 
 
-def _statistics_messages(start: int, stop: int, signals, tick_ns: int):
-    """The ``/mc/<topic>`` messages of ticks ``start … stop − 1`` (in a worker)."""
-    stats = statistics(np.ascontiguousarray(_VALUES[:, start:stop].transpose(1, 2, 0)))
-    times = [tick * tick_ns for tick in range(start, stop)]
+def slab_messages(array: np.ndarray, lo: int, hi: int, first: int, signals, tick_ns: int):
+    """The ``/mc/<topic>`` messages of ticks ``first + lo … first + hi − 1``, from columns
+    ``lo … hi − 1`` of a slab array (:func:`~diffobs.core.group_stats.scatter_runs`); in a
+    worker thread."""
+    n_signals, _, n_runs, _ = array.shape
+    scratch = np.empty((GATHER_TICKS, n_signals, n_runs))
+    stats = {name: np.empty((hi - lo, n_signals)) for name in STATS}
+    for a in range(lo, hi, GATHER_TICKS):
+        b = min(a + GATHER_TICKS, hi)
+        gather_groups(array, a, b, scratch)
+        for name, values in statistics(scratch[: b - a]).items():
+            stats[name][a - lo : b - lo] = values
+    times = [(first + tick) * tick_ns for tick in range(lo, hi)]
     dense = []
     for topic, entries in mc_fields(signals).items():
-        table = np.empty((stop - start, len(entries) + 1))
+        table = np.empty((hi - lo, len(entries) + 1))
         table[:, 0] = [t / 1e9 for t in times]
         for j, (_, signal, stat) in enumerate(entries, start=1):
             table[:, j] = stats[stat][:, signals.index(signal)]
@@ -194,24 +212,61 @@ def _statistics_messages(start: int, stop: int, signals, tick_ns: int):
     return times, dense
 
 
-def write_statistics(
-    path: Path,
-    experiment: Experiment,
-    signals,
-    tick_ns: int,
-    rows: list[dict],
-    command,
-    workers: int,
-) -> None:
-    """``path`` from the shared array; the pool computes tick ranges, written here in order."""
-    n_ticks = _VALUES.shape[1]
-    fields = mc_fields(signals)
+class _StatisticsFile:
+    """``<name>-mc.mcap``, written as ``.part`` slab by slab, renamed when the runs are whole."""
+
+    def __init__(self, path: Path, experiment: Experiment, signals, tick_ns: int, command):
+        self.path, self.tick_ns = path, tick_ns
+        self.part = path.with_name(path.name + ".part")
+        self._stream = open(self.part, "wb")
+        channels = _channels(signals, experiment.monte_carlo.runs)
+        self._writer = writer = FastRunWriter(self._stream, channels, version("diffobs"))
+        created = created_ns()
+        loaded = experiment.base
+        for name, text in loaded.sources or ((loaded.path.name, loaded.text),):
+            writer.add_attachment(name, "application/yaml", text.encode(), created)
+        record = spec_record(loaded, "monte-carlo")
+        record["monte_carlo"] = experiment.monte_carlo.model_dump_json()
+        writer.add_metadata("diffobs.spec", record)
+        writer.add_metadata("diffobs.provenance", provenance(command, created))
+        self._ticks = 0
+
+    def write(self, times: list[int], dense) -> None:
+        self._writer.write_ticks(times, dense)
+        self._ticks += len(times)
+
+    def finish(self, rows: list[dict]) -> Path:
+        writer = self._writer
+        failed = [r for r in rows if r["status"] != "ok" or not r["checks_passed"]]
+        summary = {
+            "status": "ok" if not failed else "failed",
+            "kind": "monte-carlo",
+            "runs": len(rows),
+            "failed_runs": len(failed),
+            "t_end": (self._ticks - 1) * self.tick_ns / 1e9,
+            "metrics": {},
+            "checks": [],
+        }
+        writer.add_metadata("diffobs.summary", summary_record(summary))
+        writer.add_metadata("diffobs.mc", {"draws": json.dumps([r["overrides"] for r in rows])})
+        writer.finish()
+        self._stream.close()
+        os.replace(self.part, self.path)
+        return self.path
+
+    def discard(self) -> None:
+        """No statistics: the .part goes."""
+        self._stream.close()
+        self.part.unlink(missing_ok=True)
+
+
+def _channels(signals, n_runs: int) -> list[ChannelDef]:
     channels = []
-    for topic, entries in fields.items():
+    for topic, entries in mc_fields(signals).items():
         names = ["t"] + [name for name, _, _ in entries]
         schema = {
             "title": "diffobs" + topic.replace("/", "."),
-            "description": f"Monte Carlo statistics over {len(rows)} runs, per log tick",
+            "description": f"Monte Carlo statistics over {n_runs} runs, per log tick",
             "type": "object",
             "properties": {
                 "t": {"type": "number", "description": "[s]"},
@@ -229,46 +284,4 @@ def write_statistics(
         channels.append(
             ChannelDef(topic, schema["title"], json.dumps(schema, sort_keys=True).encode())
         )
-    created = created_ns()
-    part = path.with_name(path.name + ".part")
-    with open(part, "wb") as stream:
-        writer = FastRunWriter(stream, channels, version("diffobs"))
-        loaded = experiment.base
-        for name, text in loaded.sources or ((loaded.path.name, loaded.text),):
-            writer.add_attachment(name, "application/yaml", text.encode(), created)
-        record = spec_record(loaded, "monte-carlo")
-        record["monte_carlo"] = experiment.monte_carlo.model_dump_json()
-        writer.add_metadata("diffobs.spec", record)
-        writer.add_metadata("diffobs.provenance", provenance(command, created))
-        ranges = [(a, min(a + STATS_TICKS, n_ticks)) for a in range(0, n_ticks, STATS_TICKS)]
-        ready: dict[int, tuple] = {}
-        written = 0
-
-        def write_in_order(i: int, messages) -> None:
-            nonlocal written
-            ready[i] = messages
-            while written in ready:
-                writer.write_ticks(*ready.pop(written))
-                written += 1
-
-        args = [(a, b, signals, tick_ns) for a, b in ranges]
-        group_stats.load_compiled()  # once here, not in every worker
-        map_in_pool(
-            _statistics_messages, args, write_in_order, min(workers, len(args)), lambda: False
-        )
-        if written != len(ranges):
-            raise RuntimeError("Monte Carlo statistics: a tick range was not computed")
-        failed = [r for r in rows if r["status"] != "ok" or not r["checks_passed"]]
-        summary = {
-            "status": "ok" if not failed else "failed",
-            "kind": "monte-carlo",
-            "runs": len(rows),
-            "failed_runs": len(failed),
-            "t_end": (n_ticks - 1) * tick_ns / 1e9,
-            "metrics": {},
-            "checks": [],
-        }
-        writer.add_metadata("diffobs.summary", summary_record(summary))
-        writer.add_metadata("diffobs.mc", {"draws": json.dumps([r["overrides"] for r in rows])})
-        writer.finish()
-    os.replace(part, path)
+    return channels

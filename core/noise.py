@@ -39,15 +39,21 @@ class NoiseSource:
         keep = self._rows[j_lo - self._start :]
         missing = j_hi + 1 - (self._start + len(self._rows))
         if missing > 0:
-            keep = np.concatenate([keep, self._draw(missing)])
+            rows = np.empty((len(keep) + missing, 3))
+            rows[: len(keep)] = keep
+            self._draw(rows[len(keep) :])
+            keep = rows
         self._start, self._rows = j_lo, keep
         return keep[: j_hi - j_lo + 1]
 
-    def _draw(self, n: int) -> np.ndarray:
-        noise = self._noise
+    def _draw(self, out: np.ndarray) -> None:
+        """The next ``len(out)`` draws into ``out``: one value per draw times the mask if
+        ``shared``, else one per column (masked)."""
+        noise, n = self._noise, len(out)
         width = 1 if noise.shared else 3
         if noise.kind == "gaussian":
-            draws = noise.std * self._rng.standard_normal((n, width))
+            draws = self._rng.standard_normal((n, width))
+            draws *= noise.std
         else:
             draws = self._rng.uniform(-noise.half_width, noise.half_width, (n, width))
-        return np.broadcast_to(draws, (n, 3)) * self._mask
+        np.multiply(draws, self._mask, out=out)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import fcntl
 import json
 import os
@@ -43,14 +42,10 @@ from .spec_model import Spec
 
 Progress = Callable[[int, int], None]  # (ticks done, ticks in all)
 
-# Ticks per block when nothing is written (a Monte Carlo run not kept): longer blocks spend
-# less Python between kernel calls (a stop request is seen between blocks, milliseconds apart).
-UNWRITTEN_BLOCK_TICKS = 8192
-
 
 @dataclass(frozen=True)
 class RunResult:
-    path: Path | None
+    path: Path
     status: str  # ok | diverged | interrupted
     t_reached: float
     summary: dict
@@ -85,60 +80,64 @@ def summary_signals(spec: Spec) -> tuple[str, ...]:
 
 def run_spec(
     loaded: LoadedSpec,
-    out: Path | None,
+    out: Path,
     *,
     variant: str = "base",
     progress: Progress | None = None,
     should_stop: Callable[[], bool] | None = None,
     command: list[str] | None = None,
-    on_block: Callable[[int, np.ndarray], None] | None = None,
     on_start: Callable[[], None] | None = None,
 ) -> RunResult:
-    """Simulate ``loaded.spec`` and write every signal to ``out`` (via ``out.part``).
-
-    With ``out=None`` nothing is written (a Monte Carlo run that is not kept): the summary,
-    metrics and checks are the same. ``on_block(first_tick, rows)`` sees every block.
-    """
+    """Simulate ``loaded.spec`` and write every signal to ``out`` (via ``out.part``)."""
     spec = loaded.spec
-    stream = None
-    if out is not None:
-        out = Path(out)
-        part = out.with_name(out.name + ".part")
-        stream = open_exclusive(part, out)
-    stats = RunningStats(summary_signals(spec))
-    checks, unavailable = _split_checks(spec)
-    evaluator = CheckEvaluator(checks, variant)
+    out = Path(out)
+    part = out.with_name(out.name + ".part")
+    stream = open_exclusive(part, out)
+    tally = RunTally(spec, variant)
     if on_start:
         on_start()
-    blocks = BLOCK_TICKS if stream else UNWRITTEN_BLOCK_TICKS
-    sim = Simulation(spec, block_ticks=blocks, should_stop=should_stop or (lambda: False))
-    with stream or contextlib.nullcontext():
-        record = _RunRecord(stream, loaded, variant, command, sim) if stream else None
+    sim = Simulation(spec, block_ticks=BLOCK_TICKS, should_stop=should_stop or (lambda: False))
+    with stream:
+        record = _RunRecord(stream, loaded, variant, command, sim)
         for first, rows in sim:
-            if record:
-                record.block(first, rows)
-            stats.add(rows)
-            evaluator.add(rows)
-            if on_block:
-                on_block(first, rows)
+            record.block(first, rows)
+            tally.add(rows)
             if progress:
                 progress(sim.ticks_done, sim.grid.n_ticks)
-        results = evaluator.results(complete=sim.status == "ok") + unavailable
-        summary = {
+        results, summary = tally.summary(sim)
+        record.finish(results, summary)
+        # rename while still holding the lock, so no second run slips in between
+        stream.flush()
+        os.replace(part, out)
+    return RunResult(path=out, status=sim.status, t_reached=sim.t_reached, summary=summary)
+
+
+class RunTally:
+    """What a run's summary is made of, fed its blocks of rows: the metrics of its error
+    signals and its checks."""
+
+    def __init__(self, spec: Spec, variant: str = "base") -> None:
+        self.spec, self.variant = spec, variant
+        self._stats = RunningStats(summary_signals(spec))
+        checks, self._unavailable = _split_checks(spec)
+        self._evaluator = CheckEvaluator(checks, variant)
+
+    def add(self, rows: np.ndarray) -> None:
+        self._stats.add(rows)
+        self._evaluator.add(rows)
+
+    def summary(self, sim: Simulation) -> tuple[list[CheckResult], dict]:
+        """The checks' results and the run's summary (``diffobs.summary``), once ``sim`` ended."""
+        results = self._evaluator.results(complete=sim.status == "ok") + self._unavailable
+        return results, {
             "status": sim.status,
-            "variant": variant,
+            "variant": self.variant,
             "t_end": sim.t_reached,
-            "duration": spec.duration,
+            "duration": self.spec.duration,
             "ticks": sim.ticks_done,
-            "metrics": stats.result(),
+            "metrics": self._stats.result(),
             "checks": [r.as_dict() for r in results],
         }
-        if record:
-            record.finish(results, summary)
-            # rename while still holding the lock, so no second run slips in between
-            stream.flush()
-            os.replace(part, out)
-    return RunResult(path=out, status=sim.status, t_reached=sim.t_reached, summary=summary)
 
 
 class _RunRecord:

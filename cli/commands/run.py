@@ -94,12 +94,14 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
     from diffobs.core import run_experiment, run_monte_carlo
 
     bar = _progress_bar(not quiet and sys.stderr.isatty(), experiment.name)
+    monte_carlo = experiment.monte_carlo is not None
 
     def report(done: int, total: int, row: dict) -> None:
         if quiet:
             return
         if bar.enabled:  # on a terminal: one bar; failures are listed at the end
-            bar.update(done, total)
+            if not monte_carlo:  # a Monte Carlo's bar counts slabs (its runs end together)
+                bar.update(done, total)
             return
         checks = row["checks"]
         passed = sum(c["passed"] for c in checks)
@@ -111,12 +113,17 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
 
     command = ["diffobs", *sys.argv[1:]]
     if not quiet:
-        _announce_compile(monte_carlo=experiment.monte_carlo is not None)
+        _announce_compile(monte_carlo=monte_carlo)
     stop = _StopOnSignal()
     with stop, bar:
-        if experiment.monte_carlo is not None:
+        if monte_carlo:
             result = run_monte_carlo(
-                experiment, out_dir, report=report, command=command, should_stop=stop.requested
+                experiment,
+                out_dir,
+                report=report,
+                progress=bar.update if bar.enabled else None,
+                command=command,
+                should_stop=stop.requested,
             )
         else:
             result = run_experiment(
@@ -132,7 +139,7 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
         for check in row["checks"]:
             if not check["passed"]:
                 _say_failed(check, _row_name(row))
-    if experiment.monte_carlo is not None and result.statistics is None:
+    if monte_carlo and result.statistics is None:
         total = experiment.monte_carlo.runs
         unfinished = total - sum(r["status"] == "ok" for r in result.rows)
         click.echo(

@@ -214,8 +214,9 @@ def test_sigint_stops_an_experiment_and_keeps_its_index(tmp_path):
 
 
 def test_sigint_stops_a_monte_carlo_without_statistics(tmp_path):
-    """Stopped part-way, a Monte Carlo has no statistics over N runs: no -mc.mcap, no
-    .part left, an index of the runs that ran, one line saying so, exit 130."""
+    """Stopped while it writes its kept runs, a Monte Carlo has no statistics over N runs:
+    no -mc.mcap, no .part left, one line saying so, exit 130, and an index of every run:
+    the kept ones interrupted with whole files, the others not run."""
     spec = tmp_path / "mc.yaml"
     spec.write_text(
         f"extends: {OPEN_LOOP}\nname: mc\nduration: 300\nchecks: []\n"
@@ -232,10 +233,37 @@ def test_sigint_stops_a_monte_carlo_without_statistics(tmp_path):
     folder = tmp_path / "mc"
     assert not (folder / "mc-mc.mcap").exists() and not list(folder.glob("*.part"))
     runs = json.loads((folder / "index.json").read_text())["runs"]
-    assert 0 < len(runs) < 64 and "interrupted" in {r["status"] for r in runs}
+    assert len(runs) == 64 and runs[0]["status"] == "interrupted"
+    assert {r["status"] for r in runs} <= {"interrupted", "not-run"}
+    assert all(r["status"] == "not-run" for r in runs[2:])
     for row in runs:
         if row["file"]:
             assert open_run(folder / row["file"]).truncated is None  # kept runs are whole
+
+
+def test_sigint_stops_a_monte_carlo_between_its_slabs(tmp_path):
+    """Stopped while its runs advance together (once statistics of the first slabs are
+    written), a Monte Carlo discards them; every run is interrupted part-way, all within a
+    slab (4096 ticks) of each other."""
+    spec = tmp_path / "mc.yaml"
+    spec.write_text(
+        f"extends: {OPEN_LOOP}\nname: mc\nduration: 300\nchecks: []\n"
+        "integrator: {method: rk4, dt: 1.0e-3}\n"
+        "monte_carlo: {runs: 16, keep: 0, vary: {observer.a1: {uniform: [5, 9]}}}\n",
+        encoding="utf-8",
+    )
+    proc = _start_spec(spec, tmp_path)
+    _wait_for_data(tmp_path / "mc" / "mc-mc.mcap.part", proc, size=200_000)
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "Traceback" not in stderr, stderr
+    assert "no Monte Carlo statistics written: 16 of 16 runs did not finish ok" in stderr
+    folder = tmp_path / "mc"
+    assert not (folder / "mc-mc.mcap").exists() and not list(folder.glob("*.part"))
+    runs = json.loads((folder / "index.json").read_text())["runs"]
+    assert [r["status"] for r in runs] == ["interrupted"] * 16
+    ends = [r["t_end"] for r in runs]
+    assert 0 < min(ends) and max(ends) - min(ends) <= 4.096 and max(ends) < 300
 
 
 def test_a_killed_experiment_leaves_the_index_of_the_runs_it_finished(tmp_path):

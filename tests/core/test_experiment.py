@@ -140,23 +140,35 @@ monte_carlo:
 """
 
 
+def _numpys_statistics(runs: np.ndarray) -> dict[str, np.ndarray]:
+    """Over the runs (axis 0), as numpy computes them with each tick's values contiguous
+    (its pairwise sum; over a strided axis 0 it would add them one by one): the reference."""
+    values = np.ascontiguousarray(runs.T)
+    p05, p50, p95 = np.percentile(values, [5, 50, 95], axis=-1)
+    return {
+        "mean": values.mean(axis=-1),
+        "std": values.std(axis=-1),
+        "p05": p05,
+        "p50": p50,
+        "p95": p95,
+        "max_abs": np.abs(values).max(axis=-1),
+    }
+
+
+ERRORS = ("v_bar", "omega_bar", "theta_bar", "r_v_bar", "z_v", "H_z")
+
+
 def test_monte_carlo_statistics_equal_numpys_over_the_kept_runs(tmp_path):
+    """Slabs of 300 ticks (not a multiple of 8: the slab layout's blocks end part-way) over
+    1001 ticks, the last slab short; 5 runs, fewer than a group of 8."""
     experiment = load_experiment(_write(tmp_path, MC))
-    result = run_monte_carlo(experiment, tmp_path / "out", workers=2)
+    result = run_monte_carlo(experiment, tmp_path / "out", workers=2, slab_ticks=300)
     folder = tmp_path / "out" / "mc"
     kept = [open_run(folder / f"mc-{i:04d}.mcap").signals("/observer/error") for i in range(5)]
     stats = open_run(folder / "mc-mc.mcap").signals("/mc/observer/error")
-    for signal in ("v_bar", "omega_bar", "theta_bar", "r_v_bar", "z_v", "H_z"):
-        values = np.stack([k[signal] for k in kept])
-        p05, p50, p95 = np.percentile(values, [5, 50, 95], axis=0)
-        expected = {
-            "mean": values.mean(axis=0),
-            "std": values.std(axis=0),
-            "p05": p05,
-            "p50": p50,
-            "p95": p95,
-            "max_abs": np.abs(values).max(axis=0),
-        }
+    assert len(stats["t"]) == 1001
+    for signal in ERRORS:
+        expected = _numpys_statistics(np.stack([k[signal] for k in kept]))
         for stat, array in expected.items():
             np.testing.assert_array_equal(
                 stats[f"{signal}_{stat}"], array, err_msg=f"{signal}_{stat}"
@@ -169,6 +181,37 @@ def test_monte_carlo_statistics_equal_numpys_over_the_kept_runs(tmp_path):
         spec = open_run(folder / f"mc-{i:04d}.mcap").spec
         assert spec["observer"]["a1"] == d["observer.a1"] and spec["seed"] == d["seed"]
     assert result.exit_code == 0
+
+
+def test_monte_carlo_statistics_do_not_depend_on_slabs_threads_or_keep(tmp_path):
+    """19 runs (two groups of 8 and a short one): the statistics with 3 kept, 2 threads and
+    slabs of 700 ticks are numpy's over the 19 runs kept whole, bit for bit, and so are
+    those of 1 thread and one slab; the unkept runs' index rows are the kept runs'."""
+    spec = MC.replace("runs: 5", "runs: 19").replace("duration: 1", "duration: 2")
+    whole = run_monte_carlo(
+        load_experiment(_write(tmp_path, spec.replace("keep: 5", "keep: 19"))), tmp_path / "all"
+    )
+    kept = [open_run(path).signals("/observer/error") for path in sorted(
+        (tmp_path / "all" / "mc").glob("mc-0*.mcap"))]  # fmt: skip
+    assert len(kept) == 19
+    few = spec.replace("keep: 5", "keep: 3")
+    for out, workers, slab in (("a", 2, 700), ("b", 1, None)):
+        result = run_monte_carlo(
+            load_experiment(_write(tmp_path, few)), tmp_path / out, workers=workers, slab_ticks=slab
+        )
+        assert result.exit_code == 0 and result.statistics is not None
+        stats = open_run(result.statistics).signals("/mc/observer/error")
+        for signal in ERRORS:
+            expected = _numpys_statistics(np.stack([k[signal] for k in kept]))
+            for stat, array in expected.items():
+                np.testing.assert_array_equal(stats[f"{signal}_{stat}"], array, err_msg=out)
+        for row, reference in zip(result.rows, whole.rows, strict=True):
+            assert row["status"] == reference["status"] == "ok"
+            assert row["t_end"] == reference["t_end"] == 2.0
+            for name, metrics in reference["metrics"].items():  # Σx² in another block order
+                for key in ("initial", "final", "peak", "t_peak"):
+                    assert row["metrics"][name][key] == metrics[key], (name, key)
+                assert row["metrics"][name]["rms"] == pytest.approx(metrics["rms"], rel=1e-12)
 
 
 def test_monte_carlo_draws_are_reproducible(tmp_path):
