@@ -145,14 +145,12 @@ def run_monte_carlo(
         gc.unfreeze()
     rows = []
     for run in runs:
-        summary = runner.summary(run.index)
         if run.index in kept:
-            row = kept[run.index]
-        elif summary is None:
-            row = {**not_run_row(run), "kept": False}
-        else:
-            row = {**index_row(run, "", summary), "kept": False}
-        rows.append(row)
+            rows.append(kept[run.index])
+            continue
+        summary = runner.summary(run.index)
+        row = not_run_row(run) if summary is None else index_row(run, "", summary)
+        rows.append({**row, "kept": False})
     whole = not runner.broken and all(r["status"] == "ok" for r in rows)
     statistics_path = stats_file.finish(rows) if whole else stats_file.discard()
     write_index(folder, experiment, rows)

@@ -23,8 +23,8 @@ class Simulation:
     """Iterate to get ``(first_tick, rows)`` blocks; afterwards ``status`` says how it ended.
 
     ``rows`` is a view of a buffer reused by the next block: consume it before advancing.
-    ``buffer`` (``(block_ticks, N_COLUMNS)``) may be given, and changed between blocks: runs
-    that advance in turn (a Monte Carlo's) then share a few.
+    ``buffer`` (``(block_ticks, N_COLUMNS)``, made at the first block if not given) may be
+    changed between blocks: runs that advance in turn (a Monte Carlo's) then share a few.
     ``status`` is ``ok``, ``diverged`` (a state went non-finite or past the kernel's bound)
     or ``interrupted`` (``should_stop`` returned true between blocks).
     """
@@ -56,7 +56,8 @@ class Simulation:
         steps_per_tick, steps_per_draw = g.steps_per_tick, g.steps_per_draw
         p = pack_params(self.spec)
         noise = NoiseSource(self.spec.noise, self.spec.seed)
-        own = np.empty((self.block_ticks, N_COLUMNS)) if self.buffer is None else None
+        if self.buffer is None:
+            self.buffer = np.empty((self.block_ticks, N_COLUMNS))
         start_filter = self.spec.observer.kind == "finite-difference"
         self.status = "running"
         while self.ticks_done < n_ticks:
@@ -72,7 +73,7 @@ class Simulation:
                 # The filter starts at the first measurement, q(0) = (z_m(0), θ_m(0)), so the
                 # derivative estimate starts at 0; initial_state set q to the true pose.
                 self.state[[VI, WI, THH]] += draws[0]
-            buffer = own if own is not None else self.buffer
+            buffer = self.buffer  # read per block: the caller may have swapped it
             done = run_ticks(
                 self.state,
                 k0,

@@ -71,7 +71,9 @@ class SlabRunner:
         # The work of a slab, taken by whichever thread is free (next() on a shared
         # iterator is atomic): groups of GROUP runs, then pieces of ticks.
         self._groups = [iter(range(0, n, GROUP)) for _ in self.slabs]
-        self._pieces = [iter(range(0, b - a, PIECE_TICKS)) for a, b in self.slabs]
+        pieces = [range(0, b - a, PIECE_TICKS) for a, b in self.slabs]
+        self._pieces = [iter(p) for p in pieces]
+        self._n_pieces = [len(p) for p in pieces]
         # A thread advances a group each run into rows of its own, then copies the group
         # into the slab together (group_stats.scatter_runs).
         self._rows = [np.empty((GROUP, length, N_COLUMNS)) for _ in range(threads)]
@@ -127,7 +129,7 @@ class SlabRunner:
 
     def _collect(self, collect, should_stop) -> None:
         """Until every thread is done: hand on each slab's results once all are in."""
-        pieces = [len(range(0, b - a, PIECE_TICKS)) for a, b in self.slabs]
+        pieces = self._n_pieces
         ready: dict[int, dict[int, object]] = {}
         alive, k_next = self.threads, 0
         while alive:
