@@ -15,14 +15,17 @@ whose output ω_c·(m − q) is the derivative estimate ṁ̂; then v̂ = φ(θ_
 ω̂ = θ̇̂_m. Its filter states sit in the v_I, ω_I, θ̂ slots (q_x, q_y, q_θ) and r_v stays 1.
 
 The hot loop is written for speed without changing the arithmetic beyond rounding (the
-results move by ≤ 6e-14 from the straightforward version's; tests/bench measures the speed):
+results moved by ≤ 6e-14 from the straightforward version's; the turned cos, sin moved them
+again by ≤ 1e-14 of max(1, |x|) over paper_open_loop and ≤ 7e-13 over paper_closed_loop,
+whose u1 amplifies rounding; tests/bench measures the speed):
 
 - the parameters are read once per block into :class:`Model`, a named tuple of scalars;
 - the state is a 9-tuple and every stage returns one, so nothing is allocated per step;
 - numba inlines :func:`rhs` and :func:`rk4_step` into :func:`run_ticks` (``inline=
   "always"``: LLVM does not, and a call passes all of ``Model``); LLVM inlines the rest;
-- each stage computes cos, sin of θ and θ̂ once, and those of θ_m = θ + n_θ by the angle
-  sum from cos n_θ, sin n_θ, computed once per noise draw (exact when n_θ = 0);
+- a step computes cos, sin of θ and θ̂ once (:func:`trig`); its later RK4 stages turn them
+  by the stage's increment (:func:`turned`), and θ_m = θ + n_θ's come by the angle sum from
+  cos n_θ, sin n_θ, computed once per noise draw (exact when n_θ = 0);
 - each tanh is computed once per stage (the controller's friction compensation of
   output-feedback reuses the observer's tanh(α̂1·v̂), tanh(α̂2·ω̂)), by :func:`tanh`;
 - a tick's log row takes z_m, θ_m, v̂, ω̂ and u from the first RK4 stage of the step that
@@ -130,16 +133,45 @@ def tanh(x):
 
 
 @jit
-def angles(s, c_n, s_n, q):
-    """cos, sin of θ, θ̂ and θ_m = θ + n_θ, from four calls: θ_m's by the angle sum with the
-    held c_n = cos n_θ, s_n = sin n_θ. θ̂'s are 0 for finite-difference (the slot is q_θ)."""
-    c_th = math.cos(s[TH])
-    s_th = math.sin(s[TH])
-    c_m = c_th * c_n - s_th * s_n
-    s_m = s_th * c_n + c_th * s_n
+def trig(s, q):
+    """cos θ, sin θ, cos θ̂, sin θ̂ of the state s; θ̂'s are 0 for finite-difference (the
+    slot is q_θ)."""
     if q.fd:
-        return c_th, s_th, 0.0, 0.0, c_m, s_m
-    return c_th, s_th, math.cos(s[THH]), math.sin(s[THH]), c_m, s_m
+        return math.cos(s[TH]), math.sin(s[TH]), 0.0, 0.0
+    return math.cos(s[TH]), math.sin(s[TH]), math.cos(s[THH]), math.sin(s[THH])
+
+
+# Below this increment |d| [rad] the turned cos, sin come from the angle sum (turned).
+TURN_MAX = 0.0625
+
+
+@jit
+def turned(c, s, angle, d):
+    """cos, sin of ``angle`` = φ + d, given c, s = cos φ, sin φ: by the angle sum,
+    c + (c·(cos d − 1) − s·sin d) and s + (s·(cos d − 1) + c·sin d), with sin d and
+    cos d − 1 from their Taylor series to d⁹ and d⁸ (for |d| ≤ 1/16 the first term left out
+    is below 2⁻⁶⁴ of the last kept), else ``math.cos``, ``math.sin`` of ``angle`` itself.
+
+    ``angle`` is the rounded sum fl(φ + d); the angle sum gives the cos, sin of the exact one.
+    The two differ by less than ulp(φ), so either is the RK4 stage's value to rounding."""
+    if abs(d) > TURN_MAX:
+        return math.cos(angle), math.sin(angle)
+    d2 = d * d
+    sin_d = d + d * d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 / 362880.0)))
+    cos_m1 = d2 * (-0.5 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 / 40320.0)))
+    return c + (c * cos_m1 - s * sin_d), s + (s * cos_m1 + c * sin_d)
+
+
+@jit
+def trig_after(cs, s, d_th, d_hh, q):
+    """:func:`trig` of the RK4 stage state s = s₀ + (…, d_th on θ, …, d_hh on θ̂, …) from
+    ``cs`` = trig(s₀), by :func:`turned`: 2 of the step's 4 evaluations of each angle's
+    cos and sin in place of 8."""
+    c_th, s_th = turned(cs[0], cs[1], s[TH], d_th)
+    if q.fd:
+        return c_th, s_th, 0.0, 0.0
+    c_h, s_h = turned(cs[2], cs[3], s[THH], d_hh)
+    return c_th, s_th, c_h, s_h
 
 
 @jit
@@ -206,15 +238,25 @@ def control(t, s, x_m, y_m, th_m, c_m, s_m, v_hat, w_hat, tv_hat, tw_hat, q):
 
 @jit_inline
 def stage(t, s, n, c_n, s_n, q):
-    """ṡ for the nine states x, y, θ, v, ω, v_I, ω_I, θ̂, r_v (q_x, q_y, q_θ, 1 for
-    finite-difference), as a tuple; n is the held noise row, c_n, s_n = cos n_θ, sin n_θ.
+    """:func:`stage_at` with the cos, sin of θ and θ̂ computed here."""
+    return stage_at(t, s, trig(s, q), n, c_n, s_n, q)
 
-    Also returns what a log row takes from the same evaluation, ``seen`` = (x_m, y_m, θ_m,
-    v̂, ω̂, u1, u2), so a tick's row and the first RK4 stage of its step share one evaluation.
-    (u is the same whether or not tanh(α̂·v̂) was needed here: the controller reads it only
-    for output-feedback friction compensation, and then ``tanh_rhs`` holds.)"""
+
+@jit_inline
+def stage_at(t, s, cs, n, c_n, s_n, q):
+    """ṡ for the nine states x, y, θ, v, ω, v_I, ω_I, θ̂, r_v (q_x, q_y, q_θ, 1 for
+        finite-difference), as a tuple; cs = :func:`trig` (s), n is the held noise row, c_n, s_n
+    = cos n_θ, sin n_θ; θ_m's cos, sin by the angle sum from θ's and the held noise's (exact
+    when n_θ = 0).
+
+        Also returns what a log row takes from the same evaluation, ``seen`` = (x_m, y_m, θ_m,
+        v̂, ω̂, u1, u2), so a tick's row and the first RK4 stage of its step share one evaluation.
+        (u is the same whether or not tanh(α̂·v̂) was needed here: the controller reads it only
+        for output-feedback friction compensation, and then ``tanh_rhs`` holds.)"""
     _, _, _, v, w, v_i, w_i, th_h, r_v = s
-    c_th, s_th, c_h, s_h, c_m, s_m = angles(s, c_n, s_n, q)
+    c_th, s_th, c_h, s_h = cs
+    c_m = c_th * c_n - s_th * s_n
+    s_m = s_th * c_n + c_th * s_n
     x_m, y_m, th_m, v_hat, w_hat = measure(s, n, c_h, s_h, c_m, s_m, q)
     tv_hat, tw_hat = hat_tanh(v_hat, w_hat, q.tanh_rhs, q)
     u1, u2 = control(t, s, x_m, y_m, th_m, c_m, s_m, v_hat, w_hat, tv_hat, tw_hat, q)
@@ -326,18 +368,29 @@ def _axpy(s, h, k):
 
 
 @jit_inline
-def rk4_step(t, dt, s, n, c_n, s_n, q):
-    """One classic RK4 step of length dt from time t; the noise is held. Returns s(t + dt)."""
-    return rk4_from(t, dt, s, rhs(t, s, n, c_n, s_n, q), n, c_n, s_n, q)
+def rhs_at(t, s, cs, n, c_n, s_n, q):
+    """ṡ alone, with cs = :func:`trig` (s) given (see :func:`stage_at`)."""
+    return stage_at(t, s, cs, n, c_n, s_n, q)[0]
 
 
 @jit_inline
-def rk4_from(t, dt, s, k1, n, c_n, s_n, q):
-    """The RK4 step of :func:`rk4_step` with its first stage k1 = ṡ(t, s) given."""
+def rk4_step(t, dt, s, n, c_n, s_n, q):
+    """One classic RK4 step of length dt from time t; the noise is held. Returns s(t + dt)."""
+    cs = trig(s, q)
+    return rk4_from(t, dt, s, rhs_at(t, s, cs, n, c_n, s_n, q), cs, n, c_n, s_n, q)
+
+
+@jit_inline
+def rk4_from(t, dt, s, k1, cs, n, c_n, s_n, q):
+    """The RK4 step of :func:`rk4_step` with its first stage k1 = ṡ(t, s) and cs = trig(s)
+    given. The later stages' cos, sin of θ and θ̂ are turned from cs (:func:`trig_after`)."""
     h = 0.5 * dt
-    k2 = rhs(t + h, _axpy(s, h, k1), n, c_n, s_n, q)
-    k3 = rhs(t + h, _axpy(s, h, k2), n, c_n, s_n, q)
-    k4 = rhs(t + dt, _axpy(s, dt, k3), n, c_n, s_n, q)
+    s2 = _axpy(s, h, k1)
+    k2 = rhs_at(t + h, s2, trig_after(cs, s2, h * k1[TH], h * k1[THH], q), n, c_n, s_n, q)
+    s3 = _axpy(s, h, k2)
+    k3 = rhs_at(t + h, s3, trig_after(cs, s3, h * k2[TH], h * k2[THH], q), n, c_n, s_n, q)
+    s4 = _axpy(s, dt, k3)
+    k4 = rhs_at(t + dt, s4, trig_after(cs, s4, dt * k3[TH], dt * k3[THH], q), n, c_n, s_n, q)
     sixth = dt / 6.0
     return (
         s[0] + sixth * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
@@ -396,7 +449,8 @@ def run_ticks(s, k0, n_ticks, steps_per_tick, last_step, dt_ns, p, noise, steps_
         c_n = math.cos(n[2])
         s_n = math.sin(n[2])
         t_k = k * dt_ns / 1e9
-        k1, seen = stage(t_k, state, n, c_n, s_n, q)  # the row and the first RK4 stage
+        cs = trig(state, q)
+        k1, seen = stage_at(t_k, state, cs, n, c_n, s_n, q)  # the row and the first RK4 stage
         write_row(t_k, state, n, seen, q, out, i)
         if not _healthy(state, out, i):
             _store(s, state)
@@ -404,7 +458,7 @@ def run_ticks(s, k0, n_ticks, steps_per_tick, last_step, dt_ns, p, noise, steps_
         if k >= last_step:
             _store(s, state)
             return i + 1
-        state = rk4_from(t_k, dt, state, k1, n, c_n, s_n, q)  # step k: draw j holds
+        state = rk4_from(t_k, dt, state, k1, cs, n, c_n, s_n, q)  # step k: draw j holds
         for step in range(k + 1, k + steps_per_tick):
             j_step = step // steps_per_draw - j0
             if j_step != j:  # a new noise draw
