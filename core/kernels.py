@@ -72,11 +72,12 @@ def plain_kernel() -> ModuleType:
 
 
 def compile_needed(monte_carlo: bool = False) -> bool:
-    """Whether the next run compiles: numba has no cache index for ``kernel.run_ticks`` or
-    the metrics' pass (nor, for a Monte Carlo, for the statistics passes of ``group_stats``)."""
-    from . import kernel, metrics
+    """Whether the next run compiles: numba has no cache index for ``kernel.run_ticks``, the
+    metrics' pass or the noise's draws (nor, for a Monte Carlo, for the statistics passes of
+    ``group_stats``)."""
+    from . import kernel, metrics, noise
 
-    functions = [kernel.run_ticks, metrics._accumulate()]
+    functions = [kernel.run_ticks, metrics._accumulate(), noise._fill()]
     if monte_carlo:
         from . import group_stats
 

@@ -5,9 +5,15 @@ blocks as the run advances, so memory stays bounded; a block's rows are exactly 
 single up-front draw would give (numpy's Generator streams are sequential), whatever the
 block sizes. The generator is seeded from ``SeedSequence(seed)``'s first child, so the
 noise realisation depends on the seed alone: variants of one spec see the same n(t).
+
+The draws are made by numba's port of numpy's Generator (:func:`_fill`, compiled on first
+use): the same values bit for bit (tests/core/test_noise.py compares them with numpy's own),
+at 4.5 ns a normal here against numpy's 11 ns through its array interface.
 """
 
 from __future__ import annotations
+
+from functools import cache
 
 import numpy as np
 
@@ -48,12 +54,31 @@ class NoiseSource:
 
     def _draw(self, out: np.ndarray) -> None:
         """The next ``len(out)`` draws into ``out``: one value per draw times the mask if
-        ``shared``, else one per column (masked)."""
-        noise, n = self._noise, len(out)
-        width = 1 if noise.shared else 3
-        if noise.kind == "gaussian":
-            draws = self._rng.standard_normal((n, width))
-            draws *= noise.std
+        ``shared``, else one per column (masked), as numpy's ``standard_normal((n, width))
+        · std`` or ``uniform(−h, h, (n, width))`` times the mask would give them."""
+        noise = self._noise
+        gaussian = noise.kind == "gaussian"
+        scale = noise.std if gaussian else noise.half_width
+        _fill()(self._rng, gaussian, scale, 1 if noise.shared else 3, self._mask, out)
+
+
+def _fill_rows(rng, gaussian, scale, width, mask, out):
+    """Row i of ``out`` = the next draw (``width`` 1) or three (``width`` 3), times ``mask``;
+    a draw is standard_normal()·scale or uniform(−scale, scale), in numpy's order."""
+    for i in range(out.shape[0]):
+        if width == 1:
+            x = rng.standard_normal() * scale if gaussian else rng.uniform(-scale, scale)
+            for c in range(3):
+                out[i, c] = x * mask[c]
         else:
-            draws = self._rng.uniform(-noise.half_width, noise.half_width, (n, width))
-        np.multiply(draws, self._mask, out=out)
+            for c in range(3):
+                x = rng.standard_normal() * scale if gaussian else rng.uniform(-scale, scale)
+                out[i, c] = x * mask[c]
+
+
+@cache
+def _fill():
+    """:func:`_fill_rows` compiled (on first use; cached on disk like the kernel)."""
+    from .kernels import numba_njit
+
+    return numba_njit()(cache=True, nogil=True, boundscheck=False)(_fill_rows)

@@ -61,3 +61,20 @@ def test_zero_std_is_the_noise_free_system(paper_open_loop_path):
     a = simulate_arrays(load_spec(paper_open_loop_path, ["duration=1", "noise.std=0"]).spec)
     b = simulate_arrays(load_spec(paper_open_loop_path, ["duration=1", "noise={kind: none}"]).spec)
     np.testing.assert_array_equal(a, b)
+
+
+def test_compiled_draws_equal_numpys_own():
+    """Every kind and width, drawn in windows by the compiled filler, equals numpy's
+    Generator drawing the same shape at once, bit for bit."""
+    uniform = {"kind": "uniform", "half_width": 0.02, "rate_hz": 100.0}
+    for noise, shared in [(_gaussian(shared=True), True), (_gaussian(shared=False), False)] + [
+        (UniformNoise.model_validate({**uniform, "shared": s}), s) for s in (True, False)
+    ]:
+        source = NoiseSource(noise, seed=11)
+        rows = np.concatenate([source.window(0, 99), source.window(100, 1000)])
+        rng, width = noise_generator(11), 1 if shared else 3
+        if noise.kind == "gaussian":
+            expected = rng.standard_normal((1001, width)) * noise.std
+        else:
+            expected = rng.uniform(-noise.half_width, noise.half_width, (1001, width))
+        np.testing.assert_array_equal(rows, np.broadcast_to(expected, (1001, 3)))
