@@ -9,6 +9,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from mcap.reader import make_reader
@@ -19,11 +20,23 @@ DIFFOBS = str(Path(sys.executable).parent / "diffobs")
 
 
 def _wall(command: list[str], repeats: int = 3, **kwargs) -> float:
-    best = float("inf")
+    return _best_of({"command": _runner(command, **kwargs)}, repeats)["command"]
+
+
+def _runner(command: list[str], **kwargs) -> Callable[[], object]:
+    return lambda: subprocess.run(command, check=True, capture_output=True, **kwargs)
+
+
+def _best_of(timed: dict[str, Callable[[], object]], repeats: int) -> dict[str, float]:
+    """The best wall time of each callable over ``repeats`` rounds, the callables taking turns
+    within a round: a ratio of two of them then compares times taken minutes apart at most,
+    not one phase of this machine's wandering speed against another."""
+    best = dict.fromkeys(timed, float("inf"))
     for _ in range(repeats):
-        start = time.perf_counter()
-        subprocess.run(command, check=True, capture_output=True, **kwargs)
-        best = min(best, time.perf_counter() - start)
+        for name, call in timed.items():
+            start = time.perf_counter()
+            call()
+            best[name] = min(best[name], time.perf_counter() - start)
     return best
 
 
@@ -33,7 +46,6 @@ def run_against_floor(tmp: Path, repeats: int = 3) -> dict:
     out = tmp / "run.mcap"
     command = [DIFFOBS, "run", str(EXPERIMENTS / "paper_open_loop.yaml"), "-q", "-o", str(out)]
     subprocess.run(command, check=True, capture_output=True)  # warm the numba cache
-    run = _wall(command, repeats)
     with open(out, "rb") as stream:
         reader = make_reader(stream)
         summary = reader.get_summary()
@@ -41,10 +53,8 @@ def run_against_floor(tmp: Path, repeats: int = 3) -> dict:
             (m.channel_id, m.log_time, m.data)
             for _, _, m in reader.iter_messages(log_time_order=False)
         ]
-    startup = _wall([sys.executable, "-c", "import mcap.writer"], repeats)
-    best = float("inf")
-    for _ in range(repeats):
-        start = time.perf_counter()
+
+    def write_plain() -> None:
         with open(tmp / "floor.mcap", "wb") as stream:
             writer = Writer(stream, compression=CompressionType.ZSTD)
             writer.start()
@@ -56,7 +66,16 @@ def run_against_floor(tmp: Path, repeats: int = 3) -> dict:
             for cid, t, data in messages:
                 writer.add_message(ids[cid], t, data, t)
             writer.finish()
-        best = min(best, time.perf_counter() - start)
+
+    times = _best_of(
+        {
+            "run": _runner(command),
+            "startup": _runner([sys.executable, "-c", "import mcap.writer"]),
+            "write": write_plain,
+        },
+        repeats,
+    )
+    run, startup, best = times["run"], times["startup"], times["write"]
     floor = startup + best
     return {
         "messages": len(messages),
@@ -234,14 +253,15 @@ def report_against_matplotlib(tmp: Path, repeats: int = 3) -> dict:
         ],
         check=True,
     )
-    report = _wall([DIFFOBS, "report", str(out)], repeats)
     described, points = _describe_figures(out, tmp)
     script = tmp / "bare.py"
     script.write_text(BARE_SCRIPT, encoding="utf-8")
     (tmp / "bare").mkdir(exist_ok=True)
-    bare = _wall(
-        [sys.executable, str(script), str(described), str(points), str(tmp / "bare")], repeats
+    bare_command = [sys.executable, str(script), str(described), str(points), str(tmp / "bare")]
+    times = _best_of(
+        {"report": _runner([DIFFOBS, "report", str(out)]), "bare": _runner(bare_command)}, repeats
     )
+    report, bare = times["report"], times["bare"]
     return {"report_s": report, "bare_s": bare, "ratio": report / bare}
 
 
@@ -250,10 +270,10 @@ def run_all(quick: bool = False) -> dict:
         tmp = Path(folder)
         return {
             "help_s": help_seconds(),
-            "run": run_against_floor(tmp, 1 if quick else 3),
+            "run": run_against_floor(tmp, 1 if quick else 5),
             "memory": memory(tmp),
-            "monte_carlo": monte_carlo(tmp, 50 if quick else 1000, 1 if quick else 2),
-            "report": report_against_matplotlib(tmp, 1 if quick else 3),
+            "monte_carlo": monte_carlo(tmp, 50 if quick else 1000, 1 if quick else 3),
+            "report": report_against_matplotlib(tmp, 1 if quick else 5),
         }
 
 
