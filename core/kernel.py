@@ -15,9 +15,9 @@ whose output ω_c·(m − q) is the derivative estimate ṁ̂; then v̂ = φ(θ_
 ω̂ = θ̇̂_m. Its filter states sit in the v_I, ω_I, θ̂ slots (q_x, q_y, q_θ) and r_v stays 1.
 
 The hot loop is written for speed without changing the arithmetic beyond rounding (the
-results moved by ≤ 6e-14 from the straightforward version's; the turned cos, sin moved them
-again by ≤ 1e-14 of max(1, |x|) over paper_open_loop and ≤ 7e-13 over paper_closed_loop,
-whose u1 amplifies rounding; tests/bench measures the speed):
+results moved by ≤ 6e-14 from the straightforward version's; the turned cos, sin and the
+rational tanh moved them again by ≤ 1e-14 of max(1, |x|) over paper_open_loop and ≤ 7e-13
+over paper_closed_loop, whose u1 amplifies rounding; tests/bench measures the speed):
 
 - the parameters are read once per block into :class:`Model`, a named tuple of scalars;
 - the state is a 9-tuple and every stage returns one, so nothing is allocated per step;
@@ -25,9 +25,10 @@ whose u1 amplifies rounding; tests/bench measures the speed):
   "always"``: LLVM does not, and a call passes all of ``Model``); LLVM inlines the rest;
 - a step computes cos, sin of θ and θ̂ once (:func:`trig`); its later RK4 stages turn them
   by the stage's increment (:func:`turned`), and θ_m = θ + n_θ's come by the angle sum from
-  cos n_θ, sin n_θ, computed once per noise draw (exact when n_θ = 0);
+  cos n_θ, sin n_θ, computed once per noise draw (turned from 1, 0: exact when n_θ = 0);
 - each tanh is computed once per stage (the controller's friction compensation of
-  output-feedback reuses the observer's tanh(α̂1·v̂), tanh(α̂2·ω̂)), by :func:`tanh`;
+  output-feedback reuses the observer's tanh(α̂1·v̂), tanh(α̂2·ω̂)), by :func:`tanh`, a
+  rational form below 0.625 rather than libm's tanh (12 % of a step);
 - a tick's log row takes z_m, θ_m, v̂, ω̂ and u from the first RK4 stage of the step that
   follows it (:func:`stage`), rather than evaluating them again (the rows are bit for bit
   the same: 10 % of a step when every step is logged).
@@ -68,6 +69,19 @@ else:
     jit_inline = njit(
         cache=True, error_model="numpy", boundscheck=False, nogil=True, inline="always"
     )
+
+# tanh below TANH_RATIONAL_MAX: Cephes' rational form (:func:`tanh`), Q's leading coefficient 1.
+TANH_RATIONAL_MAX = 0.625
+TANH_P0, TANH_P1, TANH_P2 = (
+    -9.64399179425052238628e-1,
+    -9.92877231001918586564e1,
+    -1.61468768441708447952e3,
+)
+TANH_Q0, TANH_Q1, TANH_Q2 = (
+    1.12811678491632931402e2,
+    2.23548839060100448583e3,
+    4.84406305325125486048e3,
+)
 
 # A state entry beyond this (or NaN/inf) stops the run as diverged. 1e9 is far beyond any
 # physical value of the paper's robot (metres, rad, m/s, rad/s) yet far below overflow.
@@ -113,20 +127,25 @@ def model(p):
 
 @jit
 def tanh(x):
-    """tanh x: ``math.tanh`` below |x| = 1, and from there glibc's own formula (s_tanh.c),
-    1 − 2/(expm1(2|x|) + 2) with x's sign, written 1 − 2/(exp(2|x|) + 1).
+    """tanh x without a libm call below |x| = 0.625: there Cephes' rational form (S. L.
+    Moshier's tanh.c, the constants TANH_P*, TANH_Q*), x + x·z·P(z)/Q(z) with z = x², P of
+    degree 2 and Q of degree 3; from 0.625 glibc's own formula, 1 − 2/(exp(2|x|) + 1) with
+    x's sign; from 22 on ±1 (1 − 2e⁻⁴⁴ rounds to 1; exp would overflow in plain Python).
 
-    The two are equal but for the rounding of the sum: against the exact tanh both err by
-    at most 1 ulp (measured on 4·10⁵ arguments in 1 ≤ |x| < 400, where they differ by
-    1 ulp in 0.12 % of them). exp costs half of what expm1 does on such arguments (3.6 against
-    8.1 ns here), and they are common: over paper_open_loop, α̂·v̂ and α̂·ω̂ lie there 93 % of
-    the time with the noise, α·v and α·ω 37 % (α = 110-120); the kernel's step went from 0.27
-    to 0.19 µs. From |x| = 22 on the result is ±1, as glibc returns (exp would overflow in
-    plain Python); NaN fails both tests and stays NaN.
+    Against tanh correctly rounded (``decimal``) it errs by at most 1.3 ulp, glibc's tanh by
+    2.0 on the same 9 000 arguments (tests/core/test_tanh.py). It is cheaper because it is
+    short: 16 tanh a step were 40 % of a step through numba's wrapper of glibc's tanh and its
+    expm1; the rational made a step 12 % faster (0.205 → 0.180 µs at every step logged).
+    exp costs half of what expm1 does on larger arguments (3.6 against 8.1 ns here), and they
+    are common: over paper_open_loop, α̂·v̂ and α̂·ω̂ lie above 1 93 % of the time with the
+    noise, α·v and α·ω 37 % (α = 110-120). NaN fails both tests and stays NaN.
     """
     a = abs(x)
-    if a < 1.0:
-        return math.tanh(x)
+    if a < TANH_RATIONAL_MAX:
+        z = x * x
+        p = (TANH_P0 * z + TANH_P1) * z + TANH_P2
+        q = ((z + TANH_Q0) * z + TANH_Q1) * z + TANH_Q2
+        return x + x * z * p / q
     if a >= 22.0:
         return math.copysign(1.0, x)
     return math.copysign(1.0 - 2.0 / (math.exp(2.0 * a) + 1.0), x)
@@ -446,8 +465,7 @@ def run_ticks(s, k0, n_ticks, steps_per_tick, last_step, dt_ns, p, noise, steps_
         k = k0 + i * steps_per_tick
         j = k // steps_per_draw - j0
         n = (noise[j, 0], noise[j, 1], noise[j, 2])
-        c_n = math.cos(n[2])
-        s_n = math.sin(n[2])
+        c_n, s_n = turned(1.0, 0.0, n[2], n[2])
         t_k = k * dt_ns / 1e9
         cs = trig(state, q)
         k1, seen = stage_at(t_k, state, cs, n, c_n, s_n, q)  # the row and the first RK4 stage
@@ -464,8 +482,7 @@ def run_ticks(s, k0, n_ticks, steps_per_tick, last_step, dt_ns, p, noise, steps_
             if j_step != j:  # a new noise draw
                 j = j_step
                 n = (noise[j, 0], noise[j, 1], noise[j, 2])
-                c_n = math.cos(n[2])
-                s_n = math.sin(n[2])
+                c_n, s_n = turned(1.0, 0.0, n[2], n[2])
             state = rk4_step(step * dt_ns / 1e9, dt, state, n, c_n, s_n, q)
     _store(s, state)
     return n_ticks

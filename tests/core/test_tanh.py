@@ -1,0 +1,66 @@
+"""The kernel's tanh (core/kernel.py: tanh) against tanh correctly rounded: ``decimal`` at 60
+digits, (e^{2x} − 1)/(e^{2x} + 1), or its odd series where that would cancel."""
+
+from __future__ import annotations
+
+import math
+from decimal import Decimal, getcontext
+
+import numpy as np
+import pytest
+from diffobs.core.kernels import compiled_kernel, plain_kernel
+
+getcontext().prec = 60
+BUILDS = {"compiled": compiled_kernel, "plain": plain_kernel}
+
+
+def true_tanh(x: float) -> Decimal:
+    d = Decimal(x)
+    if abs(x) < 1e-3:  # the series to x⁹: the next term is below 1e-30 of x
+        d2 = d * d
+        return d * (1 + d2 * (Decimal(-1) / 3 + d2 * (Decimal(2) / 15 + d2 * (
+            Decimal(-17) / 315 + d2 * Decimal(62) / 2835))))  # fmt: skip
+    e = (2 * d).exp()
+    return (e - 1) / (e + 1)
+
+
+def ulps(value: float, truth: Decimal) -> float:
+    return float(abs(Decimal(value) - truth) / Decimal(math.ulp(float(truth))))
+
+
+def sample() -> np.ndarray:
+    rng = np.random.default_rng(7)
+    a = np.concatenate(
+        [
+            rng.uniform(0, 0.625, 4000),  # the rational
+            rng.uniform(0.62, 0.63, 500),  # both sides of its end
+            rng.uniform(0.625, 3, 3000),  # 1 − 2/(e^{2|x|} + 1)
+            rng.uniform(3, 22, 1000),
+            10.0 ** rng.uniform(-300, -1, 500),  # tiny
+            [5e-324, 1e-320, 0.625, 21.999999999999996],
+        ]
+    )
+    return np.where(rng.random(len(a)) < 0.5, a, -a)
+
+
+@pytest.mark.parametrize("build", BUILDS)
+def test_tanh_within_three_ulps_as_libm(build):
+    """Within 3 ulp of the true value everywhere; glibc's tanh is within 2.1 on the same
+    sample (measured; the check only asks that the sample is no easier for it)."""
+    tanh = BUILDS[build]().tanh
+    xs = [float(x) for x in sample()]
+    errors = [ulps(tanh(x), true_tanh(x)) for x in xs]
+    assert max(errors) <= 3.0, max(errors)
+    assert np.mean(errors) <= 0.5  # mostly correctly rounded or one ulp off
+    assert max(ulps(math.tanh(x), true_tanh(x)) for x in xs) <= 3.0
+
+
+@pytest.mark.parametrize("build", BUILDS)
+def test_tanh_special_values(build):
+    tanh = BUILDS[build]().tanh
+    assert tanh(0.0) == 0.0
+    assert tanh(22.0) == 1.0 and tanh(-22.0) == -1.0  # 1 − 2e⁻⁴⁴ rounds to 1
+    assert tanh(math.inf) == 1.0 and tanh(-math.inf) == -1.0
+    assert math.isnan(tanh(math.nan))
+    for x in (0.1, 0.625, 2.5):  # odd, in every branch
+        assert tanh(-x) == -tanh(x)
