@@ -221,15 +221,18 @@ def check_timing(spec: Spec, origins: dict[tuple, str], filename: str) -> None:
         raise SpecError(_origin(origins, path, filename), ".".join(path), reason)
 
     dt_ns = dt * 1e9
-    if dt_ns < 1 or abs(dt_ns - round(dt_ns)) > 1e-6 * dt_ns:
-        fail(("integrator", "dt"), f"{dt!r} s is not a whole number of nanoseconds (≥ 1 ns)")
-    if not _whole(1.0 / (dt * spec.log.rate_hz)):
+    if not 1 <= dt_ns <= 1e18 or abs(dt_ns - round(dt_ns)) > 1e-6 * dt_ns:
+        fail(
+            ("integrator", "dt"),
+            f"{dt!r} s is not a whole number of nanoseconds from 1 ns to 1e9 s",
+        )
+    if not _whole(_per_step(dt, spec.log.rate_hz)):
         fail(
             ("log", "rate_hz"),
             f"{spec.log.rate_hz!r} Hz does not fit the step dt = {dt!r} s: 1/(dt·rate) must be "
             f"a whole number, e.g. {_fitting_rates(dt)}",
         )
-    if spec.noise.kind != "none" and not _whole(1.0 / (dt * spec.noise.rate_hz)):
+    if spec.noise.kind != "none" and not _whole(_per_step(dt, spec.noise.rate_hz)):
         fail(
             ("noise", "rate_hz"),
             f"{spec.noise.rate_hz!r} Hz does not fit the step dt = {dt!r} s: 1/(dt·rate) must be "
@@ -246,8 +249,16 @@ def check_timing(spec: Spec, origins: dict[tuple, str], filename: str) -> None:
         fail(("duration",), f"{spec.duration!r} s at dt = {dt!r} s is more than 1e10 steps")
 
 
+def _per_step(dt: float, rate_hz: float) -> float:
+    """Steps per period, 1/(dt·rate); inf where dt·rate underflows to 0 (rate 1e-320 Hz)."""
+    product = dt * rate_hz
+    return 1.0 / product if product > 0 else math.inf
+
+
 def _whole(x: float) -> bool:
-    return round(x) >= 1 and abs(x - round(x)) <= 1e-9 * max(1.0, abs(x))
+    """x is a whole number ≥ 1 (to 1e-9); never for inf or NaN (a rate of 1e-313 Hz makes
+    1/(dt·rate) overflow)."""
+    return math.isfinite(x) and round(x) >= 1 and abs(x - round(x)) <= 1e-9 * max(1.0, abs(x))
 
 
 def _fitting_rates(dt: float) -> str:

@@ -223,6 +223,21 @@ BAD_SPECS = {
         "does not fit the step dt",
         "must be a whole number, e.g.",
     ),
+    "log-rate-subnormal": bad(  # 1/(dt·rate) overflows to inf (found by the property test)
+        edit("log:\n  rate_hz: 1000", "log:\n  rate_hz: 2.2250738585e-313" + MARK),
+        "log.rate_hz",
+        "does not fit the step dt",
+    ),
+    "noise-rate-underflows": bad(  # dt·rate underflows to 0
+        edit("  rate_hz: 1000\n  targets", "  rate_hz: 1.0e-320" + MARK + "\n  targets"),
+        "noise.rate_hz",
+        "does not fit the step dt",
+    ),
+    "dt-overflows-ns": bad(
+        edit("  dt: 1.0e-4", "  dt: 1.0e300" + MARK),
+        "integrator.dt",
+        "not a whole number of nanoseconds from 1 ns to 1e9 s",
+    ),
     "noise-rate-misfits-dt": bad(
         edit("  rate_hz: 1000\n  targets", "  rate_hz: 700" + MARK + "\n  targets"),
         "noise.rate_hz",
