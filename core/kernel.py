@@ -184,8 +184,8 @@ def turned(c, s, angle, d):
 @jit
 def trig_after(cs, s, d_th, d_hh, q):
     """:func:`trig` of the RK4 stage state s = s₀ + (…, d_th on θ, …, d_hh on θ̂, …) from
-    ``cs`` = trig(s₀), by :func:`turned`: 2 of the step's 4 evaluations of each angle's
-    cos and sin in place of 8."""
+    ``cs`` = trig(s₀), by :func:`turned`: a step calls libm's cos and sin of each angle
+    once rather than at each of its four stages."""
     c_th, s_th = turned(cs[0], cs[1], s[TH], d_th)
     if q.fd:
         return c_th, s_th, 0.0, 0.0
@@ -264,14 +264,14 @@ def stage(t, s, n, c_n, s_n, q):
 @jit_inline
 def stage_at(t, s, cs, n, c_n, s_n, q):
     """ṡ for the nine states x, y, θ, v, ω, v_I, ω_I, θ̂, r_v (q_x, q_y, q_θ, 1 for
-        finite-difference), as a tuple; cs = :func:`trig` (s), n is the held noise row, c_n, s_n
+    finite-difference), as a tuple; cs = :func:`trig` (s), n is the held noise row, c_n, s_n
     = cos n_θ, sin n_θ; θ_m's cos, sin by the angle sum from θ's and the held noise's (exact
     when n_θ = 0).
 
-        Also returns what a log row takes from the same evaluation, ``seen`` = (x_m, y_m, θ_m,
-        v̂, ω̂, u1, u2), so a tick's row and the first RK4 stage of its step share one evaluation.
-        (u is the same whether or not tanh(α̂·v̂) was needed here: the controller reads it only
-        for output-feedback friction compensation, and then ``tanh_rhs`` holds.)"""
+    Also returns what a log row takes from the same evaluation, ``seen`` = (x_m, y_m, θ_m,
+    v̂, ω̂, u1, u2), so a tick's row and the first RK4 stage of its step share one evaluation.
+    (u is the same whether or not tanh(α̂·v̂) was needed here: the controller reads it only
+    for output-feedback friction compensation, and then ``tanh_rhs`` holds.)"""
     _, _, _, v, w, v_i, w_i, th_h, r_v = s
     c_th, s_th, c_h, s_h = cs
     c_m = c_th * c_n - s_th * s_n

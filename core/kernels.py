@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import importlib.util
 import sys
+from collections.abc import Callable
 from functools import cache
 from types import ModuleType
 
@@ -24,6 +25,18 @@ def numba_njit():
     from numba import njit
 
     return njit
+
+
+def compiled_on_first_use(function: Callable) -> Callable[[], Callable]:
+    """A getter of ``function`` compiled by numba (``nogil``, cached on disk like the kernel),
+    made at the getter's first call: importing the module that holds ``function`` does not
+    load numba."""
+
+    @cache
+    def compiled() -> Callable:
+        return numba_njit()(cache=True, nogil=True, boundscheck=False)(function)
+
+    return compiled
 
 
 @cache

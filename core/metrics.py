@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import math
-from functools import cache
 
 import numpy as np
 
+from .kernels import compiled_on_first_use
 from .signals import COL
 
 
@@ -74,10 +74,4 @@ def _accumulate_rows(rows, cols, t_col, first, initial, final, sum_sq, peak, t_p
             t_peak[j] = rows[at, t_col]
 
 
-@cache
-def _accumulate():
-    """:func:`_accumulate_rows` compiled (on first use, so importing this module does not
-    load numba; cached on disk like the kernel)."""
-    from .kernels import numba_njit
-
-    return numba_njit()(cache=True, nogil=True, boundscheck=False)(_accumulate_rows)
+_accumulate = compiled_on_first_use(_accumulate_rows)

@@ -13,10 +13,9 @@ at 4.5 ns a normal here against numpy's 11 ns through its array interface.
 
 from __future__ import annotations
 
-from functools import cache
-
 import numpy as np
 
+from .kernels import compiled_on_first_use
 from .spec_model import Noise
 
 TARGET_COLUMNS = {"x": 0, "y": 1, "theta": 2}
@@ -65,20 +64,12 @@ class NoiseSource:
 def _fill_rows(rng, gaussian, scale, width, mask, out):
     """Row i of ``out`` = the next draw (``width`` 1) or three (``width`` 3), times ``mask``;
     a draw is standard_normal()·scale or uniform(−scale, scale), in numpy's order."""
+    x = 0.0
     for i in range(out.shape[0]):
-        if width == 1:
-            x = rng.standard_normal() * scale if gaussian else rng.uniform(-scale, scale)
-            for c in range(3):
-                out[i, c] = x * mask[c]
-        else:
-            for c in range(3):
+        for c in range(3):
+            if c < width:  # width 1: column 0's draw serves all three
                 x = rng.standard_normal() * scale if gaussian else rng.uniform(-scale, scale)
-                out[i, c] = x * mask[c]
+            out[i, c] = x * mask[c]
 
 
-@cache
-def _fill():
-    """:func:`_fill_rows` compiled (on first use; cached on disk like the kernel)."""
-    from .kernels import numba_njit
-
-    return numba_njit()(cache=True, nogil=True, boundscheck=False)(_fill_rows)
+_fill = compiled_on_first_use(_fill_rows)

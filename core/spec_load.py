@@ -262,7 +262,7 @@ def _whole(x: float) -> bool:
 
 
 def _fitting_rates(dt: float) -> str:
-    steps = [n for n in (1, 2, 5, 10, 20, 100) if _whole(1.0 / (dt * (1.0 / (n * dt))))]
+    steps = [n for n in (1, 2, 5, 10, 20, 100) if _whole(_per_step(dt, 1.0 / (n * dt)))]
     return ", ".join(f"{1.0 / (n * dt):g}" for n in steps[:4]) + " Hz"
 
 

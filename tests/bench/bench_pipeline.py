@@ -75,13 +75,13 @@ def run_against_floor(tmp: Path, repeats: int = 3) -> dict:
         },
         repeats,
     )
-    run, startup, best = times["run"], times["startup"], times["write"]
-    floor = startup + best
+    run, startup, write = times["run"], times["startup"], times["write"]
+    floor = startup + write
     return {
         "messages": len(messages),
         "run_s": run,
         "startup_s": startup,
-        "write_s": best,
+        "write_s": write,
         "floor_s": floor,
         "ratio": run / floor,
     }
