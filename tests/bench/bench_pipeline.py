@@ -125,29 +125,45 @@ def memory(tmp: Path) -> dict:
 def monte_carlo(tmp: Path, runs: int = 1000, repeats: int = 2) -> dict:
     """The whole `diffobs run` of a statistics-only Monte Carlo (best wall of ``repeats``,
     after a 16-run one that loads or compiles the numba caches); CPU is that of the command
-    and its workers."""
+    and its workers.
+
+    Also the same command with one run of 10 ms (best of ``repeats``, taking turns with the
+    big one): its wall is the fixed cost s of the command (Python's start-up, the imports,
+    the kernel's cache load, the files' set-up), work that the cores cannot share. With the
+    big one's CPU beyond it, P = CPU − s, two cores at best take s + P/2 at an efficiency
+    (s + P)/(s + P/2): the bound that Amdahl's law sets on both targets with the work as it
+    is."""
     spec = tmp / "mc.yaml"
 
-    def command(n: int) -> list[str]:
+    def command(n: int, duration: float = 20.0) -> list[str]:
         spec.write_text(
-            f"extends: {EXPERIMENTS / 'paper_open_loop.yaml'}\nname: mc\n"
+            f"extends: {EXPERIMENTS / 'paper_open_loop.yaml'}\nname: mc\nduration: {duration}\n"
             "integrator: {method: rk4, dt: 1.0e-3}\nchecks: []\n"
             f"monte_carlo: {{runs: {n}, keep: 0, vary: {{observer.a1: {{uniform: [5, 9]}}}}}}\n",
             encoding="utf-8",
         )
         return [DIFFOBS, "run", str(spec), "-q", "--out-dir", str(tmp / "mc")]
 
-    subprocess.run(command(16), check=True, capture_output=True)
-    best = None
-    for _ in range(repeats):
+    def timed(n: int, duration: float = 20.0) -> tuple[float, float]:
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         start = time.perf_counter()
-        subprocess.run(command(runs), check=True, capture_output=True)
+        subprocess.run(command(n, duration), check=True, capture_output=True)
         wall = time.perf_counter() - start
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
-        cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+        return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+    subprocess.run(command(16), check=True, capture_output=True)
+    best, fixed = None, None
+    for _ in range(repeats):
+        wall, cpu = timed(runs)
         if best is None or wall < best["wall_s"]:
             best = {"runs": runs, "wall_s": wall, "cpu_s": cpu, "parallel_efficiency": cpu / wall}
+        one = timed(1, 0.01)
+        fixed = one if fixed is None or one[0] < fixed[0] else fixed
+    s, parallel = fixed[0], max(best["cpu_s"] - fixed[1], 0.0)
+    best["fixed_s"] = s
+    best["bound_wall_s"] = s + parallel / 2
+    best["bound_efficiency"] = (s + parallel) / (s + parallel / 2)
     return best
 
 
@@ -298,6 +314,13 @@ def rows(results: dict) -> list[tuple[str, str, str]]:
             f"{mc['wall_s']:.1f}",
             f"parallel efficiency {mc['parallel_efficiency']:.2f} (CPU / wall); "
             "target ≤ 3.2 s, ≥ 1.8",
+        ),
+        (
+            "Monte Carlo of 1 run of 10 ms (the fixed cost s) [s]",
+            f"{mc['fixed_s']:.2f}",
+            f"with the CPU beyond it P, two cores at best: {mc['bound_wall_s']:.1f} s at "
+            f"efficiency {mc['bound_efficiency']:.2f}, (s + P)/(s + P/2); both targets need "
+            "8·s ≤ P ≤ 6.4 − 2·s, so s ≤ 0.64 s",
         ),
         (
             "report of a 60 s closed-loop run / bare matplotlib",
