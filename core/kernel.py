@@ -155,9 +155,10 @@ def tanh(x):
 def trig(s, q):
     """cos θ, sin θ, cos θ̂, sin θ̂ of the state s; θ̂'s are 0 for finite-difference (the
     slot is q_θ)."""
+    c_th, s_th = math.cos(s[TH]), math.sin(s[TH])
     if q.fd:
-        return math.cos(s[TH]), math.sin(s[TH]), 0.0, 0.0
-    return math.cos(s[TH]), math.sin(s[TH]), math.cos(s[THH]), math.sin(s[THH])
+        return c_th, s_th, 0.0, 0.0
+    return c_th, s_th, math.cos(s[THH]), math.sin(s[THH])
 
 
 # Below this increment |d| [rad] the turned cos, sin come from the angle sum (turned).

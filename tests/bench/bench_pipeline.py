@@ -133,9 +133,10 @@ def monte_carlo(tmp: Path, runs: int = 1000, repeats: int = 2) -> dict:
     big one's CPU beyond it, P = CPU − s, two cores at best take s + P/2 at an efficiency
     (s + P)/(s + P/2): the bound that Amdahl's law sets on both targets with the work as it
     is."""
-    spec = tmp / "mc.yaml"
 
-    def command(n: int, duration: float = 20.0) -> list[str]:
+    def prepare(n: int, duration: float = 20.0) -> list[str]:
+        """Write the spec of ``n`` runs of ``duration``; its command."""
+        spec = tmp / f"mc-{n}.yaml"
         spec.write_text(
             f"extends: {EXPERIMENTS / 'paper_open_loop.yaml'}\nname: mc\nduration: {duration}\n"
             "integrator: {method: rk4, dt: 1.0e-3}\nchecks: []\n"
@@ -144,22 +145,24 @@ def monte_carlo(tmp: Path, runs: int = 1000, repeats: int = 2) -> dict:
         )
         return [DIFFOBS, "run", str(spec), "-q", "--out-dir", str(tmp / "mc")]
 
-    def timed(n: int, duration: float = 20.0) -> tuple[float, float]:
+    many, one = prepare(runs), prepare(1, 0.01)  # each spec written once, before the timing
+
+    def timed(argv: list[str]) -> tuple[float, float]:
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         start = time.perf_counter()
-        subprocess.run(command(n, duration), check=True, capture_output=True)
+        subprocess.run(argv, check=True, capture_output=True)
         wall = time.perf_counter() - start
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
-    subprocess.run(command(16), check=True, capture_output=True)
+    subprocess.run(prepare(16), check=True, capture_output=True)
     best, fixed = None, None
     for _ in range(repeats):
-        wall, cpu = timed(runs)
+        wall, cpu = timed(many)
         if best is None or wall < best["wall_s"]:
             best = {"runs": runs, "wall_s": wall, "cpu_s": cpu, "parallel_efficiency": cpu / wall}
-        one = timed(1, 0.01)
-        fixed = one if fixed is None or one[0] < fixed[0] else fixed
+        small = timed(one)
+        fixed = small if fixed is None or small[0] < fixed[0] else fixed
     s, parallel = fixed[0], max(best["cpu_s"] - fixed[1], 0.0)
     best["fixed_s"] = s
     best["bound_wall_s"] = s + parallel / 2
