@@ -167,7 +167,21 @@ def monte_carlo(tmp: Path, runs: int = 1000, repeats: int = 2) -> dict:
     best["fixed_s"] = s
     best["bound_wall_s"] = s + parallel / 2
     best["bound_efficiency"] = (s + parallel) / (s + parallel / 2)
+    best["occupancy"] = parallel / (best["wall_s"] - s) if best["wall_s"] > s else 2.0
+    best["fixed_s_max"] = fixed_cost_max(best["occupancy"])
     return best
+
+
+MC_WALL_MAX, MC_EFFICIENCY_MIN = 3.2, 1.8  # the Monte Carlo's targets [s], [CPU / wall]
+
+
+def fixed_cost_max(c: float, wall_max: float = MC_WALL_MAX, e_min: float = MC_EFFICIENCY_MIN):
+    """The largest fixed cost s [s] with which both Monte Carlo targets can hold, if the runs'
+    phase keeps c cores busy: then P seconds of CPU beyond s take W = s + P/c, at an
+    efficiency E = (s + P)/W. E ≥ e_min needs P ≥ (e_min − 1)·s·c/(c − e_min) and W ≤ wall_max
+    needs P ≤ c·(wall_max − s); some P does both iff s ≤ wall_max·(c − e_min)/(c − 1).
+    0 if c ≤ e_min (no s will do)."""
+    return max(wall_max * (c - e_min) / (c - 1.0), 0.0) if c > 1.0 else 0.0
 
 
 # The bare script: the same figures drawn from arrays (an .npz of every plotted line) with
@@ -324,6 +338,12 @@ def rows(results: dict) -> list[tuple[str, str, str]]:
             f"with the CPU beyond it P, two cores at best: {mc['bound_wall_s']:.1f} s at "
             f"efficiency {mc['bound_efficiency']:.2f}, (s + P)/(s + P/2); both targets need "
             "8·s ≤ P ≤ 6.4 − 2·s, so s ≤ 0.64 s",
+        ),
+        (
+            "Monte Carlo runs' phase: cores busy c",
+            f"{mc['occupancy']:.2f}",
+            f"P / (wall − s); at this c both targets need s ≤ 3.2·(c − 1.8)/(c − 1) = "
+            f"{mc['fixed_s_max']:.2f} s",
         ),
         (
             "report of a 60 s closed-loop run / bare matplotlib",
