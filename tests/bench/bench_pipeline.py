@@ -17,6 +17,7 @@ from mcap.writer import CompressionType, Writer
 
 EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 DIFFOBS = str(Path(sys.executable).parent / "diffobs")
+MC_WALL_MAX, MC_EFFICIENCY_MIN = 3.2, 1.8  # the Monte Carlo's targets [s], [CPU / wall]
 
 
 def _wall(command: list[str], repeats: int = 3, **kwargs) -> float:
@@ -172,9 +173,6 @@ def monte_carlo(tmp: Path, runs: int = 1000, repeats: int = 2) -> dict:
     return best
 
 
-MC_WALL_MAX, MC_EFFICIENCY_MIN = 3.2, 1.8  # the Monte Carlo's targets [s], [CPU / wall]
-
-
 def fixed_cost_max(c: float, wall_max: float = MC_WALL_MAX, e_min: float = MC_EFFICIENCY_MIN):
     """The largest fixed cost s [s] with which both Monte Carlo targets can hold, if the runs'
     phase keeps c cores busy: then P seconds of CPU beyond s take W = s + P/c, at an
@@ -312,6 +310,7 @@ def run_all(quick: bool = False) -> dict:
 
 def rows(results: dict) -> list[tuple[str, str, str]]:
     r, m, mc, rep = results["run"], results["memory"], results["monte_carlo"], results["report"]
+    w, e = MC_WALL_MAX, MC_EFFICIENCY_MIN
     return [
         ("diffobs --help [s]", f"{results['help_s']:.3f}", "target ≤ 0.3"),
         (
@@ -330,19 +329,20 @@ def rows(results: dict) -> list[tuple[str, str, str]]:
             f"Monte Carlo {mc['runs']} × 20 s at dt 1e-3 [s]",
             f"{mc['wall_s']:.1f}",
             f"parallel efficiency {mc['parallel_efficiency']:.2f} (CPU / wall); "
-            "target ≤ 3.2 s, ≥ 1.8",
+            f"target ≤ {w:g} s, ≥ {e:g}",
         ),
         (
             "Monte Carlo of 1 run of 10 ms (the fixed cost s) [s]",
             f"{mc['fixed_s']:.2f}",
             f"with the CPU beyond it P, two cores at best: {mc['bound_wall_s']:.1f} s at "
             f"efficiency {mc['bound_efficiency']:.2f}, (s + P)/(s + P/2); both targets need "
-            "8·s ≤ P ≤ 6.4 − 2·s, so s ≤ 0.64 s",
+            f"{2 * (e - 1) / (2 - e):g}·s ≤ P ≤ {2 * w:g} − 2·s, "
+            f"so s ≤ {fixed_cost_max(2.0):.2f} s",
         ),
         (
             "Monte Carlo runs' phase: cores busy c",
             f"{mc['occupancy']:.2f}",
-            f"P / (wall − s); at this c both targets need s ≤ 3.2·(c − 1.8)/(c − 1) = "
+            f"P / (wall − s); at this c both targets need s ≤ {w:g}·(c − {e:g})/(c − 1) = "
             f"{mc['fixed_s_max']:.2f} s",
         ),
         (

@@ -4,14 +4,12 @@ digits, (e^{2x} − 1)/(e^{2x} + 1), or its odd series where that would cancel."
 from __future__ import annotations
 
 import math
-from decimal import Decimal, getcontext
+from decimal import Decimal
 
 import numpy as np
 import pytest
-from diffobs.core.kernels import compiled_kernel, plain_kernel
 
-getcontext().prec = 60
-BUILDS = {"compiled": compiled_kernel, "plain": plain_kernel}
+pytestmark = pytest.mark.usefixtures("decimal_60")
 
 
 def true_tanh(x: float) -> Decimal:
@@ -43,11 +41,10 @@ def sample() -> np.ndarray:
     return np.where(rng.random(len(a)) < 0.5, a, -a)
 
 
-@pytest.mark.parametrize("build", BUILDS)
-def test_tanh_within_three_ulps_as_libm(build):
+def test_tanh_within_three_ulps_as_libm(kernel_build):
     """Within 3 ulp of the true value everywhere; glibc's tanh is within 2.1 on the same
     sample (measured; the check only asks that the sample is no easier for it)."""
-    tanh = BUILDS[build]().tanh
+    tanh = kernel_build.tanh
     xs = [float(x) for x in sample()]
     errors = [ulps(tanh(x), true_tanh(x)) for x in xs]
     assert max(errors) <= 3.0, max(errors)
@@ -55,9 +52,8 @@ def test_tanh_within_three_ulps_as_libm(build):
     assert max(ulps(math.tanh(x), true_tanh(x)) for x in xs) <= 3.0
 
 
-@pytest.mark.parametrize("build", BUILDS)
-def test_tanh_special_values(build):
-    tanh = BUILDS[build]().tanh
+def test_tanh_special_values(kernel_build):
+    tanh = kernel_build.tanh
     assert tanh(0.0) == 0.0
     assert tanh(22.0) == 1.0 and tanh(-22.0) == -1.0  # 1 − 2e⁻⁴⁴ rounds to 1
     assert tanh(math.inf) == 1.0 and tanh(-math.inf) == -1.0

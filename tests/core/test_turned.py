@@ -4,14 +4,12 @@ against exact values: ``decimal`` at 60 digits, from the Taylor series of cos an
 from __future__ import annotations
 
 import math
-from decimal import Decimal, getcontext
+from decimal import Decimal
 
 import numpy as np
 import pytest
-from diffobs.core.kernels import compiled_kernel, plain_kernel
 
-getcontext().prec = 60
-BUILDS = {"compiled": compiled_kernel, "plain": plain_kernel}
+pytestmark = pytest.mark.usefixtures("decimal_60")
 
 
 def true_cos_sin(angle: Decimal) -> tuple[Decimal, Decimal]:
@@ -24,12 +22,10 @@ def true_cos_sin(angle: Decimal) -> tuple[Decimal, Decimal]:
     return c, s
 
 
-@pytest.mark.parametrize("build", BUILDS)
-def test_turned_cos_sin_within_rounding(build):
+def test_turned_cos_sin_within_rounding(kernel_build):
     """cos, sin of φ + d by the angle sum from cos φ, sin φ (RK4 stages) are within 2 ulp
     of 1 (4.4e-16) of the exact values, for increments on both sides of TURN_MAX (where sin,
     cos take over): the inputs' rounding by libm (≤ 1/2 ulp each), the sum's own (≤ 1 ulp)."""
-    kernel = BUILDS[build]()
     rng = np.random.default_rng(3)
     worst = 0.0
     for phi, d in zip(
@@ -38,7 +34,7 @@ def test_turned_cos_sin_within_rounding(build):
         strict=True,
     ):
         phi, d = float(phi), float(d)
-        c, s = kernel.turned(math.cos(phi), math.sin(phi), phi + d, d)
+        c, s = kernel_build.turned(math.cos(phi), math.sin(phi), phi + d, d)
         true_c, true_s = true_cos_sin(Decimal(phi) + Decimal(d))
         worst = max(worst, float(abs(Decimal(c) - true_c)), float(abs(Decimal(s) - true_s)))
     assert worst <= 2 * math.ulp(1.0), worst
