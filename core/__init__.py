@@ -11,38 +11,39 @@ import importlib
 
 # ``timing`` is both a submodule and the function exported here: importing the submodule sets
 # the package attribute to the module, so the function is bound now (the module is light).
-from .timing import Timing as Timing
-from .timing import timing as timing
+from .sim.timing import Timing as Timing
+from .sim.timing import timing as timing
 
 _EXPORTS = {
-    "BatchResult": "batch",
-    "run_experiment": "batch",
+    "BatchResult": "runs.batch",
+    "run_experiment": "runs.batch",
     "DiffobsError": "errors",
     "InputFileError": "errors",
     "SpecError": "errors",
-    "example_path": "examples",
-    "examples_dir": "examples",
-    "list_examples": "examples",
-    "Experiment": "experiment",
-    "PlannedRun": "experiment",
-    "load_experiment": "experiment",
-    "run_monte_carlo": "montecarlo",
-    "RunResult": "run",
-    "has_target": "run",
-    "run_spec": "run",
-    "topics_of": "run",
-    "spec_json_schema": "schema",
+    "example_path": "spec.examples",
+    "examples_dir": "spec.examples",
+    "list_examples": "spec.examples",
+    "Experiment": "spec.experiment",
+    "PlannedRun": "spec.experiment",
+    "load_experiment": "spec.experiment",
+    "run_monte_carlo": "runs.montecarlo",
+    "RunResult": "runs.run",
+    "has_target": "runs.run",
+    "run_spec": "runs.run",
+    "topics_of": "runs.run",
+    "spec_json_schema": "spec.schema",
     "CHANNELS": "signals",
     "COL": "signals",
     "COLUMNS": "signals",
     "ERROR_SIGNALS": "signals",
     "REGULATION_SIGNALS": "signals",
     "UNITS": "signals",
-    "Simulation": "simulate",
-    "simulate_arrays": "simulate",
-    "LoadedSpec": "spec_load",
-    "load_spec": "spec_load",
-    "Spec": "spec_model",
+    "Simulation": "sim.simulate",
+    "simulate_arrays": "sim.simulate",
+    "LoadedSpec": "spec.load",
+    "load_spec": "spec.load",
+    "Spec": "spec.model",
+    "warm_up": "runs.warm_up",
 }
 
 __all__ = sorted([*_EXPORTS, "Timing", "timing"])

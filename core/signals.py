@@ -1,12 +1,14 @@
 """The logged signals: one row per log tick, and which columns make each MCAP channel.
 
-The kernel fills rows in ``COLUMNS`` order (``kernel.outputs``); the writer slices them into
-the DESIGN §3 channels. Fields carry the contract's names; the measured position is stored
-in columns ``x_m``, ``y_m``, ``theta_m`` and published as ``x``, ``y``, ``theta`` on
-``/robot/measurement``.
+The kernel fills rows in ``COLUMNS`` order (``sim.kernel.write_row``, by ``ROW``); the
+writer slices them into the channels of the MCAP contract (docs/mcap.md). Fields carry the
+contract's names; the measured position is stored in columns ``x_m``, ``y_m``, ``theta_m``
+and published as ``x``, ``y``, ``theta`` on ``/robot/measurement``.
 """
 
 from __future__ import annotations
+
+from collections import namedtuple
 
 COLUMNS: tuple[str, ...] = (
     "t",
@@ -19,6 +21,8 @@ COLUMNS: tuple[str, ...] = (
 )  # fmt: skip
 N_COLUMNS = len(COLUMNS)
 COL = {name: i for i, name in enumerate(COLUMNS)}
+# The column of each signal by name, as a constant the compiled kernel reads: ``out[i, ROW.v_bar]``.
+ROW = namedtuple("Columns", COLUMNS)(*range(N_COLUMNS))
 
 # topic -> ((field, column), ...) in the contract's field order (DESIGN §3).
 CHANNELS: dict[str, tuple[tuple[str, str], ...]] = {

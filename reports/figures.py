@@ -11,7 +11,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from diffobs.core.fit import fit_exponential
+from diffobs.core.runs.fit import fit_exponential
 from matplotlib.figure import Figure
 
 from .decimate import minmax_decimate
@@ -36,7 +36,7 @@ class FigureDef:
     needs: tuple[tuple[str, str], ...] = ()  # (topic, field) at least one run must have
 
 
-def _figure(panels: int) -> tuple[Figure, list]:
+def new_figure(panels: int) -> tuple[Figure, list]:
     fig = Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT * panels + 0.35), layout="constrained")
     axes = fig.subplots(panels, 1, sharex=True, squeeze=False)[:, 0]
     axes[-1].set_xlabel("time [s]")
@@ -54,7 +54,7 @@ def _time_panels(
     """A figure of stacked panels, each with some signals, every run overlaid."""
 
     def build(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
-        fig, axes = _figure(len(panels))
+        fig, axes = new_figure(len(panels))
         line_styles = ("-", "--", ":", "-.")
         for ax, signals in zip(axes, panels, strict=True):
             for s, (topic, field, label, _unit) in enumerate(signals):
@@ -78,7 +78,7 @@ def _time_panels(
 
 def _noise(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
     """Fig. 1: n(t), one line per distinct noise signal (a shared noise is one line)."""
-    fig, (ax,) = _figure(1)
+    fig, (ax,) = new_figure(1)
     for r, (run, name) in enumerate(zip(runs, names, strict=True)):
         data = run.signals(MEAS)
         shown: list[np.ndarray] = []
@@ -149,7 +149,7 @@ def _path(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
 
 def _log_errors(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
     """|v̄|, |ω̄| on a log axis with the fitted bound m·e^{−ρt}·‖ē(0)‖ of eq. (13)."""
-    fig, (ax,) = _figure(1)
+    fig, (ax,) = new_figure(1)
     fig.set_figheight(PANEL_HEIGHT * 1.6)
     for r, (run, name) in enumerate(zip(runs, names, strict=True)):
         data = run.signals(ERR)
@@ -188,7 +188,7 @@ def _log_errors(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
 
 
 def _lyapunov(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
-    fig, (ax,) = _figure(1)
+    fig, (ax,) = new_figure(1)
     for r, (run, name) in enumerate(zip(runs, names, strict=True)):
         if not run.has(ERR, "H_z"):
             continue
@@ -288,16 +288,8 @@ FIGURES: tuple[FigureDef, ...] = (
 )
 
 
-def figures_for(runs: Sequence[RunFile]) -> list[FigureDef]:
-    """The figures every run can fill: open-loop runs get Figs. 1–2, closed-loop Figs. 3–7.
-
-    Monte Carlo statistics files (all of them: a mix with single runs gets the single-run
-    figures, which the MC files cannot fill) get the band figures of ``figures_mc``.
-    """
-    if runs and all(run.has("/mc/observer/error") for run in runs):
-        from .figures_mc import mc_figures_for  # imported here: figures_mc imports this module
-
-        return mc_figures_for(runs)
+def run_figures_for(runs: Sequence[RunFile]) -> list[FigureDef]:
+    """The figures every run can fill: open-loop runs get Figs. 1–2, closed-loop Figs. 3–7."""
     closed = all(REG in run.counts for run in runs)
     chosen = []
     for fig in FIGURES:

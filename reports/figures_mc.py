@@ -2,7 +2,7 @@
 
 Each panel shows one error signal over the runs: the 5–95 % band (light), the median, the
 mean (dashed) and ±max |·| (dotted, thin), from the per-tick statistics of
-``core/montecarlo.py``. Open-loop files get Fig. 2, closed-loop ones Figs. 3–6, with the
+``core/runs/montecarlo.py``. Open-loop files get Fig. 2, closed-loop ones Figs. 3–6, with the
 single-run captions and the number of runs.
 
 Lines are min/max decimated like the single-run figures. The band is thinned on the same
@@ -19,7 +19,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .decimate import minmax_decimate
-from .figures import FIGURES, FigureDef, _figure
+from .figures import FIGURES, FigureDef, new_figure
 from .runfile import RunFile
 from .style import COLUMNS_PX, RUN_COLOURS
 
@@ -90,7 +90,7 @@ def _mc_panels(panels: Sequence[MCSignal]) -> Callable[[Sequence[RunFile], Seque
     files overlaid in a colour per file."""
 
     def build(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
-        fig, axes = _figure(len(panels))
+        fig, axes = new_figure(len(panels))
         for ax, (topic, signal, label, unit) in zip(axes, panels, strict=True):
             for r, (run, name) in enumerate(zip(runs, names, strict=True)):
                 if not run.has(topic, f"{signal}_p50"):

@@ -17,7 +17,7 @@ import yaml
 from jinja2 import Environment, PackageLoader, select_autoescape
 
 from .describe import monte_carlo_plan
-from .figures import figures_for
+from .figure_set import figures_for
 from .metrics import SignalMetrics, is_monte_carlo, mc_final_stats, run_metrics, velocity_error_fit
 from .notes import PAPER_SLIPS, chosen_values
 from .runfile import RunFile

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from diffobs.core import UNITS
-from diffobs.core.fit import ExpFit, fit_exponential
+from diffobs.core.runs.fit import ExpFit, fit_exponential
 
 from .runfile import RunFile
 

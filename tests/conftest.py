@@ -1,4 +1,5 @@
-"""Shared fixtures: where the shipped specs are; tests/ on the path for reference.py."""
+"""Shared fixtures: where the shipped specs are, short open- and closed-loop runs written once
+(the report and fit tests read them); tests/ on the path for reference.py and plain_build.py."""
 
 from __future__ import annotations
 
@@ -6,10 +7,11 @@ import sys
 from pathlib import Path
 
 import pytest
+from diffobs.core import load_spec, run_spec
 
 TESTS = Path(__file__).resolve().parent
 EXPERIMENTS = TESTS.parent / "experiments"
-sys.path.insert(0, str(TESTS))  # tests/reference.py, the independent solve_ivp solution
+sys.path.insert(0, str(TESTS))  # reference.py (the independent solution), plain_build.py
 
 
 @pytest.fixture
@@ -27,3 +29,24 @@ def paper_open_loop_path() -> Path:
 def paper_closed_loop_path() -> Path:
     """The shipped spec of the paper's section IV-B."""
     return EXPERIMENTS / "paper_closed_loop.yaml"
+
+
+def _run(tmp_path_factory, spec: str, name: str, overrides: list[str]) -> Path:
+    out = tmp_path_factory.mktemp("runs") / f"{name}.mcap"
+    run_spec(load_spec(EXPERIMENTS / spec, overrides), out)
+    return out
+
+
+@pytest.fixture(scope="session")
+def open_loop_mcap(tmp_path_factory) -> Path:
+    return _run(tmp_path_factory, "paper_open_loop.yaml", "open", ["duration=6"])
+
+
+@pytest.fixture(scope="session")
+def clean_open_loop_mcap(tmp_path_factory) -> Path:
+    return _run(tmp_path_factory, "paper_open_loop.yaml", "clean", ["duration=6", "noise.std=0"])
+
+
+@pytest.fixture(scope="session")
+def closed_loop_mcap(tmp_path_factory) -> Path:
+    return _run(tmp_path_factory, "paper_closed_loop.yaml", "closed", ["duration=8"])

@@ -39,7 +39,7 @@ def test_wheel_installs_only_the_diffobs_package(tmp_path):
     names = zipfile.ZipFile(wheel).namelist()
     assert all(n.startswith(("diffobs/", "diffobs-")) for n in names), names
     assert "diffobs/experiments/paper_open_loop.yaml" in names
-    assert "diffobs/core/foxglove_schemas.json" in names
+    assert "diffobs/core/record/foxglove_schemas.json" in names
     assert "diffobs/reports/templates/report.html" in names
     target = tmp_path / "site"
     subprocess.run(

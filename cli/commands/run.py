@@ -9,6 +9,7 @@ from pathlib import Path
 import click
 
 from ._common import override_option, resolve_spec_path
+from ._compile import warm_up
 
 EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}  # 128 + signal number, as shells do
 
@@ -70,7 +71,7 @@ def run(
         result = run_spec(
             loaded,
             out,
-            on_start=_announce_compile if not quiet else None,
+            on_start=lambda: warm_up(loaded.spec, announce=not quiet),
             progress=progress,
             should_stop=stop.requested,
             command=["diffobs", *sys.argv[1:]],
@@ -112,8 +113,7 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
         )
 
     command = ["diffobs", *sys.argv[1:]]
-    if not quiet:
-        _announce_compile(monte_carlo=monte_carlo)
+    warm_up(experiment.runs[0].loaded.spec, monte_carlo, announce=not quiet)
     stop = _StopOnSignal()
     with stop, bar:
         if monte_carlo:
@@ -166,17 +166,6 @@ def _row_name(row: dict) -> str:
     drawn = ", ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
                       for k, v in row["overrides"].items())  # fmt: skip
     return f"the run with {drawn}" if drawn else "a run not kept"
-
-
-def _announce_compile(monte_carlo: bool = False) -> None:
-    from diffobs.core.kernels import compile_needed
-
-    if compile_needed(monte_carlo):
-        click.echo(
-            "diffobs: compiling the simulation kernel (once after an install or an "
-            "update, a few seconds; later runs reuse it)",
-            err=True,
-        )
 
 
 def _say_failed(check: dict, run: str) -> None:

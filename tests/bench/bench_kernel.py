@@ -31,11 +31,11 @@ from pathlib import Path
 
 import numpy as np
 from diffobs.core import COL, load_spec, simulate_arrays
-from diffobs.core.kernels import compiled_kernel, plain_kernel
-from diffobs.core.noise import NoiseSource
-from diffobs.core.params import N_STATE, initial_state, pack_params
 from diffobs.core.signals import N_COLUMNS
-from diffobs.core.timing import timing
+from diffobs.core.sim._jit import compiled_kernel, plain_kernel
+from diffobs.core.sim.noise import NoiseSource
+from diffobs.core.sim.params import N_STATE, initial_state, pack_params
+from diffobs.core.sim.timing import timing
 
 TESTS = Path(__file__).resolve().parents[1]
 SPEC = TESTS.parent / "experiments" / "paper_open_loop.yaml"

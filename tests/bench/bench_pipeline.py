@@ -221,7 +221,7 @@ def _describe_figures(mcap: Path, tmp: Path) -> tuple[Path, Path]:
 
     import matplotlib
     import numpy as np
-    from diffobs.reports.figures import figures_for
+    from diffobs.reports.figure_set import figures_for
     from diffobs.reports.html import run_label
     from diffobs.reports.runfile import open_run
     from diffobs.reports.style import PAPER_RC

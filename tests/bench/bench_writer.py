@@ -18,8 +18,8 @@ import io
 import json
 import time
 
-from diffobs.core.mcap_fast import FastRunWriter
-from diffobs.core.mcap_out import ChannelDef, RunWriter
+from diffobs.core.record.contract import ChannelDef, RunWriter
+from diffobs.core.record.writer import FastRunWriter
 from mcap.writer import CompressionType, Writer
 
 N_MESSAGES = 140_000

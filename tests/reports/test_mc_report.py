@@ -13,7 +13,8 @@ from diffobs.cli.main import main
 from diffobs.core import load_experiment, run_monte_carlo
 from diffobs.reports import figures_mc, open_run, render_report
 from diffobs.reports.decimate import minmax_decimate
-from diffobs.reports.figures import FIGURES, figures_for
+from diffobs.reports.figure_set import figures_for
+from diffobs.reports.figures import FIGURES
 from diffobs.reports.figures_mc import MC_ERR, band_decimate
 from diffobs.reports.metrics import run_metrics, velocity_error_fit
 

@@ -1,0 +1,27 @@
+"""Load the compiled simulation before a command's work, saying so when it takes a while."""
+
+from __future__ import annotations
+
+import threading
+
+import click
+
+NOTICE = (
+    "diffobs: compiling the simulation kernel (once after an install or an update; "
+    "later runs reuse it)"
+)
+NOTICE_AFTER_S = 1.5  # loading numba's cache takes a fraction of this; compiling, far more
+
+
+def warm_up(spec, monte_carlo: bool = False, announce: bool = True) -> None:
+    """:func:`diffobs.core.warm_up` of ``spec``; if it has not returned after NOTICE_AFTER_S
+    (numba is compiling, not loading its cache) and ``announce``, print NOTICE once."""
+    from diffobs.core import warm_up as load
+
+    timer = threading.Timer(NOTICE_AFTER_S, click.echo, args=(NOTICE,), kwargs={"err": True})
+    if announce:
+        timer.start()
+    try:
+        load(spec, monte_carlo)
+    finally:
+        timer.cancel()

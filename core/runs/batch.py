@@ -1,0 +1,260 @@
+"""Run every planned run of an experiment in parallel and write its index.
+
+Runs go to ``OUT_DIR/<spec name>/<stem>.mcap`` across a process pool (one worker per core);
+results are collected by plan order, so the index and the exit code do not depend on which
+run finishes first. ``index.json`` and ``index.csv`` hold one row per run: its overrides,
+status, metrics and checks.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import multiprocessing
+import os
+import signal
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from pathlib import Path
+
+import orjson
+
+from ..spec.experiment import Experiment, PlannedRun
+from .run import run_spec
+from .warm_up import warm_up
+
+Report = Callable[[int, int, dict], None]  # (runs done, runs in all, the finished run's row)
+INDEX_PERIOD_S = 1.0  # the index is rewritten at most this often while runs finish
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    folder: Path
+    rows: list[dict]
+    statistics: Path | None = None  # a Monte Carlo's <name>-mc.mcap, when it was written
+
+    @property
+    def interrupted(self) -> bool:
+        return any(r["status"] in ("interrupted", "not-run") for r in self.rows)
+
+    @property
+    def failed(self) -> list[dict]:
+        return [r for r in self.rows if r["status"] != "ok" or not r["checks_passed"]]
+
+    @property
+    def exit_code(self) -> int:
+        return 1 if self.failed else 0
+
+
+def workers_for(n_runs: int) -> int:
+    return max(1, min(n_runs, os.cpu_count() or 1))
+
+
+def run_experiment(
+    experiment: Experiment,
+    out_dir: Path,
+    *,
+    workers: int | None = None,
+    report: Report | None = None,
+    command: list[str] | None = None,
+    should_stop: Callable[[], bool] = lambda: False,
+) -> BatchResult:
+    """Simulate every run of ``experiment`` into ``out_dir/<name>/`` and write the index.
+
+    When ``should_stop()`` turns true (Ctrl-C, SIGTERM), the running runs finish their files
+    as ``interrupted``, the runs not started are listed as ``not-run``, and the index is
+    still written. The index is also rewritten (atomically, at most once a second) as runs
+    finish, the others listed as ``pending``: a command killed outright leaves the rows it
+    finished.
+    """
+    folder = Path(out_dir) / experiment.name
+    folder.mkdir(parents=True, exist_ok=True)
+    planned = list(experiment.runs)
+    rows: list[dict | None] = [None] * len(planned)
+    workers = workers or workers_for(len(planned))
+    done = 0
+    written = -math.inf  # when the index was last rewritten (time.monotonic)
+
+    def finished(i: int, row: dict) -> None:
+        nonlocal done, written
+        rows[i] = row
+        done += 1
+        if report:
+            report(done, len(planned), row)
+        # so a killed command leaves the rows it finished; at most once a second, so a
+        # sweep of many short runs does not rewrite a growing index after every one
+        if done < len(planned) and time.monotonic() - written >= INDEX_PERIOD_S:
+            write_index(folder, experiment, _filled(rows, planned, "pending"))
+            written = time.monotonic()
+
+    args = [(run, str(folder), command) for run in planned]
+    if planned:
+        warm_up(planned[0].loaded.spec)  # once here, not in every worker
+    map_in_pool(run_planned, args, finished, workers, should_stop)
+    rows = _filled(rows, planned, "not-run")
+    write_index(folder, experiment, rows)
+    return BatchResult(folder, rows)
+
+
+def _filled(rows: list[dict | None], planned: list[PlannedRun], status: str) -> list[dict]:
+    """``rows`` with a row of ``status`` (``pending``: still to finish; ``not-run``) for each
+    planned run that has none."""
+    return [
+        row if row is not None else not_run_row(run, status)
+        for row, run in zip(rows, planned, strict=True)
+    ]
+
+
+def not_run_row(run: PlannedRun, status: str = "not-run") -> dict:
+    """The index row of a run with no result (yet)."""
+    return {
+        "file": "",
+        "variant": run.variant,
+        "overrides": run.overrides,
+        "status": status,
+        "t_end": 0.0,
+        "checks_passed": False,
+        "checks": [],
+        "metrics": {},
+    }
+
+
+def map_in_pool(
+    function: Callable,
+    args: Sequence[tuple],
+    on_result: Callable[[int, object], None],
+    workers: int,
+    should_stop: Callable[[], bool],
+) -> None:
+    """``on_result(i, function(*args[i]))`` for every task, over ``workers`` processes.
+
+    Once ``should_stop()`` is true the tasks not started are cancelled and the running ones
+    see :func:`worker_stop` turn true (they finish their files as interrupted).
+    """
+    global _INLINE_STOP
+    if workers == 1:
+        _INLINE_STOP = should_stop
+        try:
+            for i, a in enumerate(args):
+                if should_stop():
+                    break
+                on_result(i, function(*a))
+        finally:
+            _INLINE_STOP = None
+        return
+    context = multiprocessing.get_context("fork")
+    stop = context.Event()
+    with ProcessPoolExecutor(
+        max_workers=workers, mp_context=context, initializer=_init_worker, initargs=(stop,)
+    ) as pool:
+        futures = {pool.submit(function, *a): i for i, a in enumerate(args)}
+        pending = set(futures)
+        while pending:
+            ready, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
+            for future in ready:
+                if not future.cancelled():
+                    on_result(futures[future], future.result())
+            if should_stop() and not stop.is_set():
+                stop.set()
+                for future in pending:
+                    future.cancel()
+
+
+_WORKER_STOP = None  # the parent's stop Event, in a worker process
+_INLINE_STOP = None  # the caller's should_stop, when tasks run in this process
+
+
+def _init_worker(stop) -> None:
+    """In each worker: the parent decides about Ctrl-C; the worker watches its Event."""
+    global _WORKER_STOP
+    _WORKER_STOP = stop
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+
+
+def worker_stop() -> Callable[[], bool] | None:
+    """In a worker process: whether the parent asked the runs to stop."""
+    return _WORKER_STOP.is_set if _WORKER_STOP is not None else _INLINE_STOP
+
+
+def run_planned(run: PlannedRun, folder: str, command: list[str] | None) -> dict:
+    """One run (in a worker, or inline); returns its index row (plain data, crosses processes)."""
+    should_stop = worker_stop()
+    result = run_spec(
+        run.loaded,
+        Path(folder) / f"{run.stem}.mcap",
+        variant=run.variant,
+        command=command,
+        should_stop=should_stop,
+    )
+    return index_row(run, result.path.name, result.summary)
+
+
+def index_row(run: PlannedRun, file: str, summary: dict) -> dict:
+    checks = summary.get("checks", [])
+    return {
+        "file": file,
+        "variant": run.variant,
+        "overrides": run.overrides,
+        "status": summary["status"],
+        "t_end": summary["t_end"],
+        "checks_passed": all(c["passed"] for c in checks),
+        "checks": checks,
+        "metrics": summary.get("metrics", {}),
+    }
+
+
+def write_index(folder: Path, experiment: Experiment, rows: Sequence[dict]) -> None:
+    """``index.json`` (everything) and ``index.csv`` (one flat row per run), each atomically."""
+    document = {
+        "spec": experiment.name,
+        "file": experiment.base.path.name,
+        "seed": experiment.base.spec.seed,
+        "runs": list(rows),
+    }
+    # orjson: 2.5 ms for 1000 runs where json.dumps(indent=2), pure Python, took 83; the
+    # same values (floats as their shortest round-trip decimal). A row holds no NaN or inf
+    # (a run's metrics are over finite rows), which orjson would write as null.
+    text = orjson.dumps(document, option=orjson.OPT_INDENT_2).decode()
+    _atomic_write(folder / "index.json", text + "\n")
+    _atomic_write(folder / "index.csv", index_csv(rows))
+
+
+def index_csv(rows: Sequence[dict]) -> str:
+    keys = list(dict.fromkeys(k for row in rows for k in row["overrides"]))
+    signals = list(dict.fromkeys(s for row in rows for s in row["metrics"]))
+    header = ["file", "variant", *keys, "status", "t_end"]
+    header += [f"{s}_{m}" for s in signals for m in ("final", "peak", "rms")]
+    header += ["checks_passed", "checks_failed"]
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(header)
+    for row in rows:
+        metrics = row["metrics"]
+        failed = [c["name"] for c in row["checks"] if not c["passed"]]
+        writer.writerow(
+            [
+                row["file"],
+                row["variant"],
+                *(row["overrides"].get(k, "") for k in keys),
+                row["status"],
+                repr(row["t_end"]),
+                *(
+                    repr(metrics[s][m]) if s in metrics else ""
+                    for s in signals
+                    for m in ("final", "peak", "rms")
+                ),
+                f"{len(row['checks']) - len(failed)}/{len(row['checks'])}",
+                "; ".join(failed),
+            ]
+        )
+    return buffer.getvalue()
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    part = path.with_name(path.name + ".part")
+    part.write_text(text, encoding="utf-8")
+    os.replace(part, path)

@@ -1,0 +1,284 @@
+"""Monte Carlo: N runs of one spec, reduced to statistics per log tick.
+
+The runs (drawn by ``experiment.load_experiment``: each with its own values of the varied
+keys and its own noise seed) advance together a slab of ticks at a time on one thread per
+core (:mod:`~diffobs.core.slabs`); after each slab the threads compute the statistics of
+its ticks and this module writes them to ``<name>-mc.mcap``: per tick and per error signal
+the mean, the (population) std, the 5th, 50th and 95th percentiles (numpy's linear
+interpolation, bit for bit, by :func:`~diffobs.core.group_stats.group_statistics`) and
+max |·| over the runs, on ``/mc/<topic>``. The memory is two slab arrays of about
+``SLAB_BYTES`` each, whatever the duration.
+
+The first K runs (``keep``) are also written whole as MCAPs, before the slabs start (their
+index rows are their files' summaries). If a run diverged, or the command was stopped,
+there are no statistics over N runs and no file; the index lists every run and how it
+ended.
+"""
+
+from __future__ import annotations
+
+import gc
+import json
+import os
+import threading
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from . import group_stats
+from .batch import BatchResult, Report, index_row, not_run_row, workers_for, write_index
+from ..errors import SpecError
+from ..spec.experiment import Experiment
+from .group_stats import gather_groups, group_statistics
+from ..record.json_rows import encode_rows, template
+from ..record.writer import FastRunWriter
+from ..record.contract import ChannelDef
+from ..record.provenance import created_ns, provenance, version
+from .run import run_spec, spec_record, summary_record, summary_signals
+from ..signals import REGULATION_SIGNALS, UNITS
+from .slabs import SlabRunner
+from .warm_up import warm_up
+from ..sim.timing import timing
+
+STATS = ("mean", "std", "p05", "p50", "p95", "max_abs")
+SLAB_BYTES = 128 * 2**20  # one slab array, every run's signals over its ticks; two alternate
+MIN_SLAB_TICKS = 256  # shorter slabs and the Python between a run's blocks would dominate
+MAX_SLAB_TICKS = 4096  # longer ones gain nothing, and each thread holds 8 runs' rows of one
+MAX_BYTES = 8 * 2**30  # both slab arrays; refused beyond
+GATHER_TICKS = 64  # ticks per statistics pass: their (ticks, signals, runs) copy stays in cache
+Progress = Callable[[int, int], None]  # (slabs done, slabs in all)
+
+
+def mc_topic(signal: str) -> str:
+    return "/mc/regulation/error" if signal in REGULATION_SIGNALS else "/mc/observer/error"
+
+
+def mc_fields(signals: Sequence[str]) -> dict[str, list[tuple[str, str, str]]]:
+    """``/mc/<topic>`` → its ``(field, signal, stat)``: fields ``<signal>_<stat>`` after ``t``."""
+    out: dict[str, list[tuple[str, str, str]]] = {}
+    for signal in signals:
+        out.setdefault(mc_topic(signal), []).extend(
+            (f"{signal}_{stat}", signal, stat) for stat in STATS
+        )
+    return out
+
+
+def run_monte_carlo(
+    experiment: Experiment,
+    out_dir: Path,
+    *,
+    workers: int | None = None,
+    report: Report | None = None,
+    progress: Progress | None = None,
+    command: list[str] | None = None,
+    should_stop: Callable[[], bool] = lambda: False,
+    slab_ticks: int | None = None,
+) -> BatchResult:
+    """Run the Monte Carlo into ``out_dir/<name>/`` on ``workers`` threads (one per core).
+
+    ``report(done, total, row)`` sees every run's index row at the end, ``progress`` every
+    slab. If ``should_stop()`` turns true the runs stop where they are; then, or if a run
+    diverged, no statistics file is written (``BatchResult.statistics`` is None) and the
+    index lists how every run ended. ``slab_ticks`` overrides the slab length (tests).
+    """
+    mc = experiment.monte_carlo
+    runs = list(experiment.runs)
+    folder = Path(out_dir) / experiment.name
+    folder.mkdir(parents=True, exist_ok=True)
+    grids = {timing(r.loaded.spec) for r in runs}
+    if len(grids) != 1:
+        raise SpecError(
+            str(experiment.base.path),
+            "monte_carlo.vary",
+            "the runs must share one time grid: do not vary duration, dt or rates",
+        )
+    (grid,) = grids
+    signals = summary_signals(experiment.base.spec)
+    length = slab_ticks or slab_length(grid.n_ticks, len(signals), len(runs))
+    size = 2 * len(signals) * len(runs) * length * 8
+    if size > MAX_BYTES:
+        raise SpecError(
+            str(experiment.base.path),
+            "monte_carlo.runs",
+            f"{len(runs)} runs need {size / 2**30:.1f} GiB for their slabs of {length} ticks; "
+            "lower the number of runs",
+        )
+    stop = threading.Event()
+    threads = min(workers or workers_for(len(runs)), len(runs))
+    runner = SlabRunner(runs, signals, grid.n_ticks, length, threads, stop)
+    warm_up(runs[0].loaded.spec, monte_carlo=True)  # in this thread, before the threads
+    kept: dict[int, dict] = {}
+    to_keep = iter(runs[: mc.keep])  # shared by the threads
+
+    def write_kept() -> None:
+        for run in to_keep:
+            if stop.is_set():
+                return
+            path = folder / f"{run.stem}.mcap"
+            result = run_spec(
+                run.loaded, path, variant=run.variant, command=command, should_stop=stop.is_set
+            )
+            kept[run.index] = {**index_row(run, path.name, result.summary), "kept": True}
+
+    def on_slab(array: np.ndarray, lo: int, hi: int, first: int):
+        return slab_messages(array, lo, hi, first, signals, grid.tick_ns)
+
+    stats_file = _StatisticsFile(
+        folder / f"{experiment.name}-mc.mcap", experiment, signals, grid.tick_ns, command
+    )
+    # The runs' objects live until the end: the collector's passes over them would be
+    # wasted (8 % of the time of 1000 runs); what the loop allocates is freed by refcount.
+    gc.freeze()
+    try:
+        runner.run(
+            write_kept,
+            on_slab,
+            lambda k, parts: _write_slab(stats_file, k, parts, progress, len(runner.slabs)),
+            should_stop,
+        )
+    except BaseException:
+        stats_file.discard()
+        raise
+    finally:
+        gc.unfreeze()
+    rows = []
+    for run in runs:
+        if run.index in kept:
+            rows.append(kept[run.index])
+            continue
+        summary = runner.summary(run.index)
+        row = not_run_row(run) if summary is None else index_row(run, "", summary)
+        rows.append({**row, "kept": False})
+    whole = not runner.broken and all(r["status"] == "ok" for r in rows)
+    statistics_path = stats_file.finish(rows) if whole else stats_file.discard()
+    write_index(folder, experiment, rows)
+    if report:
+        for done, row in enumerate(rows, start=1):
+            report(done, len(rows), row)
+    return BatchResult(folder, rows, statistics_path)
+
+
+def slab_length(n_ticks: int, n_signals: int, n_runs: int) -> int:
+    """Ticks per slab: as many as fit ``SLAB_BYTES``, within ``MIN_SLAB_TICKS`` …
+    ``MAX_SLAB_TICKS``, spread evenly over the run (20 001 ticks of 1000 runs in 8 slabs of
+    2 501, not 7 of 2 796 and one of 429)."""
+    fit = min(MAX_SLAB_TICKS, max(MIN_SLAB_TICKS, SLAB_BYTES // (n_signals * n_runs * 8)))
+    slabs = -(-n_ticks // fit)
+    return -(-n_ticks // slabs)
+
+
+def _write_slab(stats_file, k: int, parts: list, progress: Progress | None, n_slabs: int):
+    for times, dense in parts:
+        stats_file.write(times, dense)
+    if progress:
+        progress(k + 1, n_slabs)
+
+
+def statistics(values: np.ndarray) -> dict[str, np.ndarray]:
+    """Per tick and signal, over the runs (the last axis of ``values``, (ticks, signals, runs)):
+    the six ``STATS``, each equal to numpy's (:mod:`~diffobs.core.group_stats`)."""
+    ticks, n_signals, n_runs = values.shape
+    stats = group_statistics(values.reshape(-1, n_runs), [5, 50, 95])
+    p05, p50, p95 = stats.pop("percentiles").reshape(3, ticks, n_signals)
+    out = {name: array.reshape(ticks, n_signals) for name, array in stats.items()}
+    return {**out, "p05": p05, "p50": p50, "p95": p95}
+
+
+def slab_messages(array: np.ndarray, lo: int, hi: int, first: int, signals, tick_ns: int):
+    """The ``/mc/<topic>`` messages of ticks ``first + lo … first + hi − 1``, from columns
+    ``lo … hi − 1`` of a slab array (:func:`~diffobs.core.group_stats.scatter_runs`); in a
+    worker thread."""
+    n_signals, _, n_runs, _ = array.shape
+    scratch = np.empty((GATHER_TICKS, n_signals, n_runs))
+    stats = {name: np.empty((hi - lo, n_signals)) for name in STATS}
+    for a in range(lo, hi, GATHER_TICKS):
+        b = min(a + GATHER_TICKS, hi)
+        gather_groups(array, a, b, scratch)
+        for name, values in statistics(scratch[: b - a]).items():
+            stats[name][a - lo : b - lo] = values
+    times = [(first + tick) * tick_ns for tick in range(lo, hi)]
+    dense = []
+    for topic, entries in mc_fields(signals).items():
+        table = np.empty((hi - lo, len(entries) + 1))
+        table[:, 0] = [t / 1e9 for t in times]
+        for j, (_, signal, stat) in enumerate(entries, start=1):
+            table[:, j] = stats[stat][:, signals.index(signal)]
+        pattern = template(["t"] + [name for name, _, _ in entries])
+        dense.append((topic, encode_rows(pattern, table)))
+    return times, dense
+
+
+class _StatisticsFile:
+    """``<name>-mc.mcap``, written as ``.part`` slab by slab, renamed when the runs are whole."""
+
+    def __init__(self, path: Path, experiment: Experiment, signals, tick_ns: int, command):
+        self.path, self.tick_ns = path, tick_ns
+        self.part = path.with_name(path.name + ".part")
+        self._stream = open(self.part, "wb")
+        channels = _channels(signals, experiment.monte_carlo.runs)
+        self._writer = writer = FastRunWriter(self._stream, channels, version("diffobs"))
+        created = created_ns()
+        loaded = experiment.base
+        for name, text in loaded.sources or ((loaded.path.name, loaded.text),):
+            writer.add_attachment(name, "application/yaml", text.encode(), created)
+        record = spec_record(loaded, "monte-carlo")
+        record["monte_carlo"] = experiment.monte_carlo.model_dump_json()
+        writer.add_metadata("diffobs.spec", record)
+        writer.add_metadata("diffobs.provenance", provenance(command, created))
+        self._ticks = 0
+
+    def write(self, times: list[int], dense) -> None:
+        self._writer.write_ticks(times, dense)
+        self._ticks += len(times)
+
+    def finish(self, rows: list[dict]) -> Path:
+        writer = self._writer
+        failed = [r for r in rows if r["status"] != "ok" or not r["checks_passed"]]
+        summary = {
+            "status": "ok" if not failed else "failed",
+            "kind": "monte-carlo",
+            "runs": len(rows),
+            "failed_runs": len(failed),
+            "t_end": (self._ticks - 1) * self.tick_ns / 1e9,
+            "metrics": {},
+            "checks": [],
+        }
+        writer.add_metadata("diffobs.summary", summary_record(summary))
+        writer.add_metadata("diffobs.mc", {"draws": json.dumps([r["overrides"] for r in rows])})
+        writer.finish()
+        self._stream.close()
+        os.replace(self.part, self.path)
+        return self.path
+
+    def discard(self) -> None:
+        """No statistics: the .part goes."""
+        self._stream.close()
+        self.part.unlink(missing_ok=True)
+
+
+def _channels(signals, n_runs: int) -> list[ChannelDef]:
+    channels = []
+    for topic, entries in mc_fields(signals).items():
+        names = ["t"] + [name for name, _, _ in entries]
+        schema = {
+            "title": "diffobs" + topic.replace("/", "."),
+            "description": f"Monte Carlo statistics over {n_runs} runs, per log tick",
+            "type": "object",
+            "properties": {
+                "t": {"type": "number", "description": "[s]"},
+                **{
+                    name: {
+                        "type": "number",
+                        "description": f"{stat} of {signal} [{UNITS.get(signal, '1')}]",
+                    }
+                    for name, signal, stat in entries
+                },
+            },
+            "required": names,
+            "additionalProperties": False,
+        }
+        channels.append(
+            ChannelDef(topic, schema["title"], json.dumps(schema, sort_keys=True).encode())
+        )
+    return channels

@@ -1,0 +1,72 @@
+"""Measurement noise n(t): drawn at ``noise.rate_hz`` from a seeded numpy Generator, held.
+
+Draw j covers the steps ``j·steps_per_draw … (j+1)·steps_per_draw − 1``. Draws come in
+blocks as the run advances, so memory stays bounded; a block's rows are exactly those a
+single up-front draw would give (numpy's Generator streams are sequential), whatever the
+block sizes. The generator is seeded from ``SeedSequence(seed)``'s first child, so the
+noise realisation depends on the seed alone: variants of one spec see the same n(t).
+
+The draws are made by numba's port of numpy's Generator (:func:`_fill_rows`): the same
+values bit for bit (tests/core/sim/test_noise.py compares them with numpy's own).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..spec.model import Noise
+from ._jit import jit
+
+TARGET_COLUMNS = {"x": 0, "y": 1, "theta": 2}
+
+
+def noise_generator(seed: int) -> np.random.Generator:
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed).spawn(1)[0]))
+
+
+class NoiseSource:
+    """Rows ``(n_x, n_y, n_θ)`` of held noise, served in increasing, contiguous windows."""
+
+    def __init__(self, noise: Noise, seed: int) -> None:
+        self._noise = noise
+        self._rng = noise_generator(seed)
+        self._mask = np.zeros(3)
+        if noise.kind != "none":
+            self._mask[[TARGET_COLUMNS[t] for t in noise.targets]] = 1.0
+        self._start = 0  # draw index of self._rows[0]
+        self._rows = np.zeros((0, 3))
+
+    def window(self, j_lo: int, j_hi: int) -> np.ndarray:
+        """Draws ``j_lo … j_hi`` (inclusive); ``j_lo`` never goes back before an earlier one."""
+        if self._noise.kind == "none":
+            return np.zeros((j_hi - j_lo + 1, 3))
+        keep = self._rows[j_lo - self._start :]
+        missing = j_hi + 1 - (self._start + len(self._rows))
+        if missing > 0:
+            rows = np.empty((len(keep) + missing, 3))
+            rows[: len(keep)] = keep
+            self._draw(rows[len(keep) :])
+            keep = rows
+        self._start, self._rows = j_lo, keep
+        return keep[: j_hi - j_lo + 1]
+
+    def _draw(self, out: np.ndarray) -> None:
+        """The next ``len(out)`` draws into ``out``: one value per draw times the mask if
+        ``shared``, else one per column (masked), as numpy's ``standard_normal((n, width))
+        · std`` or ``uniform(−h, h, (n, width))`` times the mask would give them."""
+        noise = self._noise
+        gaussian = noise.kind == "gaussian"
+        scale = noise.std if gaussian else noise.half_width
+        _fill_rows(self._rng, gaussian, scale, 1 if noise.shared else 3, self._mask, out)
+
+
+@jit
+def _fill_rows(rng, gaussian, scale, width, mask, out):
+    """Row i of ``out`` = the next draw (``width`` 1) or three (``width`` 3), times ``mask``;
+    a draw is standard_normal()·scale or uniform(−scale, scale), in numpy's order."""
+    x = 0.0
+    for i in range(out.shape[0]):
+        for c in range(3):
+            if c < width:  # width 1: column 0's draw serves all three
+                x = rng.standard_normal() * scale if gaussian else rng.uniform(-scale, scale)
+            out[i, c] = x * mask[c]

@@ -1,0 +1,110 @@
+"""Drive the kernel through a run in blocks of log ticks, so memory does not grow with duration."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from types import ModuleType
+
+import numpy as np
+
+from ..signals import N_COLUMNS
+from ..spec.model import Spec
+from . import kernel as compiled
+from .noise import NoiseSource
+from .params import THH, VI, WI, initial_state, model_of
+from .timing import Timing, timing
+
+BLOCK_TICKS = 1000  # rows per block: 1 s at 1 kHz; a stop request is seen between blocks
+
+
+@dataclass
+class Simulation:
+    """Iterate to get ``(first_tick, rows)`` blocks; afterwards ``status`` says how it ended.
+
+    ``rows`` is a view of a buffer reused by the next block: consume it before advancing.
+    ``buffer`` (``(block_ticks, N_COLUMNS)``, made at the first block if not given) may be
+    changed between blocks: runs that advance in turn (a Monte Carlo's) then share a few.
+    ``kernel`` is the module whose ``run_ticks`` integrates (the compiled
+    :mod:`diffobs.core.sim.kernel` unless given: the tests pass a plain-Python build).
+    ``status`` is ``ok``, ``diverged`` (a state went non-finite or past the kernel's bound)
+    or ``interrupted`` (``should_stop`` returned true between blocks).
+    """
+
+    spec: Spec
+    kernel: ModuleType | None = None
+    block_ticks: int = BLOCK_TICKS
+    should_stop: Callable[[], bool] = lambda: False
+    buffer: np.ndarray | None = None
+    status: str = "pending"
+    ticks_done: int = 0
+    state: np.ndarray = field(init=False)
+    grid: Timing = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.grid = timing(self.spec)
+        self.state = initial_state(self.spec)
+
+    @property
+    def t_reached(self) -> float:
+        """Simulation time of the last logged tick [s]."""
+        return max(self.ticks_done - 1, 0) * self.grid.tick_ns / 1e9
+
+    def __iter__(self) -> Iterator[tuple[int, np.ndarray]]:
+        run_ticks = (self.kernel or compiled).run_ticks
+        g = self.grid
+        # The grid as plain ints, read once: the loop below runs once per block.
+        n_ticks, n_steps, dt_ns = g.n_ticks, g.n_steps, g.dt_ns
+        steps_per_tick, steps_per_draw = g.steps_per_tick, g.steps_per_draw
+        q = model_of(self.spec)
+        noise = NoiseSource(self.spec.noise, self.spec.seed)
+        if self.buffer is None:
+            self.buffer = np.empty((self.block_ticks, N_COLUMNS))
+        start_filter = self.spec.observer.kind == "finite-difference"
+        self.status = "running"
+        while self.ticks_done < n_ticks:
+            if self.should_stop():
+                self.status = "interrupted"
+                return
+            n = min(self.block_ticks, n_ticks - self.ticks_done)
+            k0 = self.ticks_done * steps_per_tick
+            k_end = min(k0 + n * steps_per_tick, n_steps)
+            j0 = k0 // steps_per_draw
+            draws = noise.window(j0, k_end // steps_per_draw)
+            if k0 == 0 and start_filter:
+                # The filter starts at the first measurement, q(0) = (z_m(0), θ_m(0)), so the
+                # derivative estimate starts at 0; initial_state set q to the true pose.
+                self.state[[VI, WI, THH]] += draws[0]
+            buffer = self.buffer  # read per block: the caller may have swapped it
+            done = run_ticks(
+                self.state,
+                k0,
+                n,
+                steps_per_tick,
+                n_steps,
+                dt_ns,
+                q,
+                draws,
+                steps_per_draw,
+                j0,
+                buffer,
+            )
+            first = self.ticks_done
+            self.ticks_done += done
+            if done:
+                yield first, buffer[:done]
+            if done < n:
+                self.status = "diverged"
+                return
+        self.status = "ok"
+
+
+def simulate_arrays(spec: Spec, kernel: ModuleType | None = None) -> np.ndarray:
+    """The whole run as one (n_ticks, N_COLUMNS) array; for tests and short runs.
+
+    A diverged run gives the rows it logged."""
+    sim = Simulation(spec, kernel=kernel)
+    rows = np.empty((sim.grid.n_ticks, N_COLUMNS))
+    for first, block in sim:  # one copy per block, into place
+        rows[first : first + len(block)] = block
+    return rows if sim.ticks_done == len(rows) else rows[: sim.ticks_done].copy()

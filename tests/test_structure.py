@@ -1,0 +1,140 @@
+"""The shape of the code (docs/design.md §Layout): no import cycle anywhere, function-level
+imports included; one import direction, cli → reports → core, and inside core runs → sim →
+spec, record → errors, signals; the numba plumbing imports nothing of diffobs; small files."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+PACKAGES = {"core": "diffobs.core", "reports": "diffobs.reports", "cli": "diffobs.cli"}
+MAX_LINES = 400
+
+
+def _modules() -> dict[str, Path]:
+    """Dotted name → file of every module of the three code folders."""
+    found = {}
+    for folder, package in PACKAGES.items():
+        for path in sorted((REPO / folder).rglob("*.py")):
+            parts = path.relative_to(REPO / folder).with_suffix("").parts
+            if parts[-1] == "__init__":
+                parts = parts[:-1]
+            found[".".join((package, *parts))] = path
+    return found
+
+
+MODULES = _modules()
+
+
+def _imports(name: str, path: Path) -> set[str]:
+    """The diffobs modules that ``name`` imports, at any depth of its code."""
+    is_package = path.name == "__init__.py"
+    here = name.split(".") if is_package else name.split(".")[:-1]
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text("utf-8"))):
+        if isinstance(node, ast.Import):
+            targets = [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                stem = here[: len(here) - node.level + 1]
+                base = ".".join([*stem, base]) if base else ".".join(stem)
+            targets = [base] + [f"{base}.{alias.name}" for alias in node.names]
+        else:
+            continue
+        for target in targets:
+            while target and target not in MODULES:
+                target = target.rpartition(".")[0]
+            if target and target != name:
+                out.add(target)
+    return out
+
+
+GRAPH = {name: _imports(name, path) for name, path in MODULES.items()}
+
+
+def test_the_modules_were_found():
+    assert "diffobs.core.sim.kernel" in MODULES and "diffobs.cli.main" in MODULES
+    assert "diffobs.core.sim.plant" in GRAPH["diffobs.core.sim.kernel"]
+    assert "diffobs.core.signals" in GRAPH["diffobs.core.sim.kernel"]
+
+
+def test_no_import_cycle():
+    """Depth-first search for a back edge; the cycle is named if there is one."""
+    state: dict[str, int] = {}
+    stack: list[str] = []
+
+    def visit(node: str) -> None:
+        state[node] = 1
+        stack.append(node)
+        for nxt in sorted(GRAPH[node]):
+            if state.get(nxt) == 1:
+                cycle = stack[stack.index(nxt) :] + [nxt]
+                pytest.fail("import cycle: " + " -> ".join(cycle))
+            if nxt not in state:
+                visit(nxt)
+        stack.pop()
+        state[node] = 2
+
+    for node in sorted(GRAPH):
+        if node not in state:
+            visit(node)
+
+
+# (importer prefix, imported prefix) pairs that must not occur: each points back up.
+FORBIDDEN = [
+    ("diffobs.core", "diffobs.reports"),
+    ("diffobs.core", "diffobs.cli"),
+    ("diffobs.reports", "diffobs.cli"),
+    ("diffobs.core.sim", "diffobs.core.runs"),
+    ("diffobs.core.spec", "diffobs.core.sim"),
+    ("diffobs.core.spec", "diffobs.core.runs"),
+    ("diffobs.core.spec", "diffobs.core.record"),
+    ("diffobs.core.record", "diffobs.core.sim"),
+    ("diffobs.core.record", "diffobs.core.runs"),
+    ("diffobs.core.signals", "diffobs.core."),
+    ("diffobs.core.errors", "diffobs.core."),
+]
+
+
+@pytest.mark.parametrize("importer, imported", FORBIDDEN)
+def test_one_import_direction(importer, imported):
+    wrong = [
+        (a, b)
+        for a, targets in GRAPH.items()
+        if a.startswith(importer)
+        for b in targets
+        if b.startswith(imported) and b != "diffobs.core"
+    ]
+    assert not wrong, wrong
+
+
+def test_the_jit_plumbing_imports_no_domain_module():
+    assert GRAPH["diffobs.core.sim._jit"] == set()
+
+
+def test_no_process_wide_import_hooks():
+    """Nothing of diffobs edits ``sys.meta_path`` or ``sys.path_hooks``."""
+    for name, path in MODULES.items():
+        text = path.read_text("utf-8")
+        assert "meta_path" not in text and "path_hooks" not in text, name
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_small_files(name):
+    lines = len(MODULES[name].read_text("utf-8").splitlines())
+    assert lines <= MAX_LINES, f"{MODULES[name].relative_to(REPO)}: {lines} lines"
+
+
+def test_every_relative_import_resolves():
+    """Every relative import names a module of the tree (a typo would hide an edge)."""
+    for name, path in MODULES.items():
+        here = name.split(".") if path.name == "__init__.py" else name.split(".")[:-1]
+        for node in ast.walk(ast.parse(path.read_text("utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.level and node.module:
+                stem = here[: len(here) - node.level + 1]
+                target = ".".join([*stem, node.module])
+                assert target in MODULES, (name, target)
