@@ -17,9 +17,8 @@ import click
 # numpy loads; a value the user set is kept).
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 # No transparent huge pages for numpy's large arrays: diffobs streams through them once, and
-# a huge page's first touch (the kernel compacting memory to find 2 MiB) cost ~5× a small
-# page's here: the two 120 MB slabs of a 1000-run Monte Carlo took 0.44 s to first touch
-# with them, 0.09 s without (the same applies to a user's value: it is kept).
+# a huge page's first touch makes the OS compact memory to find 2 MiB, several times a small
+# page's cost (a Monte Carlo's slabs; docs/performance.md). A value the user set is kept.
 os.environ.setdefault("NUMPY_MADVISE_HUGEPAGE", "0")
 
 from .commands import checks, examples, info, layout, recover, report, run, schema, validate

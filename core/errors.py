@@ -1,8 +1,8 @@
 """The exceptions of diffobs: one base, a few subclasses that read like the built-ins.
 
 The CLI turns each into one ``Error: ...`` line and the exit code it carries
-(DESIGN §4: 2 bad input; a failed check or a diverged run is a result, not an error,
-and the CLI exits 1 for it).
+(docs/design.md §Exit codes: 2 bad input; a failed check or a diverged run is a result,
+not an error, and the CLI exits 1 for it).
 """
 
 from __future__ import annotations

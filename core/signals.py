@@ -24,7 +24,7 @@ COL = {name: i for i, name in enumerate(COLUMNS)}
 # The column of each signal by name, as a constant the compiled kernel reads: ``out[i, ROW.v_bar]``.
 ROW = namedtuple("Columns", COLUMNS)(*range(N_COLUMNS))
 
-# topic -> ((field, column), ...) in the contract's field order (DESIGN §3).
+# topic -> ((field, column), ...) in the contract's field order (docs/mcap.md).
 CHANNELS: dict[str, tuple[tuple[str, str], ...]] = {
     "/robot/state": tuple((f, f) for f in ("t", "x", "y", "theta", "v", "omega")),
     "/robot/measurement": (
@@ -51,7 +51,7 @@ UNITS = {
     "tau1": "N·m", "tau2": "N·m", "x_err": "m", "y_err": "m", "theta_err": "rad",
 }  # fmt: skip
 
-# Fields the finite-difference baseline cannot fill: logged absent, never as NaN (issue 5).
+# Fields the finite-difference baseline cannot fill: logged absent, never as NaN.
 FINITE_DIFFERENCE_ABSENT = frozenset(
     {"theta_hat", "r_v", "v_I", "omega_I", "theta_bar", "r_v_bar", "z_v", "H_z"}
 )

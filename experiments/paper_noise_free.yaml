@@ -14,7 +14,7 @@ variants:
 checks:
   - {name: "v̄ ≤ 1e-6 by 5 s", signal: observer_error.v_bar, after: 5.0, max_abs: 1.0e-6, variants: [base]}
   - {name: "ω̄ ≤ 1e-6 by 5 s", signal: observer_error.omega_bar, after: 5.0, max_abs: 1.0e-6, variants: [base]}
-  # DESIGN §1: the globally guaranteed rate of eq. 17 is a1 + fω1 = 7 + 0.13.
+  # docs/design.md §Slips: the globally guaranteed rate of eq. 17 is a1 + fω1 = 7 + 0.13.
   - {name: "ω̄ decays at ≥ a1 + fω1", signal: observer_error.omega_bar, after: 0.0, before: 2.0, rate_at_least: 7.13, variants: [base]}
   - {name: "r_v stays bounded by r_v(0)", signal: observer_estimate.r_v, bounded: 3.0}
   - {name: "r_v returns to 1", signal: observer_error.r_v_bar, final_below: 1.0e-6, variants: [base]}

@@ -1,7 +1,7 @@
 """The Foxglove layout (classic exported format: ``configById`` + ``layout``) for diffobs runs.
 
 A 3D panel following ``world`` (the robot, its estimate, their paths, the target), Plot panels
-for the paper's Figs. 1–7 built from the DESIGN §3 message paths, and a Log panel on ``/log``.
+for the paper's Figs. 1–7 built from the message paths of docs/mcap.md, and a Log panel on ``/log``.
 The shipped copy is ``foxglove_layout.json`` beside this file; a test keeps the two equal.
 """
 

@@ -1,13 +1,13 @@
 """Walk an MCAP file's records front to back, the messages of each chunk in bulk.
 
-mcap's ``StreamReader`` builds a ``Message`` object through a byte stream for every message
-(~20 µs each: 10 s of a report of a 60 s run at 1 kHz). :func:`scan` reads the file into
+mcap's ``StreamReader`` builds a ``Message`` object through a byte stream for every message,
+most of a report's time for a long run. :func:`scan` reads the file into
 memory once, checks and decompresses each chunk, and cuts its Message records apart with one
 ``struct`` call each, straight into a list of data per channel (and, when asked, into full
 ``(channel_id, sequence, log_time, publish_time, data)`` tuples in file order). The rare
 records (header, schemas, channels, metadata, attachments, footer) are parsed by
 ``mcap.records`` as before; index, statistics and summary offset records are skipped
-(nothing here needs them).
+(the reports need none of them).
 
 A file that ends inside a record raises :class:`Truncated` with the byte where that record
 starts (what came before it has been delivered); a chunk whose CRC does not match or that does

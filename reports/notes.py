@@ -1,4 +1,5 @@
-"""The report's notes: values a spec marks as chosen, and the paper's known slips (DESIGN §1)."""
+"""The report's notes: values a spec marks as chosen, and the paper's known slips
+(docs/design.md §Slips)."""
 
 from __future__ import annotations
 

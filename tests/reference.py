@@ -1,7 +1,7 @@
 """Independent reference solution for the diffobs system, for tests of the RK4 kernel.
 
-Written from ``shared/DESIGN.md`` section 1 (paper eqs. 1-12, 22, 29-30) and the spec
-format of section 2, independently of ``core/``: nothing here imports or copies it.
+Written from the paper's equations (1-12, 22, 29-30; docs/design.md) and the spec
+format (docs/spec.md), independently of ``core/``: nothing here imports or copies it.
 The run is noise-free, so the measurements equal the true state (z_m = z, theta_m = theta),
 and it is integrated with ``scipy.integrate.solve_ivp(method="DOP853")`` at tight tolerance.
 
@@ -95,7 +95,7 @@ def _inputs(t, s, spec: dict):
 
 
 def reference_rhs(t: float, s: np.ndarray, spec: dict) -> np.ndarray:
-    """Time derivative of the 9-state system of DESIGN section 1, noise-free."""
+    """Time derivative of the 9-state system (docs/design.md §State), noise-free."""
     o, pf = spec["observer"], spec["friction"]
     of = _observer_friction(spec)
     x, y, th, v, w, v_I, w_I, th_hat, r_v = s

@@ -39,18 +39,22 @@ def run(
 
     The file is written as OUT.mcap.part and renamed when whole. Ctrl-C or SIGTERM stops
     the run within a second and still finishes the file (its summary says `interrupted`;
-    exit 130 / 143). A diverged run (non-finite state) ends its file and exits 1, and so
-    does a run whose checks fail (each failed check is named, with its measured value).
+    exit 130 / 143). A diverged run (a state non-finite or beyond 1e9) ends its file and
+    exits 1, and so does a run whose checks fail (each failed check is named, with its
+    measured value).
 
     A spec with `variants`, a `sweep` or a `monte_carlo` describes several runs: they go
     in parallel to OUT_DIR/<name>/<variant>[__key=value].mcap with an index.json and
-    index.csv (and <name>-mc.mcap for a Monte Carlo); -o is refused for such a spec.
+    index.csv (and <name>-mc.mcap for a Monte Carlo); -o is refused for such a spec. On a
+    terminal they show one progress bar; otherwise one line for each run that fails, as it
+    fails. Either way a summary line ends the output.
 
     \b
     Examples:
       diffobs run experiments/paper_open_loop.yaml
       diffobs run experiments/paper_open_loop.yaml --set noise.std=0 -o clean.mcap
-      diffobs run experiments/ablation_coulomb.yaml --out-dir runs
+      diffobs run paper_closed_loop.yaml --set observer.coulomb=false -o no-coulomb.mcap
+      diffobs run experiments/noise_sweep.yaml --out-dir runs
     """
     from diffobs.core import load_experiment, run_spec
 
@@ -97,20 +101,13 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
     bar = _progress_bar(not quiet and sys.stderr.isatty(), experiment.name)
     monte_carlo = experiment.monte_carlo is not None
 
+    live = not quiet and not bar.enabled  # not on a terminal: failures as they happen
+
     def report(done: int, total: int, row: dict) -> None:
-        if quiet:
-            return
-        if bar.enabled:  # on a terminal: one bar; failures are listed at the end
-            if not monte_carlo:  # a Monte Carlo's bar counts slabs (its runs end together)
-                bar.update(done, total)
-            return
-        checks = row["checks"]
-        passed = sum(c["passed"] for c in checks)
-        click.echo(
-            f"[{done}/{total}] {_row_name(row)}: {row['status']}"
-            + (f", checks {passed}/{len(checks)}" if checks else ""),
-            err=True,
-        )
+        if bar.enabled and not monte_carlo:  # a Monte Carlo's bar counts slabs
+            bar.update(done, total)
+        elif live and _row_failed(row):
+            click.echo(_failure_line(row), err=True)
 
     command = ["diffobs", *sys.argv[1:]]
     warm_up(experiment.runs[0].loaded.spec, monte_carlo, announce=not quiet)
@@ -129,16 +126,10 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
             result = run_experiment(
                 experiment, out_dir, report=report, command=command, should_stop=stop.requested
             )
-    for row in result.failed:
-        if row["status"] == "not-run":
-            continue
-        if row["status"] != "ok":
-            click.echo(
-                f"Error: {_row_name(row)} {row['status']} at t = {row['t_end']:g} s", err=True
-            )
-        for check in row["checks"]:
-            if not check["passed"]:
-                _say_failed(check, _row_name(row))
+    if not live:  # on a terminal (after the bar) or quiet: the failures now
+        for row in result.failed:
+            if _row_failed(row):
+                click.echo(_failure_line(row), err=True)
     if monte_carlo and result.statistics is None:
         total = experiment.monte_carlo.runs
         unfinished = total - sum(r["status"] == "ok" for r in result.rows)
@@ -166,6 +157,23 @@ def _row_name(row: dict) -> str:
     drawn = ", ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
                       for k, v in row["overrides"].items())  # fmt: skip
     return f"the run with {drawn}" if drawn else "a run not kept"
+
+
+def _row_failed(row: dict) -> bool:
+    """Whether an index row is a run that ended badly (a run never started is not)."""
+    failed_checks = any(not check["passed"] for check in row["checks"])
+    return row["status"] not in ("ok", "not-run") or failed_checks
+
+
+def _failure_line(row: dict) -> str:
+    """One line for a failed run: how it ended, and each failed check with its value."""
+    failed = [f"{c['name']}: {c['detail']}" for c in row["checks"] if not c["passed"]]
+    if row["status"] != "ok":
+        ended = f"{row['status']} at t = {row['t_end']:g} s"
+        return f"Error: {_row_name(row)} {ended}" + (
+            f"; {len(failed)} checks failed" if failed else ""
+        )
+    return f"check failed in {_row_name(row)}: " + "; ".join(failed)
 
 
 def _say_failed(check: dict, run: str) -> None:

@@ -2,7 +2,7 @@
 
 log_time = publish_time = simulation time in integer ns; every tick writes its messages on
 every dense channel before the next tick, so log_time never decreases through the file. The
-DESIGN §3 contract channels are JSON built from a per-channel ``%r`` template over Python
+contract channels (docs/mcap.md) are JSON built from a per-channel ``%r`` template over Python
 floats: ``repr`` is the shortest round-trip decimal, always valid JSON for finite values, and
 the kernel stops a run before a non-finite value is logged.
 """
@@ -34,7 +34,7 @@ class ChannelDef:
 class RunWriter:
     """An MCAP writer (zstd chunks) for one run's channels over a binary stream.
 
-    Runs write through :class:`diffobs.core.mcap_fast.FastRunWriter`, which has this
+    Runs write through :class:`~.writer.FastRunWriter`, which has this
     interface and writes the same bytes faster; this plain wrapper of mcap's own Writer is
     the reference the tests and the bench compare it with.
     """
@@ -92,7 +92,7 @@ class RunWriter:
         self._writer.finish()
 
 
-# --- the DESIGN §3 contract channels
+# --- the contract channels (docs/mcap.md)
 
 SCHEMA_PREFIX = "diffobs."
 

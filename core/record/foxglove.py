@@ -1,4 +1,4 @@
-"""Foxglove's own message types, JSON-encoded, for the 3D view and the log (DESIGN §3).
+"""Foxglove's own message types, JSON-encoded, for the 3D view and the log (docs/mcap.md).
 
 - ``/tf`` (foxglove.FrameTransform) at every log tick: ``world → base_link`` (the true pose)
   and ``world → base_link_est`` (the measured position with the observer's θ̂);

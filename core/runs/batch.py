@@ -215,9 +215,9 @@ def write_index(folder: Path, experiment: Experiment, rows: Sequence[dict]) -> N
         "seed": experiment.base.spec.seed,
         "runs": list(rows),
     }
-    # orjson: 2.5 ms for 1000 runs where json.dumps(indent=2), pure Python, took 83; the
-    # same values (floats as their shortest round-trip decimal). A row holds no NaN or inf
-    # (a run's metrics are over finite rows), which orjson would write as null.
+    # orjson writes the values json.dumps would (floats as their shortest round-trip
+    # decimal), in C. A row holds no NaN or inf (a run's metrics are over finite rows),
+    # which orjson would write as null.
     text = orjson.dumps(document, option=orjson.OPT_INDENT_2).decode()
     _atomic_write(folder / "index.json", text + "\n")
     _atomic_write(folder / "index.csv", index_csv(rows))

@@ -1,4 +1,4 @@
-"""Judge a spec's checks (DESIGN §2 ``checks:``) on a run while its blocks of rows stream by.
+"""Judge a spec's checks (docs/design.md §Checks) on a run while its blocks of rows stream by.
 
 A check's window is ``after ≤ t ≤ before`` (``before`` None: the run's end); ``bounded`` looks
 at the whole run and ``final_below`` at its last row. Each check keeps a few numbers (the peak

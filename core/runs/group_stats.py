@@ -1,9 +1,9 @@
 """Statistics of groups of values (the last axis), equal to numpy's bit for bit, fast.
 
 A Monte Carlo's statistics are over N runs at every tick and signal: 120 000 groups of 1000
-values for 1000 runs × 20 s at 1 kHz. numpy takes ~50 µs a group for them (``np.percentile``
-partitions each group; ``std`` makes three temporaries); :func:`group_statistics` makes one
-compiled pass per group (~5 µs):
+values for 1000 runs × 20 s at 1 kHz. numpy would partition each group for its percentiles
+and make three temporaries for its std; :func:`group_statistics` makes one compiled pass per
+group (docs/performance.md):
 
 - mean and population std as numpy computes them over a contiguous axis: the sum by numpy's
   pairwise summation (``pairwise_sum`` in numpy/_core/src/umath/loops_utils.h.src: plain

@@ -79,8 +79,7 @@ class SlabRunner:
         self._rows = [np.empty((GROUP, length, N_COLUMNS)) for _ in range(threads)]
         blocks = -(-length // 8)  # the layout of group_stats.scatter_runs
         self._arrays = [np.empty((len(signals), blocks, n, 8)) for _ in range(2)]
-        # The first touch of the second array (page faults, pages zeroed: ~0.5 s for 120 MB
-        # here) on a thread of its own, while this one loads the kernel and the others write
+        # The first touch of the second array (page faults, pages zeroed) on a thread of its own, while this one loads the kernel and the others write
         # slab 0 into the first (numpy's fill releases the GIL); slab 1 waits for it.
         self._second_ready = threading.Event()
         self._touch = threading.Thread(target=self._touch_second, daemon=True)

@@ -7,7 +7,7 @@
 
 with z̃ = z_m − z_d, θ̃ = θ_m − θ_d, f(t) = A·sin(ω_e·t + φ), and the bracketed friction
 compensation (``friction_compensation``) taken from the observer's friction belief, with
-both its terms whatever ``observer.coulomb`` says (docs/design.md, Decisions).
+both its terms whatever ``observer.coulomb`` says (docs/design.md §Decisions).
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 The tuple is passed to the compiled kernel whole; numba keeps it in registers, so naming a
 parameter (``q.a3``) costs nothing. Friction appears twice: the plant's (``fv1`` …) and
 the observer's belief (``ofv1`` …), which the controllers' friction compensation also uses
-(docs/design.md, Decisions).
+(docs/design.md §Decisions).
 
 State vector order (nine states, docs/design.md §State): x, y, θ, v, ω, v_I, ω_I, θ̂, r_v.
 ``observer.kind: finite-difference`` keeps the state nine long: its low-pass states q_x,

@@ -27,7 +27,7 @@ class Timing:
 
 
 def timing(spec: Spec) -> Timing:
-    """The grid of a spec that passed ``spec_load.check_timing`` (which makes these exact)."""
+    """The grid of a spec that passed ``spec.load.check_timing`` (which makes these exact)."""
     dt = spec.integrator.dt
     steps_per_tick = round(1.0 / (dt * spec.log.rate_hz))
     n_steps = round(spec.duration / dt)

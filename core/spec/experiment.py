@@ -1,6 +1,7 @@
 """An experiment file: one base spec and, optionally, variants, a sweep or a Monte Carlo.
 
-DESIGN §2: ``variants`` are patches over the base spec (which itself runs as ``base``);
+docs/design.md §Experiments: ``variants`` are patches over the base spec (which itself runs
+as ``base``);
 ``sweep`` is a grid over dotted keys, crossed with the variants; ``monte_carlo`` draws N runs
 of the base spec (it does not combine with variants or a sweep). Every planned run is a fully
 validated :class:`Spec`; a bad patch or sweep value is reported at its own line.

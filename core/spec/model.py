@@ -1,8 +1,8 @@
-"""The experiment spec of DESIGN §2 as frozen, self-checking pydantic models.
+"""The experiment spec (docs/spec.md) as frozen, self-checking pydantic models.
 
 SI units throughout; each field's description carries its unit and feeds ``diffobs schema``.
 Unknown keys, wrong types and non-finite numbers are refused by the model config; ranges by
-the field constraints; the timing rules that involve several keys by ``spec_load``.
+the field constraints; the timing rules that involve several keys by ``spec.load``.
 """
 
 from __future__ import annotations
@@ -213,13 +213,13 @@ class Initial(Model):
     r_v: float = _num("r_v(0), dynamic scaling; eq. 22 needs r_v(0) > 1 [1]", gt=1)
 
 
-# observer_error -> /observer/error: how a check names a channel (DESIGN §2).
+# observer_error -> /observer/error: how a check names a channel (docs/design.md §Checks).
 SIGNAL_TOPICS = {topic.strip("/").replace("/", "_"): topic for topic in CHANNELS}
 CHECK_KINDS = ("max_abs", "max_abs_at_least", "rate_at_least", "bounded", "final_below")
 
 
 class Check(Model):
-    """A claim evaluated after every run (DESIGN §2 ``checks:``); exactly one kind key.
+    """A claim judged on a run while it streams (docs/design.md §Checks); exactly one kind key.
 
     max_abs: max |s| over [after, before] ≤ value; max_abs_at_least: that max ≥ value (an
     effect must be visible); rate_at_least: the fitted exponential decay rate of |s| over

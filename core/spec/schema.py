@@ -10,7 +10,7 @@ def spec_json_schema() -> dict:
     schema["$schema"] = "https://json-schema.org/draft/2020-12/schema"
     schema["title"] = "diffobs experiment spec"
     schema["description"] = (
-        "One YAML file describes one experiment (DESIGN §2). SI units: m, rad, s, kg. "
+        "One YAML file describes one experiment (docs/spec.md). SI units: m, rad, s, kg. "
         "Angles may be numbers or arithmetic on numbers and pi, e.g. -pi/6."
     )
     return schema

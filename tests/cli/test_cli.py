@@ -1,4 +1,4 @@
-"""The command line (cli/): DESIGN §4, run through click's CliRunner and the installed script.
+"""The command line (cli/), run through click's CliRunner and the installed script.
 
 Exit codes: 0 success, 2 bad input with one ``Error: `` line and never a traceback.
 """
@@ -17,7 +17,7 @@ from click.testing import CliRunner, Result
 from diffobs.cli.main import main
 
 COMMANDS = ("run", "report", "validate", "info", "examples", "schema")
-# DESIGN §3: the scalar contract channels; /regulation/error only for runs with a target.
+# docs/mcap.md: the scalar contract channels; /regulation/error only for runs with a target.
 OPEN_LOOP_TOPICS = (
     "/robot/state",
     "/robot/measurement",

@@ -16,7 +16,7 @@
 //     type from @foxglove/schemas, every other channel against its own embedded jsonschema;
 //   * a foxglove.* message with a top-level timestamp {sec, nsec} must have integer sec and nsec
 //     with sec*1e9 + nsec == log_time; a message with a numeric `t` must have t == log_time/1e9
-//     (to 1 ns), and publish_time must equal log_time (DESIGN section 3).
+//     (to 1 ns), and publish_time must equal log_time (docs/mcap.md).
 // Prints a summary per file, the problems found, and a last line `N passed, M failed` (files).
 // Exit status: 0 when every file passed, 1 when any failed, 2 on bad usage.
 

@@ -42,7 +42,7 @@ def test_every_channel_and_field_round_trips(runs, name):
     counts = {
         ch.topic: summary.statistics.channel_message_counts[i] for i, ch in summary.channels.items()
     }
-    foxglove = {"/tf", "/path/true", "/path/estimated", "/scene", "/log"}  # issue 4's additions
+    foxglove = {"/tf", "/path/true", "/path/estimated", "/scene", "/log"}  # the Foxglove topics
     assert sorted(counts) == sorted([*expected, *foxglove])
     assert {counts[t] for t in expected} == {2 * 500 + 1}  # duration·rate + 1
     assert counts["/tf"] == 2 * (2 * 500 + 1)  # true and estimated pose at every tick

@@ -1,4 +1,4 @@
-"""FastRunWriter (core/mcap_fast.py) against RunWriter (mcap's Writer): the same calls give the
+"""FastRunWriter (core/record/writer.py) against RunWriter (mcap's Writer): the same calls give the
 same MCAP, byte for byte, and every reader sees the same messages, statistics and indexes."""
 
 from __future__ import annotations

@@ -237,7 +237,7 @@ def test_the_claims_hold_with_the_papers_values(tmp_path):
     result = _cli("run", EXPERIMENTS / "paper_noise_free.yaml", "--out-dir", tmp_path)
     assert result.exit_code == 0, result.output
     checks = _cli("checks", tmp_path)
-    # 6 checks of the base run, 2 of the no-coulomb variant (DESIGN §2 variants filter)
+    # 6 checks of the base run, 2 of the no-coulomb variant (a check's variants filter)
     assert checks.exit_code == 0, checks.stdout
     assert "8 claims: 8 passed, 0 failed" in checks.stdout, checks.stdout
 

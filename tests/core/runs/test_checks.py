@@ -171,7 +171,7 @@ def test_results_are_json_safe():
 
 
 def test_paper_open_loop_checks(paper_open_loop_path):
-    """Section IV-A without noise: ω̄ decays at least at a1 + fω1 = 7.13 (DESIGN §1, the
+    """Section IV-A without noise: ω̄ decays at least at a1 + fω1 = 7.13 (docs/design.md §Slips, the
     globally guaranteed rate of the ω̄ equation) and is below 1e-6 after 5 s (test_scenarios)."""
     spec = load_spec(paper_open_loop_path, ["noise.std=0", "duration=6"]).spec
     guaranteed = spec.observer.a1 + spec.friction.fw1

@@ -29,7 +29,7 @@ def test_fitted_rho_agrees_with_the_slope_of_log_omega_bar(clean_open_loop_mcap)
     # ... and the secant of log|ω̄| across the window, which an exponential makes equal to it.
     secant = (np.log(w[window][0]) - np.log(w[window][-1])) / (t[window][-1] - t[window][0])
     assert abs(omega.fit.rho - secant) <= 0.05 * secant, (omega.fit.rho, secant)
-    # The paper's claim: at least the globally guaranteed rate a1 + fω1 (DESIGN §1).
+    # The paper's claim: at least the globally guaranteed rate a1 + fω1 (docs/design.md §Slips).
     assert omega.fit.rho >= run.spec["observer"]["a1"] + run.spec["friction"]["fw1"]
     # m is the tightest constant: the bound touches the data somewhere in the window.
     bound = omega.fit.bound(t[window], w[window][0])

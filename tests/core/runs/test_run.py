@@ -1,4 +1,4 @@
-"""The shipped paper scenarios do what the paper shows (issue 2's acceptance numbers)."""
+"""The shipped paper scenarios do what the paper shows (the numbers of the paper's section IV)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """The RK4 kernel against an independent solution (tests/reference.py: solve_ivp DOP853 at
-rtol 1e-10, atol 1e-12, written from DESIGN §1 without reading core/)."""
+rtol 1e-10, atol 1e-12, written from the paper's equations without reading core/)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The spec loader (core/spec_load.py, spec_model.py, yaml_source.py, angles.py): DESIGN §2.
+"""The spec loader (core/spec/load.py, model.py, messages.py, yaml_source.py, angles.py).
 
 Good specs load with the paper's values; every bad spec is one SpecError that starts with
 ``file:line`` (or the ``--set`` option), names the dotted key and says what would be accepted.
@@ -16,7 +16,7 @@ from diffobs.core import LoadedSpec, SpecError, load_spec, spec_json_schema
 from diffobs.core.spec.angles import parse_angle
 from diffobs.core.spec.yaml_source import load_yaml
 
-# Paper values, DESIGN §1 (the paper's section IV).
+# Paper values (the paper's section IV; docs/design.md §Paper values).
 PAPER_ROBOT = {"mass": 5.64, "inertia": 3.115, "wheel_radius": 0.09, "half_axle": 0.157}
 PAPER_FRICTION = {"fv1": 0.15, "fv2": 0.14, "alpha1": 120, "fw1": 0.13, "fw2": 0.15, "alpha2": 110}
 PAPER_OBSERVER = {"a1": 7, "a3": 9, "lambda5": 4}
