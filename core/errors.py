@@ -27,6 +27,9 @@ class SpecError(DiffobsError, ValueError):
         body = f"{key}: {reason}" if key else reason
         super().__init__(head + body)
 
+    def __reduce__(self):  # pickled by its arguments: it crosses from a worker process whole
+        return type(self), (self.where, self.key, self.reason)
+
 
 class InputFileError(DiffobsError, OSError):
     """A file given on the command line cannot be used (missing, unreadable, wrong kind)."""
@@ -34,3 +37,6 @@ class InputFileError(DiffobsError, OSError):
     def __init__(self, path: str, reason: str) -> None:
         self.path, self.reason = path, reason
         super().__init__(f"{path}: {reason}")
+
+    def __reduce__(self):  # OSError's own pickling would call __init__ with the message alone
+        return type(self), (self.path, self.reason)

@@ -110,7 +110,11 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
             click.echo(_failure_line(row), err=True)
 
     command = ["diffobs", *sys.argv[1:]]
-    warm_up(experiment.runs[0].loaded.spec, monte_carlo, announce=not quiet)
+    spec = experiment.runs[0].loaded.spec
+
+    def start() -> None:
+        warm_up(spec, monte_carlo, announce=not quiet)
+
     stop = _StopOnSignal()
     with stop, bar:
         if monte_carlo:
@@ -121,10 +125,16 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
                 progress=bar.update if bar.enabled else None,
                 command=command,
                 should_stop=stop.requested,
+                on_start=start,
             )
         else:
             result = run_experiment(
-                experiment, out_dir, report=report, command=command, should_stop=stop.requested
+                experiment,
+                out_dir,
+                report=report,
+                command=command,
+                should_stop=stop.requested,
+                on_start=start,
             )
     if not live:  # on a terminal (after the bar) or quiet: the failures now
         for row in result.failed:

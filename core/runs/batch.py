@@ -23,6 +23,7 @@ from pathlib import Path
 import orjson
 
 from ..spec.experiment import Experiment, PlannedRun
+from .folder_lock import folder_lock
 from .run import run_spec
 from .warm_up import warm_up
 
@@ -61,6 +62,7 @@ def run_experiment(
     report: Report | None = None,
     command: list[str] | None = None,
     should_stop: Callable[[], bool] = lambda: False,
+    on_start: Callable[[], None] | None = None,
 ) -> BatchResult:
     """Simulate every run of ``experiment`` into ``out_dir/<name>/`` and write the index.
 
@@ -68,10 +70,25 @@ def run_experiment(
     as ``interrupted``, the runs not started are listed as ``not-run``, and the index is
     still written. The index is also rewritten (atomically, at most once a second) as runs
     finish, the others listed as ``pending``: a command killed outright leaves the rows it
-    finished.
+    finished. Another process writing the same folder makes this one refuse before it
+    writes anything (:func:`folder_lock`); ``on_start()`` is called once the folder is ours.
     """
     folder = Path(out_dir) / experiment.name
-    folder.mkdir(parents=True, exist_ok=True)
+    with folder_lock(folder):
+        if on_start:
+            on_start()
+        return _run_locked(experiment, folder, workers, report, command, should_stop)
+
+
+def _run_locked(
+    experiment: Experiment,
+    folder: Path,
+    workers: int | None,
+    report: Report | None,
+    command: list[str] | None,
+    should_stop: Callable[[], bool],
+) -> BatchResult:
+    """:func:`run_experiment` in its locked folder."""
     planned = list(experiment.runs)
     rows: list[dict | None] = [None] * len(planned)
     workers = workers or workers_for(len(planned))

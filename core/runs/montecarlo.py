@@ -35,6 +35,7 @@ from ..record.json_rows import encode_rows, template
 from ..record.writer import FastRunWriter
 from ..record.contract import ChannelDef
 from ..record.provenance import created_ns, provenance, version
+from .folder_lock import folder_lock
 from .run import run_spec, spec_record, summary_record, summary_signals
 from ..signals import REGULATION_SIGNALS, UNITS
 from .slabs import SlabRunner
@@ -74,6 +75,7 @@ def run_monte_carlo(
     command: list[str] | None = None,
     should_stop: Callable[[], bool] = lambda: False,
     slab_ticks: int | None = None,
+    on_start: Callable[[], None] | None = None,
 ) -> BatchResult:
     """Run the Monte Carlo into ``out_dir/<name>/`` on ``workers`` threads (one per core).
 
@@ -81,11 +83,11 @@ def run_monte_carlo(
     slab. If ``should_stop()`` turns true the runs stop where they are; then, or if a run
     diverged, no statistics file is written (``BatchResult.statistics`` is None) and the
     index lists how every run ended. ``slab_ticks`` overrides the slab length (tests).
+    ``on_start()`` is called once the output folder is this command's (:func:`folder_lock`).
     """
     mc = experiment.monte_carlo
     runs = list(experiment.runs)
     folder = Path(out_dir) / experiment.name
-    folder.mkdir(parents=True, exist_ok=True)
     grids = {timing(r.loaded.spec) for r in runs}
     if len(grids) != 1:
         raise SpecError(
@@ -104,6 +106,19 @@ def run_monte_carlo(
             f"{len(runs)} runs need {size / 2**30:.1f} GiB for their slabs of {length} ticks; "
             "lower the number of runs",
         )
+    with folder_lock(folder):
+        if on_start:
+            on_start()
+        return _run_locked(experiment, runs, folder, grid, signals, length, workers, report,
+                           progress, command, should_stop)  # fmt: skip
+
+
+def _run_locked(
+    experiment, runs, folder, grid, signals, length, workers, report, progress, command,
+    should_stop,
+) -> BatchResult:  # fmt: skip
+    """:func:`run_monte_carlo` once the checks have passed and the folder is locked."""
+    mc = experiment.monte_carlo
     stop = threading.Event()
     threads = min(workers or workers_for(len(runs)), len(runs))
     runner = SlabRunner(runs, signals, grid.n_ticks, length, threads, stop)

@@ -401,3 +401,22 @@ def test_ctrl_c_outside_a_run_exits_130_with_one_line(monkeypatch, tmp_path):
     assert result.exit_code == 130, shown(result)
     assert "interrupted" in result.output and "Traceback" not in result.output
     assert not list(tmp_path.iterdir())
+
+
+def test_several_runs_off_a_terminal_print_their_failures_and_a_summary(tmp_path, experiments):
+    """Not on a terminal, an experiment prints one line per failed run (none for the runs that
+    pass) and the summary line; a sweep of six runs with one bad point prints two lines."""
+    spec = tmp_path / "sweep.yaml"
+    spec.write_text(
+        f"extends: {experiments / 'paper_noise_free.yaml'}\nname: sweep\n"
+        "sweep: {observer.a1: [0.5, 7, 9]}\n",
+        encoding="utf-8",
+    )
+    result = CliRunner().invoke(main, ["run", str(spec), "--out-dir", str(tmp_path / "out")])
+    assert result.exit_code == 1, result.output
+    failed = result.stderr.strip().splitlines()
+    assert failed == [f"check failed in base__observer.a1=0.5.mcap: {failed[0].split(': ', 1)[1]}"]
+    assert "decay rate" in failed[0] and "< 7.13" in failed[0], failed
+    assert result.stdout.strip().splitlines() == [
+        f"6 runs, 1 failed -> {tmp_path / 'out' / 'sweep'}/ (index.json, index.csv)"
+    ]

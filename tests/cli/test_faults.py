@@ -291,3 +291,52 @@ def test_a_killed_experiment_leaves_the_index_of_the_runs_it_finished(tmp_path):
     assert [r["status"] for r in rows] == ["ok", "pending"]
     assert rows[0]["file"] and open_run(tmp_path / "two" / rows[0]["file"]).truncated is None
     assert (tmp_path / "two" / "index.csv").read_text().count("\n") == 3  # header + 2 rows
+
+
+def test_a_second_experiment_in_the_same_folder_is_refused(tmp_path):
+    """The same experiment started twice into one --out-dir: the second refuses at once in one
+    line naming the folder and the first's process, exit 2; the first finishes whole."""
+    spec = EXPERIMENTS / "noise_sweep.yaml"
+    first = _start_spec(spec, tmp_path)
+    lock = tmp_path / "noise-sweep" / ".diffobs.lock"
+    deadline = time.monotonic() + 60
+    while not (lock.exists() and lock.read_text().strip()):
+        assert first.poll() is None, first.communicate()
+        assert time.monotonic() < deadline, "the first experiment never took its folder"
+        time.sleep(0.02)
+    second = subprocess.run(
+        [str(DIFFOBS), "run", str(spec), "--out-dir", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    out, err = first.communicate(timeout=300)
+    assert second.returncode == 2, second.stderr
+    lines = second.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("Error: "), second.stderr
+    assert str(tmp_path / "noise-sweep") in lines[0] and f"process {first.pid}" in lines[0]
+    assert "Traceback" not in second.stderr and second.stdout == ""
+    assert first.returncode == 0, err
+    rows = json.loads((tmp_path / "noise-sweep" / "index.json").read_text())["runs"]
+    assert len(rows) == 6 and all(row["status"] == "ok" for row in rows), rows
+
+
+def test_an_error_in_a_worker_reaches_the_user_as_its_one_line(tmp_path):
+    """A run that cannot write its file fails in a worker process; the parent reports it as
+    the same one-line error a run in-process gives (the error pickles whole), exit 2."""
+    from diffobs.core import load_experiment
+
+    spec = EXPERIMENTS / "noise_sweep.yaml"
+    stem = load_experiment(spec).runs[0].stem
+    blocked = tmp_path / "noise-sweep" / f"{stem}.mcap.part"
+    blocked.mkdir(parents=True)  # a folder where the run's .part file would go
+    result = subprocess.run(
+        [str(DIFFOBS), "run", str(spec), "--out-dir", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 2, result.stderr
+    assert "Traceback" not in result.stderr, result.stderr
+    expected = f"Error: {tmp_path / 'noise-sweep' / stem}.mcap: cannot write here: Is a directory"
+    assert result.stderr.strip().splitlines()[-1] == expected, result.stderr

@@ -55,7 +55,7 @@ def test_variant_and_sweep_grid_give_exactly_the_expected_files(tmp_path):
         for lam in (4, 8)
     ]
     assert sorted(p.name for p in folder.iterdir()) == sorted(
-        [f"{s}.mcap" for s in stems] + ["index.json", "index.csv"]
+        [f"{s}.mcap" for s in stems] + ["index.json", "index.csv", ".diffobs.lock"]
     )
     index = json.loads((folder / "index.json").read_text())
     assert [r["file"] for r in index["runs"]] == [f"{s}.mcap" for s in stems]  # plan order
@@ -229,8 +229,9 @@ def test_a_sabotaged_gain_fails_its_check_and_exits_1(tmp_path):
     spec = EXPERIMENTS / "paper_noise_free.yaml"
     result = _cli("run", spec, "--set", "observer.a1=0.5", "--out-dir", tmp_path)
     assert result.exit_code == 1, result.output
-    assert "check failed: ω̄ decays at ≥ a1 + fω1 in base.mcap" in result.stderr, result.stderr
-    assert "< 7.13" in result.stderr
+    (line,) = [line for line in result.stderr.splitlines() if "base.mcap" in line]  # one a run
+    assert line.startswith("check failed in base.mcap: "), result.stderr
+    assert "ω̄ decays at ≥ a1 + fω1: decay rate" in line and "< 7.13" in line, line
 
 
 def test_the_claims_hold_with_the_papers_values(tmp_path):
