@@ -46,13 +46,13 @@ def main() -> None:
 
     \b
     Start here:
-      diffobs examples                       the shipped specs (the paper's two scenarios)
-      diffobs run paper_open_loop.yaml       simulate one, write runs/paper-open-loop.mcap
-      diffobs info runs/paper-open-loop.mcap what a run holds
+      diffobs examples                          the shipped specs (the paper's two scenarios)
+      diffobs run paper_open_loop.yaml          simulate one: runs/paper-open-loop.mcap
+      diffobs info runs/paper-open-loop.mcap    what a run holds
       diffobs report runs/paper-open-loop.mcap  its HTML report, the paper's figures
-      diffobs schema                         every spec key, with its unit
-      diffobs layout -o diffobs.json         a Foxglove layout for the runs
-      diffobs checks runs/                   the checked claims of some runs, pass/fail
+      diffobs schema                            every spec key, with its unit
+      diffobs layout -o diffobs.json            a Foxglove layout for the runs
+      diffobs checks runs/                      the checked claims of some runs, pass/fail
 
     Exit codes: 0 success, 1 a check failed or a run diverged, 2 bad input,
     130 stopped by Ctrl-C (143 by SIGTERM for a run).

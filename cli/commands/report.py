@@ -39,7 +39,7 @@ def report(runs: tuple[Path, ...], output: Path | None, figures_dir: Path | None
     \b
     Examples:
       diffobs report runs/paper-open-loop.mcap
-      diffobs report a.mcap b.mcap -o compare.html --figures-dir figs --format pdf
+      diffobs report runs/paper-open-loop.mcap clean.mcap -o compare.html --figures-dir figs
     """
     from diffobs.reports import default_report_path, open_run, render_report
 
