@@ -49,7 +49,7 @@ def _install() -> None:
 
 
 def plain(module: str) -> ModuleType:
-    """The plain-Python build of ``diffobs.core.sim.<module>`` (``kernel``, ``fastmath`` …)."""
+    """The plain-Python build of ``diffobs.core.sim.<module>`` (``kernel``, ``plant`` …)."""
     _install()
     return importlib.import_module(f"{PACKAGE}.sim.{module}")
 

@@ -15,16 +15,15 @@ from __future__ import annotations
 import math
 
 from ._jit import jit
-from .fastmath import tanh
 from .params import POSITION_FEEDBACK, STATE_FEEDBACK, V, W
 
 
 @jit
 def hat_tanh(v_hat, w_hat, needed, q):
-    """tanh(α̂1·v̂), tanh(α̂2·ω̂) if ``needed`` (``q.tanh_rhs``), else 0, 0: computed once a
+    """math.tanh(α̂1·v̂), math.tanh(α̂2·ω̂) if ``needed`` (``q.tanh_rhs``), else 0, 0: computed once a
     stage for the observer's Coulomb terms and output-feedback's compensation alike."""
     if needed:
-        return tanh(q.oalpha1 * v_hat), tanh(q.oalpha2 * w_hat)
+        return math.tanh(q.oalpha1 * v_hat), math.tanh(q.oalpha2 * w_hat)
     return 0.0, 0.0
 
 
@@ -47,8 +46,8 @@ def control(t, s, x_m, y_m, th_m, c_m, s_m, v_hat, w_hat, tv_hat, tw_hat, q):
     u2 = -q.p_w * (th_m - q.theta_d) - q.d_w * w_c + q.k_i * f_t * (-s_m * ex + c_m * ey)
     if q.fric_comp:
         if q.ctrl_kind == STATE_FEEDBACK:
-            tv_hat = tanh(q.oalpha1 * v_c)  # tanh of the true v, ω
-            tw_hat = tanh(q.oalpha2 * w_c)
+            tv_hat = math.tanh(q.oalpha1 * v_c)  # tanh of the true v, ω
+            tw_hat = math.tanh(q.oalpha2 * w_c)
         u1 += q.ofv1 * v_c + q.ofv2 * tv_hat
         u2 += q.ofw1 * w_c + q.ofw2 * tw_hat
     return u1, u2

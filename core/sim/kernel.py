@@ -10,9 +10,9 @@ exactly the paper's continuous-time system.
 What a step shares between its evaluations, without changing the arithmetic beyond rounding:
 
 - the state is a 9-tuple and every stage returns one, so nothing is allocated per step;
-- cos, sin of θ and θ̂ are computed once a step (:func:`trig`); the later RK4 stages turn
-  them by the stage's increment (:func:`~.fastmath.turned`), and θ_m = θ + n_θ's come by the
-  angle sum from cos n_θ, sin n_θ, computed once per noise draw;
+- cos, sin of θ and θ̂ are computed once a stage (:func:`trig`), and cos θ_m, sin θ_m from
+  them by the angle sum with cos n_θ, sin n_θ, computed once per noise draw (exact when
+  n_θ = 0);
 - each tanh(α̂·v̂), tanh(α̂·ω̂) is computed once a stage, for the observer's Coulomb terms and
   output-feedback's compensation (:func:`~.controller.hat_tanh`);
 - a tick's log row takes z_m, θ_m, v̂, ω̂ and u from the first RK4 stage of the step that
@@ -26,7 +26,6 @@ import math
 from ..signals import N_COLUMNS, ROW
 from . import controller, observer, plant, rk4
 from ._jit import jit, jit_inline
-from .fastmath import turned
 from .params import N_STATE, TH, THH
 
 # A state entry beyond this (or NaN/inf) stops the run as diverged. 1e9 is far beyond any
@@ -42,17 +41,6 @@ def trig(s, q):
     if q.fd:
         return c_th, s_th, 0.0, 0.0
     return c_th, s_th, math.cos(s[THH]), math.sin(s[THH])
-
-
-@jit
-def trig_after(cs, s, d_th, d_hh, q):
-    """:func:`trig` of the RK4 stage state s = s₀ + (…, d_th on θ, …, d_hh on θ̂, …), from
-    ``cs`` = trig(s₀) by :func:`~.fastmath.turned`."""
-    c_th, s_th = turned(cs[0], cs[1], s[TH], d_th)
-    if q.fd:
-        return c_th, s_th, 0.0, 0.0
-    c_h, s_h = turned(cs[2], cs[3], s[THH], d_hh)
-    return c_th, s_th, c_h, s_h
 
 
 @jit_inline
@@ -103,20 +91,17 @@ def rhs_at(t, s, cs, n, c_n, s_n, q):
 def rk4_step(t, dt, s, n, c_n, s_n, q):
     """One classic RK4 step of length dt from time t, the noise held; returns s(t + dt)."""
     cs = trig(s, q)
-    return rk4_from(t, dt, s, rhs_at(t, s, cs, n, c_n, s_n, q), cs, n, c_n, s_n, q)
+    return rk4_from(t, dt, s, rhs_at(t, s, cs, n, c_n, s_n, q), n, c_n, s_n, q)
 
 
 @jit_inline
-def rk4_from(t, dt, s, k1, cs, n, c_n, s_n, q):
-    """The RK4 step of :func:`rk4_step` with its first stage k1 = ṡ(t, s) and cs = trig(s)
-    given; the later stages' cos, sin of θ and θ̂ are turned from cs (:func:`trig_after`)."""
+def rk4_from(t, dt, s, k1, n, c_n, s_n, q):
+    """The RK4 step of :func:`rk4_step` with its first stage k1 = ṡ(t, s) given (a log tick
+    shares it with its row)."""
     h = 0.5 * dt
-    s2 = rk4.axpy(s, h, k1)
-    k2 = rhs_at(t + h, s2, trig_after(cs, s2, h * k1[TH], h * k1[THH], q), n, c_n, s_n, q)
-    s3 = rk4.axpy(s, h, k2)
-    k3 = rhs_at(t + h, s3, trig_after(cs, s3, h * k2[TH], h * k2[THH], q), n, c_n, s_n, q)
-    s4 = rk4.axpy(s, dt, k3)
-    k4 = rhs_at(t + dt, s4, trig_after(cs, s4, dt * k3[TH], dt * k3[THH], q), n, c_n, s_n, q)
+    k2 = rhs(t + h, rk4.axpy(s, h, k1), n, c_n, s_n, q)
+    k3 = rhs(t + h, rk4.axpy(s, h, k2), n, c_n, s_n, q)
+    k4 = rhs(t + dt, rk4.axpy(s, dt, k3), n, c_n, s_n, q)
     return rk4.combine(s, dt, k1, k2, k3, k4)
 
 
@@ -219,7 +204,7 @@ def run_ticks(s, k0, n_ticks, steps_per_tick, last_step, dt_ns, q, noise, steps_
         k = k0 + i * steps_per_tick
         j = k // steps_per_draw - j0
         n = (noise[j, 0], noise[j, 1], noise[j, 2])
-        c_n, s_n = turned(1.0, 0.0, n[2], n[2])
+        c_n, s_n = math.cos(n[2]), math.sin(n[2])
         t_k = k * dt_ns / 1e9
         cs = trig(state, q)
         k1, seen = stage_at(t_k, state, cs, n, c_n, s_n, q)  # the row and the first RK4 stage
@@ -230,13 +215,13 @@ def run_ticks(s, k0, n_ticks, steps_per_tick, last_step, dt_ns, q, noise, steps_
         if k >= last_step:
             _store(s, state)
             return i + 1
-        state = rk4_from(t_k, dt, state, k1, cs, n, c_n, s_n, q)  # step k: draw j holds
+        state = rk4_from(t_k, dt, state, k1, n, c_n, s_n, q)  # step k: draw j holds
         for step in range(k + 1, k + steps_per_tick):
             j_step = step // steps_per_draw - j0
             if j_step != j:  # a new noise draw
                 j = j_step
                 n = (noise[j, 0], noise[j, 1], noise[j, 2])
-                c_n, s_n = turned(1.0, 0.0, n[2], n[2])
+                c_n, s_n = math.cos(n[2]), math.sin(n[2])
             state = rk4_step(step * dt_ns / 1e9, dt, state, n, c_n, s_n, q)
     _store(s, state)
     return n_ticks

@@ -5,9 +5,6 @@ blocks as the run advances, so memory stays bounded; a block's rows are exactly 
 single up-front draw would give (numpy's Generator streams are sequential), whatever the
 block sizes. The generator is seeded from ``SeedSequence(seed)``'s first child, so the
 noise realisation depends on the seed alone: variants of one spec see the same n(t).
-
-The draws are made by numba's port of numpy's Generator (:func:`_fill_rows`): the same
-values bit for bit (tests/core/sim/test_noise.py compares them with numpy's own).
 """
 
 from __future__ import annotations
@@ -15,7 +12,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..spec.model import Noise
-from ._jit import jit
 
 TARGET_COLUMNS = {"x": 0, "y": 1, "theta": 2}
 
@@ -51,22 +47,13 @@ class NoiseSource:
         return keep[: j_hi - j_lo + 1]
 
     def _draw(self, out: np.ndarray) -> None:
-        """The next ``len(out)`` draws into ``out``: one value per draw times the mask if
-        ``shared``, else one per column (masked), as numpy's ``standard_normal((n, width))
-        · std`` or ``uniform(−h, h, (n, width))`` times the mask would give them."""
+        """The next ``len(out)`` draws into ``out``: numpy's ``standard_normal((n, width))·std``
+        or ``uniform(−h, h, (n, width))``, times the mask; width 1 if ``shared`` (one value
+        serves every target), else 3 (one per column, whatever ``targets`` says)."""
         noise = self._noise
-        gaussian = noise.kind == "gaussian"
-        scale = noise.std if gaussian else noise.half_width
-        _fill_rows(self._rng, gaussian, scale, 1 if noise.shared else 3, self._mask, out)
-
-
-@jit
-def _fill_rows(rng, gaussian, scale, width, mask, out):
-    """Row i of ``out`` = the next draw (``width`` 1) or three (``width`` 3), times ``mask``;
-    a draw is standard_normal()·scale or uniform(−scale, scale), in numpy's order."""
-    x = 0.0
-    for i in range(out.shape[0]):
-        for c in range(3):
-            if c < width:  # width 1: column 0's draw serves all three
-                x = rng.standard_normal() * scale if gaussian else rng.uniform(-scale, scale)
-            out[i, c] = x * mask[c]
+        shape = (len(out), 1 if noise.shared else 3)
+        if noise.kind == "gaussian":
+            draws = self._rng.standard_normal(shape) * noise.std
+        else:
+            draws = self._rng.uniform(-noise.half_width, noise.half_width, shape)
+        np.multiply(draws, self._mask, out=out)

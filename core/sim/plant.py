@@ -3,8 +3,9 @@ measurement of its pose, and the wheel torques τ = B⁻¹·M·u of eq. (2)."""
 
 from __future__ import annotations
 
+import math
+
 from ._jit import jit
-from .fastmath import tanh
 from .params import TH, X, Y
 
 
@@ -21,8 +22,8 @@ def plant_rates(c_th, s_th, v, w, u1, u2, q):
     ẋ = cos θ·v,  ẏ = sin θ·v,  θ̇ = ω,
     v̇ = u1 − fv1·v − fv2·tanh(α1·v),  ω̇ = u2 − fω1·ω − fω2·tanh(α2·ω).
     """
-    dv = u1 - q.fv1 * v - q.fv2 * tanh(q.alpha1 * v)
-    dw = u2 - q.fw1 * w - q.fw2 * tanh(q.alpha2 * w)
+    dv = u1 - q.fv1 * v - q.fv2 * math.tanh(q.alpha1 * v)
+    dw = u2 - q.fw1 * w - q.fw2 * math.tanh(q.alpha2 * w)
     return c_th * v, s_th * v, w, dv, dw
 
 

@@ -63,9 +63,9 @@ def test_zero_std_is_the_noise_free_system(paper_open_loop_path):
     np.testing.assert_array_equal(a, b)
 
 
-def test_compiled_draws_equal_numpys_own():
-    """Every kind and width, drawn in windows by the compiled filler, equals numpy's
-    Generator drawing the same shape at once, bit for bit."""
+def test_windowed_draws_equal_one_draw_of_numpy():
+    """Every kind and width, drawn in windows, equals numpy's Generator drawing the same
+    shape at once, bit for bit."""
     uniform = {"kind": "uniform", "half_width": 0.02, "rate_hz": 100.0}
     for noise, shared in [(_gaussian(shared=True), True), (_gaussian(shared=False), False)] + [
         (UniformNoise.model_validate({**uniform, "shared": s}), s) for s in (True, False)
