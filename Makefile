@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m compileall -q core cli reports experiments  # .pyc even under PYTHONDONTWRITEBYTECODE
 	touch $(STAMP)
 
-test: $(STAMP)  ## the fast suite (a few minutes)
+test: $(STAMP)  ## the suite without the slow marker
 	$(BIN)/pytest -q -m "not slow"
 
 test-all: $(STAMP)  ## everything, the slow marker included (what .ci/run runs)
@@ -37,8 +37,8 @@ reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/, checked
 	$(BIN)/diffobs checks $(PAPER) || status=1; \
 	exit $$status
 
-bench: $(STAMP)  ## the benchmark suite: ratios measured in one process, and the machine
-	$(BIN)/python tests/bench/run.py
+bench: $(STAMP)  ## every speed target as a ratio measured in one process (docs/performance.md)
+	$(BIN)/python benchmarks/run.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
