@@ -37,8 +37,18 @@ reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/, checked
 	$(BIN)/diffobs checks $(PAPER) || status=1; \
 	exit $$status
 
-bench: $(STAMP)  ## every speed target as a ratio measured in one process (docs/performance.md)
-	$(BIN)/python benchmarks/run.py
+# The bench measures diffobs as a user installs it (pip install .): an environment of its own,
+# without the test extras, the working tree installed afresh each time.
+BENCH_VENV := .venv-bench
+$(BENCH_VENV)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(BENCH_VENV)
+	$(BENCH_VENV)/bin/pip install --quiet --upgrade pip
+	$(BENCH_VENV)/bin/pip install --quiet .
+	touch $@
+
+bench: $(BENCH_VENV)/.installed  ## every speed target as a ratio measured in one process (docs/performance.md)
+	$(BENCH_VENV)/bin/pip install --quiet --no-deps --force-reinstall .
+	$(BENCH_VENV)/bin/python benchmarks/run.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
@@ -49,4 +59,4 @@ format: $(STAMP)
 	$(BIN)/ruff check --fix .
 
 clean:
-	rm -rf $(VENV) build *.egg-info $(RUNS)
+	rm -rf $(VENV) $(BENCH_VENV) build *.egg-info $(RUNS)

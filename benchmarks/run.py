@@ -40,7 +40,7 @@ TARGETS: list[tuple[str, float, Measurement]] = [
     ("Monte Carlo / C on every core", monte_carlo.LIMIT, monte_carlo.measure),
     ("report / bare matplotlib", report.LIMIT, report.measure),
     ("peak RSS long / short run", pipeline.MEMORY_LIMIT, pipeline.memory),
-    ("diffobs --help / python -c pass", startup.LIMIT, lambda tmp, quick: startup.measure(quick)),
+    ("diffobs --help / import click", startup.LIMIT, lambda tmp, quick: startup.measure(quick)),
 ]
 
 

@@ -36,7 +36,7 @@ from ..signals import (
     TARGET_TOPICS,
     channel_fields,
 )
-from ..sim.simulate import BLOCK_TICKS, Simulation
+from ..sim.simulate import Simulation
 from ..spec.load import LoadedSpec
 from ..spec.model import Spec
 
@@ -96,7 +96,7 @@ def run_spec(
     tally = RunTally(spec, variant)
     if on_start:
         on_start()
-    sim = Simulation(spec, block_ticks=BLOCK_TICKS, should_stop=should_stop or (lambda: False))
+    sim = Simulation(spec, should_stop=should_stop or (lambda: False))
     with stream:
         record = _RunRecord(stream, loaded, variant, command, sim)
         for first, rows in sim:

@@ -15,7 +15,8 @@ from .noise import NoiseSource
 from .params import THH, VI, WI, initial_state, model_of
 from .timing import Timing, timing
 
-BLOCK_TICKS = 1000  # rows per block: 1 s at 1 kHz; a stop request is seen between blocks
+BLOCK_TICKS = 1000  # at most this many rows per block
+BLOCK_STEPS = 100_000  # nor more RK4 steps than this: a stop request is seen between blocks
 
 
 @dataclass
@@ -33,7 +34,7 @@ class Simulation:
 
     spec: Spec
     kernel: ModuleType | None = None
-    block_ticks: int = BLOCK_TICKS
+    block_ticks: int | None = None
     should_stop: Callable[[], bool] = lambda: False
     buffer: np.ndarray | None = None
     status: str = "pending"
@@ -44,6 +45,9 @@ class Simulation:
     def __post_init__(self) -> None:
         self.grid = timing(self.spec)
         self.state = initial_state(self.spec)
+        if self.block_ticks is None:  # BLOCK_TICKS rows, fewer if a tick is many steps
+            per_tick = self.grid.steps_per_tick
+            self.block_ticks = max(1, min(BLOCK_TICKS, BLOCK_STEPS // per_tick))
 
     @property
     def t_reached(self) -> float:
