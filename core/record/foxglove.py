@@ -114,8 +114,12 @@ class PathsAndScene:
         self._stride = max(1, round(PATH_SAMPLE_S * 1e9 / tick_ns))
         self._last_tick = n_ticks - 1
         self._target = target
+        # Each path's poses so far, and each pose's JSON, encoded once: a path message is
+        # those joined (JSON is compositional: the bytes json.dumps gives the whole).
         self._true: list[tuple[float, float, float]] = []
         self._est: list[tuple[float, float, float]] = []
+        self._true_json: list[bytes] = []
+        self._est_json: list[bytes] = []
 
     def block(
         self, first_tick: int, times_ns: list[int], rows: np.ndarray
@@ -135,28 +139,28 @@ class PathsAndScene:
                 self._remember(true, est)
             if publish:
                 t = times_ns[i]
-                out.append((i, PATH_TRUE, self._path(t, self._true, true)))
-                out.append((i, PATH_EST, self._path(t, self._est, est)))
+                out.append((i, PATH_TRUE, self._path(t, self._true, self._true_json, true)))
+                out.append((i, PATH_EST, self._path(t, self._est, self._est_json, est)))
                 out.append((i, SCENE, self._scene(t)))
         return out
 
     def _remember(self, true, est) -> None:
         self._true.append(true)
         self._est.append(est)
+        self._true_json.append(_dumps(_pose(*true)))
+        self._est_json.append(_dumps(_pose(*est)))
         if len(self._true) > MAX_POSES:
             self._true, self._est = self._true[::2], self._est[::2]
+            self._true_json, self._est_json = self._true_json[::2], self._est_json[::2]
             self._stride *= 2
 
     @staticmethod
-    def _path(time_ns: int, history: list, now: tuple) -> bytes:
-        poses = history if history and history[-1] == now else [*history, now]
-        return _dumps(
-            {
-                "timestamp": stamp(time_ns),
-                "frame_id": WORLD,
-                "poses": [_pose(x, y, theta) for x, y, theta in poses],
-            }
-        )
+    def _path(time_ns: int, history: list, encoded: list[bytes], now: tuple) -> bytes:
+        """The PosesInFrame of ``history`` (its poses' JSON ``encoded``), ending at ``now``:
+        the bytes of ``_dumps`` of the whole message."""
+        poses = encoded if history and history[-1] == now else [*encoded, _dumps(_pose(*now))]
+        head = b'{"timestamp":' + _dumps(stamp(time_ns)) + b',"frame_id":"' + WORLD.encode()
+        return head + b'","poses":[' + b",".join(poses) + b"]}"
 
     def _scene(self, time_ns: int) -> bytes:
         entities = [
