@@ -7,6 +7,7 @@ else is a bug and keeps its traceback.
 
 from __future__ import annotations
 
+import os
 import sys
 
 import click
@@ -61,3 +62,37 @@ for command in (
     recover.recover,
 ):
     main.add_command(command)
+
+
+def entry() -> None:
+    """The ``diffobs`` executable: :func:`main`, then out of the process without Python's
+    teardown.
+
+    By the time a command returns, its files are closed and renamed whole and its pool and
+    threads are joined; what is left is the interpreter's teardown of numba, llvmlite and
+    every module, a cost that would break the whole-run target (docs/performance.md). So the
+    exit code goes straight to ``os._exit``, after stdout and stderr are flushed. An error that
+    is a bug still leaves through Python, traceback and all; in-process callers (tests,
+    ``CliRunner``) call :func:`main` and keep the teardown.
+    """
+    try:
+        main()
+        code = 0
+    except SystemExit as exc:
+        code = _exit_code(exc.code)
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (BrokenPipeError, OSError, ValueError):  # a reader gone (| head), or closed
+            pass
+    os._exit(code)
+
+
+def _exit_code(code: object) -> int:
+    """What ``sys.exit(code)`` would exit with: None 0, an int itself, else printed, 1."""
+    if code is None:
+        return 0
+    if isinstance(code, int):
+        return code & 0xFF
+    print(code, file=sys.stderr)
+    return 1

@@ -6,6 +6,7 @@ Exit codes: 0 success, 2 bad input with one ``Error: `` line and never a traceba
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -304,8 +305,30 @@ def test_installed_script_bad_spec_has_no_traceback(tmp_path: Path) -> None:
     assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
 
 
+def test_the_executable_flushes_what_was_printed_before_it_exits() -> None:
+    """The executable leaves by os._exit (cli/main.py: entry), which drops what a buffered
+    stream still holds: entry flushes stdout first. (click.echo flushes each write; a plain
+    print to a pipe waits in its buffer, as the stand-in command's here does, unless
+    PYTHONUNBUFFERED is set: it is not, here.)"""
+    code = (
+        "import sys\n"
+        "import diffobs.cli.main as cli\n"
+        "def command():\n"
+        "    print('x' * 3000, end='')\n"
+        "    sys.exit(3)\n"
+        "cli.main = command\n"
+        "cli.entry()\n"
+    )
+    buffered = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, env=buffered
+    )
+    assert proc.returncode == 3, proc.stderr
+    assert proc.stdout == "x" * 3000, proc.stdout[-200:]
+
+
 def test_installed_script_keeps_a_failed_runs_exit_code(tmp_path: Path) -> None:
-    """Runs whose check fails exit 1 from the installed script, files and index written whole."""
+    """Runs whose check fails exit 1 through os._exit, their files and index written whole."""
     from diffobs.core import example_path
 
     proc = subprocess.run(
@@ -318,6 +341,16 @@ def test_installed_script_keeps_a_failed_runs_exit_code(tmp_path: Path) -> None:
     written = sorted(p.name for p in tmp_path.rglob("*") if p.is_file())
     assert "index.json" in written and any(name.endswith(".mcap") for name in written), written
     assert not [name for name in written if name.endswith(".part")], written
+
+
+@pytest.mark.parametrize(
+    ("code", "status"), [(None, 0), (0, 0), (2, 2), (130, 130), (256, 0), (-1, 255), ("x", 1)]
+)
+def test_exit_codes_are_those_of_sys_exit(code, status, capsys) -> None:
+    from diffobs.cli.main import _exit_code
+
+    assert _exit_code(code) == status
+    assert capsys.readouterr().err == ("x\n" if code == "x" else "")
 
 
 HEAVY = ("numpy", "pydantic", "numba", "scipy", "matplotlib")
