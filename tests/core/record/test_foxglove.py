@@ -111,3 +111,23 @@ def test_path_messages_stay_bounded(tmp_path):
     assert len(sizes) == 251
     times = np.array([_ns(p["timestamp"]) for _, p in messages["/path/true"]])
     assert np.all(np.diff(times) == 1_000_000_000)
+
+
+def test_path_messages_are_the_bytes_json_dumps_gives(tmp_path):
+    """A path message is joined from its poses' JSON, encoded once each (through thinning
+    past MAX_POSES too); its bytes are those of json.dumps of the whole message."""
+    loaded = load_spec(
+        EXPERIMENTS / "paper_open_loop.yaml",
+        ["duration=250", "log.rate_hz=100", "checks=[]", "noise={kind: none}"],
+    )
+    with open(run_spec(loaded, tmp_path / "long.mcap").path, "rb") as stream:
+        paths = [
+            message.data
+            for _, channel, message in make_reader(stream).iter_messages(log_time_order=False)
+            if channel.topic in ("/path/true", "/path/estimated")
+        ]
+    assert len(paths) == 2 * 251
+    for data in paths:
+        again = json.dumps(json.loads(data), separators=(",", ":"), allow_nan=False).encode()
+        assert data == again
+    assert MAX_POSES // 2 < len(json.loads(paths[-1])["poses"]) <= MAX_POSES + 1  # thinned
