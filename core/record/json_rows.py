@@ -3,8 +3,8 @@
 A channel's messages differ only in their numbers, so a block of n messages is one
 ``(n, k)`` float64 array and one template with k ``%s`` slots. orjson writes the whole array
 at once (``[[a,b],[c,d]]``); the text is cut into rows and fields and each row fills the
-template. That is ~5× faster than ``template % tuple(row)`` with ``%r`` per message (bench:
-the JSON encoding was the largest cost of a run after start-up).
+template, rather than formatting every number of every message in Python
+(docs/performance.md).
 
 orjson writes every float as the shortest decimal that reads back to the same float64, the
 digits ``repr`` gives; only the exponent is spelled ``1e-6`` where ``repr`` writes ``1e-06``

@@ -178,33 +178,6 @@ def _pairwise_sum(a, program, stack):
 
 
 @jit
-def _min_max(row):
-    """min and max of a non-empty row of finite values, in four interleaved lanes (a compare
-    and select each, no branch: 3.3× one lane of branches, since LLVM does not vectorise a
-    float min without leave to ignore NaN)."""
-    n = len(row)
-    lo0 = lo1 = lo2 = lo3 = hi0 = hi1 = hi2 = hi3 = row[0]
-    i = 0
-    while i + 4 <= n:
-        a, b, c, d = row[i], row[i + 1], row[i + 2], row[i + 3]
-        lo0 = a if a < lo0 else lo0
-        lo1 = b if b < lo1 else lo1
-        lo2 = c if c < lo2 else lo2
-        lo3 = d if d < lo3 else lo3
-        hi0 = a if a > hi0 else hi0
-        hi1 = b if b > hi1 else hi1
-        hi2 = c if c > hi2 else hi2
-        hi3 = d if d > hi3 else hi3
-        i += 4
-    while i < n:
-        a = row[i]
-        lo0 = a if a < lo0 else lo0
-        hi0 = a if a > hi0 else hi0
-        i += 1
-    return min(min(lo0, lo1), min(lo2, lo3)), max(max(hi0, hi1), max(hi2, hi3))
-
-
-@jit
 def _group_pass(values, ranks, program, out, mean, std, max_abs):
     """Per group g: mean, std, max |·| and ``out[g, j]`` = the ``ranks[j]``-th smallest
     (0-based) of ``values[g]`` (ranks ascending)."""
@@ -223,7 +196,7 @@ def _group_pass(values, ranks, program, out, mean, std, max_abs):
     rank_before = np.empty(n_ranks, np.int64)  # values in buckets below rank_bucket
     for g in range(groups):
         row = values[g]
-        lo, hi = _min_max(row)
+        lo, hi = row.min(), row.max()
         m = _pairwise_sum(row, program, stack) / n
         for i in range(n):
             d = row[i] - m

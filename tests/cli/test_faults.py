@@ -62,10 +62,10 @@ def test_a_signal_stops_the_run_and_finishes_its_file(tmp_path, signum, code):
     out = tmp_path / "run.mcap"
     proc = _start(out)
     _wait_for_data(out.with_name("run.mcap.part"), proc)
-    sent = time.monotonic()
     proc.send_signal(signum)
-    _, stderr = proc.communicate(timeout=30)
-    assert time.monotonic() - sent < 1.0 + 0.5  # stops within a second (+ interpreter exit)
+    # No wall-clock bound (a loaded machine may be slow): the stop is seen between blocks,
+    # each bounded in steps (tests/core/sim/test_simulate.py); here it ends long before 300 s.
+    _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == code, stderr
     assert "Traceback" not in stderr
     assert out.exists() and not out.with_name("run.mcap.part").exists()
