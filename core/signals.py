@@ -51,17 +51,24 @@ UNITS = {
     "tau1": "N·m", "tau2": "N·m", "x_err": "m", "y_err": "m", "theta_err": "rad",
 }  # fmt: skip
 
-# Fields the finite-difference baseline cannot fill: logged absent, never as NaN.
-FINITE_DIFFERENCE_ABSENT = frozenset(
-    {"theta_hat", "r_v", "v_I", "omega_I", "theta_bar", "r_v_bar", "z_v", "H_z"}
-)
+# Fields an observer cannot fill, by ``observer.kind``: logged absent, never as NaN. The
+# finite-difference baseline has no θ̂, r_v or integral states (its filter sits in their slots).
+ABSENT_FIELDS: dict[str, frozenset[str]] = {
+    "finite-difference": frozenset(
+        {"theta_hat", "r_v", "v_I", "omega_I", "theta_bar", "r_v_bar", "z_v", "H_z"}
+    )
+}
+
+
+def absent_fields(observer_kind: str) -> frozenset[str]:
+    """The fields a run with this observer does not log."""
+    return ABSENT_FIELDS.get(observer_kind, frozenset())
 
 
 def channel_fields(topic: str, observer_kind: str) -> tuple[tuple[str, str], ...]:
     """The (field, column) pairs ``topic`` carries for a run with this observer."""
-    if observer_kind != "finite-difference":
-        return CHANNELS[topic]
-    return tuple((f, c) for f, c in CHANNELS[topic] if f not in FINITE_DIFFERENCE_ABSENT)
+    absent = absent_fields(observer_kind)
+    return tuple((f, c) for f, c in CHANNELS[topic] if f not in absent)
 
 
 # The error signals whose final / peak / RMS go into diffobs.summary.

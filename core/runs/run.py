@@ -31,7 +31,7 @@ from ..record.provenance import created_ns, provenance, version
 from ..signals import (
     CHANNELS,
     ERROR_SIGNALS,
-    FINITE_DIFFERENCE_ABSENT,
+    absent_fields,
     REGULATION_SIGNALS,
     TARGET_TOPICS,
     channel_fields,
@@ -70,11 +70,8 @@ def topics_of(spec: Spec) -> list[str]:
 
 def summary_signals(spec: Spec) -> tuple[str, ...]:
     """The error signals a run of ``spec`` logs (the finite-difference baseline has fewer)."""
-    errors = tuple(
-        s
-        for s in ERROR_SIGNALS
-        if spec.observer.kind != "finite-difference" or s not in FINITE_DIFFERENCE_ABSENT
-    )
+    absent = absent_fields(spec.observer.kind)
+    errors = tuple(s for s in ERROR_SIGNALS if s not in absent)
     return errors + (REGULATION_SIGNALS if has_target(spec) else ())
 
 
@@ -207,9 +204,8 @@ def open_exclusive(part: Path, out: Path):
 
 def _split_checks(spec: Spec) -> tuple[tuple, list[CheckResult]]:
     """Checks this run can evaluate, and failing results for those on fields it lacks."""
-    if spec.observer.kind != "finite-difference":
-        return spec.checks, []
-    absent = [c for c in spec.checks if c.field in FINITE_DIFFERENCE_ABSENT]
+    fields = absent_fields(spec.observer.kind)
+    absent = [c for c in spec.checks if c.field in fields]
     results = [
         CheckResult(
             c.label,
@@ -218,7 +214,7 @@ def _split_checks(spec: Spec) -> tuple[tuple, list[CheckResult]]:
             c.threshold,
             None,
             False,
-            f"{c.signal} is not logged by the finite-difference observer",
+            f"{c.signal} is not logged by the {spec.observer.kind} observer",
         )
         for c in absent
     ]

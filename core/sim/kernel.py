@@ -119,7 +119,7 @@ def write_row(t, s, n, seen, q, out, i):
     The errors are against the true state; H_z is eq. (25) with the plant's α1, α2. For
     finite-difference the observer-only columns hold what their slots hold (theta_hat is
     q_θ, v_I and omega_I are q_x, q_y, r_v is 1) and the errors built on them follow; the
-    writer leaves those fields out (``signals.FINITE_DIFFERENCE_ABSENT``).
+    writer leaves those fields out (``signals.absent_fields``).
     """
     x, y, th, v, w, v_i, w_i, th_h, r_v = s
     x_m, y_m, th_m, v_hat, w_hat, u1, u2 = seen

@@ -3,8 +3,9 @@ choice between it and the finite-difference baseline (:mod:`.finite_difference`)
 
 Both see only the measurements z_m, θ_m and the input u. Their states sit in the slots
 v_I, ω_I, θ̂, r_v of the state vector (:mod:`.params`). A third observer is a module like
-:mod:`.finite_difference`, a branch in :func:`estimate` and :func:`rates`, and a kind in
-the spec.
+:mod:`.finite_difference`, a branch in :func:`estimate` and :func:`rates`, its kind and
+gains in the spec (``spec/model.py``) and in :class:`~.params.Model`, and the fields it
+cannot fill in ``signals.ABSENT_FIELDS``.
 
 Proposition 1, eqs. (6)-(12) and (22), with φ(θ) = (cos θ, sin θ) and φ⊥(θ) = dφ/dθ =
 (−sin θ, cos θ) (eq. 18's cancellation needs exactly dφ/dθ; the paper's "any orthogonal

@@ -6,6 +6,7 @@ of the shipped specs raise only SpecError, never anything else, and never execut
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -25,6 +26,10 @@ FAST = settings(
 )
 SLOW = settings(FAST, max_examples=20_000)
 
+# A file that a spec value would create if diffobs ever executed it: in a folder of this
+# process's own, checked after every load.
+MARKER = Path(tempfile.mkdtemp(prefix="diffobs-property-")) / "executed"
+
 scalars = st.one_of(
     st.none(),
     st.booleans(),
@@ -35,7 +40,7 @@ scalars = st.one_of(
         [
             "pi",
             "-pi/6",
-            "__import__('os').system('touch /tmp/pwned')",
+            f"__import__('os').system('touch {MARKER}')",
             "1e-4",
             "gaussian",
             "none",
@@ -111,6 +116,7 @@ def _load(path: Path, overrides=()) -> None:
         load_experiment(path, overrides)
     except SpecError:
         pass
+    assert not MARKER.exists(), "a spec value was executed"
 
 
 def _random_document(tmp_path_factory, document) -> None:
@@ -161,7 +167,3 @@ def test_random_documents_many(tmp_path_factory, document):
 @given(base=st.sampled_from(SHIPPED), key=st.sampled_from(KEYS), value=documents)
 def test_mutated_shipped_specs_many(tmp_path_factory, base, key, value):
     _mutated(tmp_path_factory, base, key, value)
-
-
-def test_nothing_was_executed():
-    assert not Path("/tmp/pwned").exists()
