@@ -1,0 +1,49 @@
+"""One experiment at a time in an output folder: a lock held for the whole experiment.
+
+Two experiments writing into one ``OUT_DIR/<name>/`` would overwrite each other's runs and
+index. The first to start takes an exclusive ``flock`` on ``<folder>/.diffobs.lock`` and
+writes its process id there; a second finds the lock taken and refuses before it writes
+anything. The OS releases the lock when the holder's process ends, however it ends, so a
+killed experiment blocks nobody.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import os
+from collections.abc import Iterator
+from pathlib import Path
+
+from ..errors import InputFileError
+
+LOCK_NAME = ".diffobs.lock"
+
+
+@contextlib.contextmanager
+def folder_lock(folder: Path) -> Iterator[None]:
+    """Hold ``folder``'s experiment lock (the folder made if need be) for the ``with`` block.
+
+    Raises :class:`InputFileError` (exit 2) naming the folder and the holder's process id
+    if another process holds it, or if the folder cannot be written.
+    """
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd = os.open(folder / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise InputFileError(str(folder), f"cannot write here: {exc.strerror or exc}") from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode("ascii", "replace").strip() or "unknown"
+            raise InputFileError(
+                str(folder),
+                f"another diffobs experiment (process {holder}) is writing this folder; "
+                "wait for it to finish or give another --out-dir",
+            ) from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        yield
+    finally:
+        os.close(fd)
