@@ -17,7 +17,7 @@ from .commands import checks, examples, info, layout, recover, report, run, sche
 
 class _Group(click.Group):
     def invoke(self, ctx: click.Context):
-        from diffobs.core.errors import DiffobsError
+        from diffobs.core import DiffobsError
 
         try:
             return super().invoke(ctx)

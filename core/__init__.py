@@ -20,6 +20,8 @@ _EXPORTS = {
     "DiffobsError": "errors",
     "InputFileError": "errors",
     "SpecError": "errors",
+    "ExpFit": "runs.fit",
+    "fit_exponential": "runs.fit",
     "example_path": "spec.examples",
     "examples_dir": "spec.examples",
     "list_examples": "spec.examples",

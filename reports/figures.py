@@ -11,7 +11,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from diffobs.core.runs.fit import fit_exponential
+from diffobs.core import fit_exponential
 from matplotlib.figure import Figure
 
 from .decimate import minmax_decimate

@@ -10,8 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from diffobs.core import UNITS
-from diffobs.core.runs.fit import ExpFit, fit_exponential
+from diffobs.core import UNITS, ExpFit, fit_exponential
 
 from .runfile import RunFile
 
