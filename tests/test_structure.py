@@ -138,3 +138,15 @@ def test_every_relative_import_resolves():
                 stem = here[: len(here) - node.level + 1]
                 target = ".".join([*stem, node.module])
                 assert target in MODULES, (name, target)
+
+
+def test_reports_and_cli_use_the_one_public_surface():
+    """Outside core, code imports ``diffobs.core`` itself, never one of its modules."""
+    inside = [
+        (name, target)
+        for name, targets in GRAPH.items()
+        if not name.startswith("diffobs.core")
+        for target in targets
+        if target.startswith("diffobs.core.")
+    ]
+    assert not inside, inside
