@@ -29,6 +29,11 @@ from .json_rows import number_rows
 TF, PATH_TRUE, PATH_EST, SCENE, LOG = "/tf", "/path/true", "/path/estimated", "/scene", "/log"
 WORLD, BASE, BASE_EST = "world", "base_link", "base_link_est"
 PATH_PERIOD_S = 1.0  # how often paths and the scene are published [s]
+# /tf: at most TF_RATE_HZ, and at most TF_MAX_PER_FRAME messages per frame over the whole run:
+# Foxglove's and Lichtblick's 3D panel keeps 10 000 transforms a frame and warns past that
+# (ThreeDeeRender/transforms/TransformTree.ts); between two it interpolates the pose.
+TF_RATE_HZ = 100.0
+TF_MAX_PER_FRAME = 9_000
 PATH_SAMPLE_S = 0.1  # path history resolution before thinning [s]
 MAX_POSES = 1000  # poses kept per path; past it every other one is dropped
 
@@ -80,8 +85,33 @@ def _dumps(message: dict) -> bytes:
     return json.dumps(message, separators=(",", ":"), allow_nan=False).encode()
 
 
+def tf_stride(tick_ns: int, n_ticks: int) -> int:
+    """Log ticks between two /tf messages: at most TF_RATE_HZ, and no more than
+    TF_MAX_PER_FRAME of them over ``n_ticks`` ticks (the first and the last tick included)."""
+    by_rate = max(1, round(1e9 / (TF_RATE_HZ * tick_ns)))
+    by_count = -(-(n_ticks - 1) // (TF_MAX_PER_FRAME - 2)) if n_ticks > 1 else 1
+    return max(by_rate, by_count)
+
+
 class TfEncoder:
-    """The two FrameTransforms of every tick, from the log rows."""
+    """The two FrameTransforms (true pose, estimate) of log rows, one message each per frame.
+    :meth:`block` takes every ``stride``-th tick of a run and its last one (:func:`tf_stride`).
+    """
+
+    def __init__(self, tick_ns: int = 1, n_ticks: int = 1) -> None:
+        self._stride = tf_stride(tick_ns, n_ticks)
+        self._last_tick = n_ticks - 1
+
+    def block(
+        self, first_tick: int, times_ns: list[int], rows: np.ndarray
+    ) -> list[tuple[int, str, bytes]]:
+        """The /tf messages of one block: ``(index in block, TF, message)``, both frames."""
+        ticks = np.arange(first_tick, first_tick + len(rows))
+        kept = np.flatnonzero((ticks % self._stride == 0) | (ticks == self._last_tick))
+        if not len(kept):
+            return []
+        true, est = self.encode([times_ns[i] for i in kept], rows[kept])
+        return [(int(i), TF, m) for i, a, b in zip(kept, true, est, strict=True) for m in (a, b)]
 
     _TEMPLATE = (
         '{"timestamp":{"sec":%%d,"nsec":%%d},"parent_frame_id":"world","child_frame_id":"%s",'

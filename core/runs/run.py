@@ -17,7 +17,6 @@ from ..record.foxglove import (
     ERROR,
     INFO,
     LOG,
-    TF,
     WARNING,
     PathsAndScene,
     TfEncoder,
@@ -148,7 +147,7 @@ class _RunRecord:
         self._contract = [
             ContractEncoder(t, channel_fields(t, spec.observer.kind)) for t in topics_of(spec)
         ]
-        self._tf = TfEncoder()
+        self._tf = TfEncoder(self._tick_ns, sim.grid.n_ticks)
         target = spec.controller.target.model_dump() if has_target(spec) else None
         self._scene = PathsAndScene(self._tick_ns, sim.grid.n_ticks, target)
         channels = [e.channel() for e in self._contract] + foxglove_channels(target is not None)
@@ -162,9 +161,8 @@ class _RunRecord:
     def block(self, first: int, rows: np.ndarray) -> None:
         times = [(first + i) * self._tick_ns for i in range(len(rows))]
         dense = [(e.topic, e.encode(rows)) for e in self._contract]
-        tf_true, tf_est = self._tf.encode(times, rows)
-        dense += [(TF, tf_true), (TF, tf_est)]
-        self.writer.write_ticks(times, dense, self._scene.block(first, times, rows))
+        sparse = self._tf.block(first, times, rows) + self._scene.block(first, times, rows)
+        self.writer.write_ticks(times, dense, sparse)
 
     def finish(self, results: list[CheckResult], summary: dict) -> None:
         writer = self.writer

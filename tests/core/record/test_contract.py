@@ -45,7 +45,7 @@ def test_every_channel_and_field_round_trips(runs, name):
     foxglove = {"/tf", "/path/true", "/path/estimated", "/scene", "/log"}  # the Foxglove topics
     assert sorted(counts) == sorted([*expected, *foxglove])
     assert {counts[t] for t in expected} == {2 * 500 + 1}  # duration·rate + 1
-    assert counts["/tf"] == 2 * (2 * 500 + 1)  # true and estimated pose at every tick
+    assert counts["/tf"] == 2 * (2 * 100 + 1)  # true and estimated pose at 100 Hz (TF_RATE_HZ)
     for topic in expected:
         fields = CHANNELS[topic]
         decoded = [json.loads(m.data) for t, _, m in messages if t == topic]

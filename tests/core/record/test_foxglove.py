@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from diffobs.core import load_spec, run_spec
-from diffobs.core.record.foxglove import MAX_POSES
+from diffobs.core.record.foxglove import MAX_POSES, TF_MAX_PER_FRAME, TF_RATE_HZ, tf_stride
 from mcap.reader import make_reader
 
 EXPERIMENTS = Path(__file__).resolve().parents[3] / "experiments"
@@ -34,12 +34,14 @@ def _ns(stamp: dict) -> int:
     return stamp["sec"] * 1_000_000_000 + stamp["nsec"]
 
 
-@pytest.mark.parametrize("tick", [0, 1, 777, 1500, 2999, 3000])
+@pytest.mark.parametrize("tick", [0, 10, 770, 1500, 2990, 3000])
 def test_tf_poses_equal_the_logged_state(closed, tick):
+    """/tf every tenth tick of 1 kHz (100 Hz, TF_RATE_HZ) and at the last, both frames."""
     state = closed["/robot/state"][tick][1]
     measured = closed["/robot/measurement"][tick][1]
     estimate = closed["/observer/estimate"][tick][1]
-    (t_true, tf_true), (t_est, tf_est) = closed["/tf"][2 * tick : 2 * tick + 2]
+    assert len(closed["/tf"]) == 2 * 301
+    (t_true, tf_true), (t_est, tf_est) = closed["/tf"][2 * (tick // 10) : 2 * (tick // 10) + 2]
     assert (
         t_true == t_est == tick * 1_000_000 == _ns(tf_true["timestamp"]) == _ns(tf_est["timestamp"])
     )
@@ -131,3 +133,32 @@ def test_path_messages_are_the_bytes_json_dumps_gives(tmp_path):
         again = json.dumps(json.loads(data), separators=(",", ":"), allow_nan=False).encode()
         assert data == again
     assert MAX_POSES // 2 < len(json.loads(paths[-1])["poses"]) <= MAX_POSES + 1  # thinned
+
+
+@pytest.mark.parametrize("rate_hz", [1, 10, 100, 1000, 10_000])
+@pytest.mark.parametrize("duration", [0.01, 1, 20, 200, 3600, 10**6])
+def test_tf_is_thinned_to_what_the_3d_panel_keeps(rate_hz, duration):
+    """At most TF_RATE_HZ and at most TF_MAX_PER_FRAME (< the 3D panel's 10 000) a frame,
+    over any run the spec allows, the last tick included."""
+    tick_ns = round(1e9 / rate_hz)
+    n_ticks = round(duration * rate_hz) + 1
+    stride = tf_stride(tick_ns, n_ticks)
+    published = len(range(0, n_ticks, stride)) + ((n_ticks - 1) % stride != 0)
+    assert published <= TF_MAX_PER_FRAME < 10_000
+    assert stride * tick_ns >= 1e9 / TF_RATE_HZ - tick_ns / 2  # no faster than TF_RATE_HZ
+    if n_ticks <= TF_MAX_PER_FRAME and rate_hz <= TF_RATE_HZ:
+        assert stride == 1  # a short, slow run keeps every tick
+
+
+@pytest.mark.slow
+def test_a_200_s_run_keeps_tf_within_the_3d_panels_history(tmp_path):
+    loaded = load_spec(
+        EXPERIMENTS / "paper_closed_loop.yaml",
+        ["duration=200", "integrator.dt=0.001", "noise={kind: none}", "checks=[]"],
+    )
+    messages = _messages(run_spec(loaded, tmp_path / "long.mcap").path)
+    frames = [m["child_frame_id"] for _, m in messages["/tf"]]
+    assert len(frames) == 2 * len(set(t for t, _ in messages["/tf"]))
+    for frame in ("base_link", "base_link_est"):
+        assert 2000 < frames.count(frame) <= 10_000, frame
+    assert messages["/tf"][-1][0] == 200 * 1_000_000_000  # the last tick is there
