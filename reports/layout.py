@@ -1,63 +1,121 @@
-"""The Foxglove layout (classic exported format: ``configById`` + ``layout``) for diffobs runs.
+"""Foxglove layouts (the classic exported format: ``configById`` + ``layout``) for diffobs runs.
 
-A 3D panel following ``world`` (the robot, its estimate, their paths, the target), Plot panels
-for the paper's Figs. 1–7 built from the message paths of docs/mcap.md, and a Log panel on ``/log``.
-The shipped copy is ``foxglove_layout.json`` beside this file; a test keeps the two equal.
+A 3D panel on ``world`` seen from above, x to the right and y up as the paper draws the
+plane (the robot, its estimate, their paths, the target), Plot panels for the paper's
+Figs. 1–7 from the message paths of docs/mcap.md, titled as the app reads titles
+(``foxglovePanelTitle``), and a Log panel on ``/log``.
+
+- :func:`build_layout` with no run: the generic layout, every figure, the view on the
+  paper's closed-loop region. The shipped copy is ``foxglove_layout.json`` beside this file.
+- With one run: only the figures whose signals the run has, the view framed on its path.
+- With several runs: each signal of every run in one panel, labelled by run, from the
+  runs' topics under ``/<label>`` (the side-by-side file of :mod:`.side_by_side`: Foxglove
+  merges the topics of files opened together, so it cannot tell two runs apart itself).
 """
 
 from __future__ import annotations
 
 import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
-SHIPPED = Path(__file__).with_name("foxglove_layout.json")
+from .runfile import RunFile
 
-# (panel id, title, [(message path, label)]) in the paper's order.
-PLOTS: tuple[tuple[str, str, tuple[tuple[str, str], ...]], ...] = (
+SHIPPED = Path(__file__).with_name("foxglove_layout.json")
+TITLE_KEY = "foxglovePanelTitle"  # the key the app reads a panel's title from
+
+# (panel id, title, [(topic, field, label)]) in the paper's order.
+Series = tuple[str, str, str]
+PLOTS: tuple[tuple[str, str, tuple[Series, ...]], ...] = (
     (
         "Plot!fig1",
         "Fig. 1 — noise n(t) added to θ and z",
         (
-            ("/robot/measurement.noise_x", "n_x"),
-            ("/robot/measurement.noise_y", "n_y"),
-            ("/robot/measurement.noise_theta", "n_θ"),
+            ("/robot/measurement", "noise_x", "n_x"),
+            ("/robot/measurement", "noise_y", "n_y"),
+            ("/robot/measurement", "noise_theta", "n_θ"),
         ),
     ),
     (
         "Plot!fig2",
         "Figs. 2 and 5 — v̄ and ω̄",
-        (("/observer/error.v_bar", "v̄ [m/s]"), ("/observer/error.omega_bar", "ω̄ [rad/s]")),
+        (("/observer/error", "v_bar", "v̄ [m/s]"), ("/observer/error", "omega_bar", "ω̄ [rad/s]")),
     ),
     (
         "Plot!fig3",
         "Fig. 3 — position errors z̃ (closed loop)",
-        (("/regulation/error.x_err", "x̃ [m]"), ("/regulation/error.y_err", "ỹ [m]")),
+        (("/regulation/error", "x_err", "x̃ [m]"), ("/regulation/error", "y_err", "ỹ [m]")),
     ),
     (
         "Plot!fig4",
         "Fig. 4 — angular error θ̃ (closed loop)",
-        (("/regulation/error.theta_err", "θ̃ [rad]"),),
+        (("/regulation/error", "theta_err", "θ̃ [rad]"),),
     ),
     (
         "Plot!fig6",
         "Fig. 6 — θ̄ and r̄_v",
-        (("/observer/error.theta_bar", "θ̄ [rad]"), ("/observer/error.r_v_bar", "r̄_v")),
+        (("/observer/error", "theta_bar", "θ̄ [rad]"), ("/observer/error", "r_v_bar", "r̄_v")),
     ),
     (
         "Plot!fig7",
         "Fig. 7 — torques τ",
-        (("/control.tau1", "τ1 [N·m]"), ("/control.tau2", "τ2 [N·m]")),
+        (("/control", "tau1", "τ1 [N·m]"), ("/control", "tau2", "τ2 [N·m]")),
     ),
 )
 
 THREE_D = "3D!robot"
 LOG = "RosOut!log"
-SCENE_TOPICS = ("/scene", "/path/true", "/path/estimated")
+PATH_TOPICS = ("/path/true", "/path/estimated")
+PATH_STYLE = {  # (line width [m], colour) of each path: the report's blue and vermillion
+    "/path/true": (0.03, "#0072b2ff"),
+    "/path/estimated": (0.02, "#d55e00cc"),
+}
+MARGIN = 1.25  # the view's height over the path's extent
+MIN_VIEW_M = 1.0  # the smallest view height [m]: a robot body is 0.36 m long
+PANEL_ASPECT = 0.9  # the 3D panel's width over its height in this layout, about
 
 
-def _plot(title: str, paths: tuple[tuple[str, str], ...]) -> dict:
+@dataclass(frozen=True)
+class View:
+    """What the 3D view frames: the centre of the plane's region and its height [m]."""
+
+    x: float
+    y: float
+    height: float
+
+    @staticmethod
+    def of_extent(x_lo: float, x_hi: float, y_lo: float, y_hi: float) -> View:
+        height = max(y_hi - y_lo, (x_hi - x_lo) / PANEL_ASPECT, MIN_VIEW_M) * MARGIN
+        return View(0.5 * (x_lo + x_hi), 0.5 * (y_lo + y_hi), height)
+
+
+# The paper's closed-loop region: from z(0) = (0.1, 0.2) to the target z_d = (4, 3).
+GENERIC_VIEW = View.of_extent(0.1, 4.0, 0.2, 3.0)
+
+
+def run_view(runs: Sequence[RunFile]) -> View:
+    """The region every run's true and measured path (and target) lies in."""
+    xs, ys = [], []
+    for run in runs:
+        for topic in ("/robot/state", "/robot/measurement"):
+            if run.has(topic, "x") and run.counts.get(topic):
+                signals = run.signals(topic)
+                xs += [float(signals["x"].min()), float(signals["x"].max())]
+                ys += [float(signals["y"].min()), float(signals["y"].max())]
+        target = run.spec.get("controller", {}).get("target")
+        if target:
+            xs.append(float(target["x"]))
+            ys.append(float(target["y"]))
+    if not xs:
+        return GENERIC_VIEW
+    return View.of_extent(min(xs), max(xs), min(ys), max(ys))
+
+
+def _plot(title: str, paths: list[tuple[str, str]]) -> dict:
     return {
-        "title": title,
+        TITLE_KEY: title,
         "paths": [
             {"value": value, "label": label, "enabled": True, "timestampMethod": "receiveTime"}
             for value, label in paths
@@ -73,49 +131,48 @@ def _plot(title: str, paths: tuple[tuple[str, str], ...]) -> dict:
     }
 
 
-def _three_d() -> dict:
+def _three_d(view: View, path_topics: Sequence[str], scene_topics: Sequence[str]) -> dict:
+    """A top-down orthographic view: the camera's height of view is ``distance``, and a
+    ``thetaOffset`` of 0 keeps world x to the right and y up."""
+    topics: dict[str, dict] = {topic: {"visible": True} for topic in scene_topics}
+    for topic in path_topics:
+        width, colour = PATH_STYLE[topic[topic.index("/path/") :]]
+        topics[topic] = {
+            "visible": True,
+            "type": "line",
+            "lineWidth": width,
+            "gradient": [colour, colour],
+        }
+    grid = 10 ** math.ceil(math.log10(view.height * 2))  # a round size covering the view
     return {
+        TITLE_KEY: "The robot (blue) and its estimate (orange) in the plane",
         "followTf": "world",
         "followMode": "follow-none",
         "scene": {"transforms": {"showLabel": True, "axisScale": 0.5}},
         "cameraState": {
             "perspective": False,
-            "distance": 12,
+            "distance": round(view.height, 3),
             "phi": 0,
-            "thetaOffset": 90,
-            "target": [2, 1.5, 0],
-            "targetOffset": [0, 0, 0],
+            "thetaOffset": 0,
+            "target": [0, 0, 0],
+            "targetOffset": [round(view.x, 3), round(view.y, 3), 0],
             "targetOrientation": [0, 0, 0, 1],
             "fovy": 45,
             "near": 0.01,
             "far": 5000,
         },
-        "topics": {
-            "/scene": {"visible": True},
-            "/path/true": {
-                "visible": True,
-                "type": "line",
-                "lineWidth": 0.03,
-                "gradient": ["#0072b2ff", "#0072b2ff"],
-            },
-            "/path/estimated": {
-                "visible": True,
-                "type": "line",
-                "lineWidth": 0.02,
-                "gradient": ["#d55e00cc", "#d55e00cc"],
-            },
-        },
+        "topics": topics,
         "layers": {
             "grid": {
                 "visible": True,
                 "layerId": "foxglove.Grid",
                 "instanceId": "grid",
                 "frameId": "world",
-                "size": 10,
+                "size": grid,
                 "divisions": 20,
                 "lineWidth": 1,
                 "color": "#248eff40",
-                "position": [0, 0, 0],
+                "position": [round(view.x, 3), round(view.y, 3), 0],
                 "rotation": [0, 0, 0],
             }
         },
@@ -134,13 +191,56 @@ def _stack(ids: list[str]):
     }
 
 
-def build_layout() -> dict:
-    config = {
-        THREE_D: _three_d(),
-        LOG: {"searchTerms": [], "minLogLevel": 1, "topicToRender": "/log"},
+def topic_prefix(label: str) -> str:
+    """``label`` as a topic prefix: letters, digits, ``_`` and ``-``, others as ``_``."""
+    return "/" + "".join(c if c.isalnum() or c in "_-" else "_" for c in label)
+
+
+def build_layout(runs: Sequence[RunFile] = (), labels: Sequence[str] = ()) -> dict:
+    """The layout for ``runs`` (see the module's docstring); ``labels`` name the runs of a
+    comparison, whose topics are read under ``topic_prefix(label)``."""
+    if len(runs) > 1 and len(labels) != len(runs):
+        raise ValueError("a comparison needs a label for every run")
+    if len(runs) > 1:
+        members = [(topic_prefix(lb), lb, run) for lb, run in zip(labels, runs, strict=True)]
+    else:
+        members = [("", "", runs[0] if runs else None)]
+    config: dict[str, dict] = {}
+    plots = []
+    for panel, title, series in PLOTS:
+        paths = [
+            (f"{prefix}{topic}.{field}", f"{symbol} ({name})" if name else symbol)
+            for topic, field, symbol in series
+            for prefix, name, run in members
+            if run is None or run.has(topic, field)
+        ]
+        if paths:
+            config[panel] = _plot(title, paths)
+            plots.append(panel)
+    if len(runs) > 1:
+        path_topics = [f"{prefix}{topic}" for prefix, _, _ in members for topic in PATH_TOPICS]
+        scene_topics: list[str] = []  # the frames of two runs would clash in one tree
+    else:
+        path_topics, scene_topics = list(PATH_TOPICS), ["/scene"]
+    view = run_view(runs) if runs else GENERIC_VIEW
+    config[THREE_D] = _three_d(view, path_topics, scene_topics)
+    config[LOG] = {
+        TITLE_KEY: "Log",
+        "searchTerms": [],
+        "minLogLevel": 1,
+        "topicToRender": f"{members[0][0]}/log",
     }
-    config.update({panel: _plot(title, paths) for panel, title, paths in PLOTS})
-    plots = [panel for panel, _, _ in PLOTS]
+    half = (len(plots) + 1) // 2
+    charts = (
+        _stack(plots)
+        if len(plots) < 3
+        else {
+            "first": _stack(plots[:half]),
+            "second": _stack(plots[half:]),
+            "direction": "row",
+            "splitPercentage": 50,
+        }
+    )
     return {
         "configById": config,
         "globalVariables": {},
@@ -153,20 +253,15 @@ def build_layout() -> dict:
                 "direction": "column",
                 "splitPercentage": 75,
             },
-            "second": {
-                "first": _stack(plots[:3]),
-                "second": _stack(plots[3:]),
-                "direction": "row",
-                "splitPercentage": 50,
-            },
+            "second": charts,
             "direction": "row",
             "splitPercentage": 40,
         },
     }
 
 
-def layout_json() -> str:
-    return json.dumps(build_layout(), indent=2, ensure_ascii=False) + "\n"
+def layout_json(runs: Sequence[RunFile] = (), labels: Sequence[str] = ()) -> str:
+    return json.dumps(build_layout(runs, labels), indent=2, ensure_ascii=False) + "\n"
 
 
 def message_paths(layout: dict) -> list[str]:

@@ -50,3 +50,10 @@ def clean_open_loop_mcap(tmp_path_factory) -> Path:
 @pytest.fixture(scope="session")
 def closed_loop_mcap(tmp_path_factory) -> Path:
     return _run(tmp_path_factory, "paper_closed_loop.yaml", "closed", ["duration=8"])
+
+
+@pytest.fixture(scope="session")
+def fd_open_loop_mcap(tmp_path_factory) -> Path:
+    """Section IV-A with the finite-difference baseline (no θ̂, r_v: fewer fields)."""
+    overrides = ["duration=4", "observer.kind=finite-difference", "observer.cutoff_hz=20"]
+    return _run(tmp_path_factory, "paper_open_loop.yaml", "fd", [*overrides, "checks=[]"])

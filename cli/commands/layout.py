@@ -1,4 +1,4 @@
-"""``diffobs layout``: the Foxglove layout for diffobs runs."""
+"""``diffobs layout``: a Foxglove layout, generic or for some runs."""
 
 from __future__ import annotations
 
@@ -8,22 +8,52 @@ import click
 
 
 @click.command()
+@click.argument("runs", nargs=-1, type=click.Path(dir_okay=False, path_type=Path))
 @click.option(
     "-o",
     "--output",
     type=click.Path(dir_okay=False, path_type=Path),
-    help="Write the layout here (default: print it).",
+    help="Write the layout to FILE (default: print it; a comparison needs it).",
 )
-def layout(output: Path | None) -> None:
-    """The Foxglove layout: a 3D view of the robot and its estimate, the paper's plots, the log.
+def layout(runs: tuple[Path, ...], output: Path | None) -> None:
+    """A Foxglove layout: a 3D view of the robot and its estimate from above, the paper's
+    plots (Figs. 1–7, titled), the log.
 
-    In Foxglove (or Lichtblick): open RUN.mcap, then Layouts → Import from file… and pick
-    the file this writes. Simulation time starts at 0, so set the time format to seconds
-    (Settings → Time format → Seconds), or Foxglove shows dates in 1970.
+    Without RUN: the generic layout, every figure. With one RUN: only the figures whose
+    signals it has, the view framed on its path. With several: each signal of every run in
+    one panel, labelled by run; Foxglove merges the topics of files opened together, so this
+    also writes FILE's .mcap, the runs side by side under /<run>/..., to open with it.
+
+    In Foxglove: open the run (Open local file), then import the layout from the Layouts
+    sidebar (Import layout). In Lichtblick use that same Layouts sidebar button: the app
+    menu's "Import layout from file…" does nothing there. Simulation time starts at 0: set
+    the time format to seconds in the app's settings, or the times show as dates in 1970.
+
+    \b
+    Examples:
+      diffobs layout -o runs/diffobs-layout.json
+      diffobs layout runs/paper-open-loop.mcap -o runs/open-loop-layout.json
     """
+    from diffobs.reports import open_run
+    from diffobs.reports.html import run_label
     from diffobs.reports.layout import layout_json
 
-    text = layout_json()
+    opened = [open_run(path) for path in runs]
+    labels = [run_label(run, opened) for run in opened] if len(opened) > 1 else []
+    if len(opened) > 1:
+        if output is None:
+            raise click.UsageError(
+                "a comparison of several runs writes a layout and the runs side by side: "
+                "give -o FILE.json (the runs go to FILE.mcap)"
+            )
+        from diffobs.reports.side_by_side import write_side_by_side
+
+        if len(set(labels)) != len(labels):
+            raise click.UsageError(f"the runs' names clash ({', '.join(labels)}): rename a file")
+        data = output.with_suffix(".mcap")
+        write_side_by_side(opened, labels, data)
+        click.echo(f"runs side by side: {data}")
+    text = layout_json(opened, labels)
     if output is None:
         click.echo(text, nl=False)
         return

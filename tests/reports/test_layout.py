@@ -1,5 +1,6 @@
-"""The shipped Foxglove layout: the classic exported format, and every topic and message path
-it names exists in the files of both paper scenarios."""
+"""The Foxglove layouts: the classic exported format; panels titled as the app reads titles;
+a run's layout names only what the run has and frames its path; a comparison reads every run
+from its side-by-side file."""
 
 from __future__ import annotations
 
@@ -9,51 +10,129 @@ import pytest
 from click.testing import CliRunner
 from diffobs.cli.main import main
 from diffobs.reports import open_run
-from diffobs.reports.layout import SHIPPED, build_layout, message_paths, topics
+from diffobs.reports.layout import (
+    LOG,
+    SHIPPED,
+    THREE_D,
+    TITLE_KEY,
+    build_layout,
+    message_paths,
+    topics,
+)
+from mcap.reader import make_reader
+
+
+def _leaves(node):
+    return [node] if isinstance(node, str) else _leaves(node["first"]) + _leaves(node["second"])
+
+
+def _present(path) -> dict[str, list[str]]:
+    """topic → the fields its schema declares, of an MCAP file."""
+    with open(path, "rb") as stream:
+        summary = make_reader(stream).get_summary()
+    return {
+        channel.topic: list(json.loads(summary.schemas[channel.schema_id].data)["properties"])
+        for channel in summary.channels.values()
+    }
 
 
 def test_shipped_layout_is_the_built_one():
     assert json.loads(SHIPPED.read_text(encoding="utf-8")) == build_layout()
 
 
-def test_layout_has_the_classic_shape():
+def test_layout_has_the_classic_shape_and_titled_panels():
     layout = build_layout()
     assert set(layout) >= {"configById", "layout"}
     panels = set(layout["configById"])
-    assert "3D!robot" in panels and "RosOut!log" in panels
+    assert THREE_D in panels and LOG in panels
     assert sum(p.startswith("Plot!") for p in panels) == 6
-    assert layout["configById"]["3D!robot"]["followTf"] == "world"
+    assert sorted(_leaves(layout["layout"])) == sorted(panels)
+    for panel, config in layout["configById"].items():
+        assert config[TITLE_KEY], panel
+        assert "title" not in config, panel  # no code of the app reads it
+    titles = [c[TITLE_KEY] for p, c in layout["configById"].items() if p.startswith("Plot!")]
+    assert titles[0].startswith("Fig. 1 ") and titles[-1].startswith("Fig. 7 ")
 
-    def leaves(node):
-        return [node] if isinstance(node, str) else leaves(node["first"]) + leaves(node["second"])
 
-    assert sorted(leaves(layout["layout"])) == sorted(panels)
+def test_the_view_is_from_above_x_right_y_up_on_the_paper_region():
+    camera = build_layout()["configById"][THREE_D]["cameraState"]
+    assert camera["perspective"] is False and camera["phi"] == 0 and camera["thetaOffset"] == 0
+    x, y, _ = camera["targetOffset"]
+    assert 0.1 < x < 4 and 0.2 < y < 3  # between z(0) and the target z_d = (4, 3)
+    assert camera["distance"] >= 3.0  # the orthographic view's height covers 0.2 … 3
 
 
-def test_cli_writes_the_layout(tmp_path):
+def test_cli_writes_the_generic_layout(tmp_path):
     out = tmp_path / "layout.json"
     result = CliRunner().invoke(main, ["layout", "-o", str(out)])
     assert result.exit_code == 0, result.output
     assert json.loads(out.read_text(encoding="utf-8")) == build_layout()
 
 
-def test_every_named_topic_and_path_exists_in_the_paper_runs(open_loop_mcap, closed_loop_mcap):
-    layout = build_layout()
-    runs = [open_run(open_loop_mcap), open_run(closed_loop_mcap)]
-    present = set().union(*(run.counts for run in runs))
-    missing = [t for t in topics(layout) if t not in present]
-    assert not missing, missing
-    for path in message_paths(layout):
-        topic, field = path.split(".", 1)
-        carriers = [run for run in runs if topic in run.counts]
-        assert carriers, path
-        for run in carriers:
-            assert field in run.signals(topic), f"{path} not in {run.path.name}"
-    # the closed-loop plots are fed by the closed-loop run only
-    assert "/regulation/error" in runs[1].counts and "/regulation/error" not in runs[0].counts
+@pytest.mark.parametrize("name", ["open_loop_mcap", "closed_loop_mcap", "fd_open_loop_mcap"])
+def test_a_runs_layout_names_only_what_the_run_has(request, tmp_path, name):
+    path = request.getfixturevalue(name)
+    out = tmp_path / "layout.json"
+    result = CliRunner().invoke(main, ["layout", str(path), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    layout = json.loads(out.read_text(encoding="utf-8"))
+    present = _present(path)
+    for topic in topics(layout):
+        assert topic in present, topic
+    for value in message_paths(layout):
+        topic, field = value.split(".", 1)
+        assert field in present[topic], value
+    plots = [p for p in layout["configById"] if p.startswith("Plot!")]
+    closed = "/regulation/error" in present
+    assert ("Plot!fig3" in plots) is closed and ("Plot!fig4" in plots) is closed
+    assert ("Plot!fig6" in plots) is ("theta_bar" in present["/observer/error"])
 
 
-@pytest.mark.parametrize("topic", ["/scene", "/path/true", "/path/estimated", "/log", "/tf"])
-def test_the_3d_topics_are_in_both_runs(open_loop_mcap, closed_loop_mcap, topic):
-    for path in (open_loop_mcap, closed_loop_mcap):
-        assert open_run(path).counts.get(topic, 0) > 0
+def test_a_runs_view_frames_its_path(closed_loop_mcap):
+    run = open_run(closed_loop_mcap)
+    camera = build_layout([run])["configById"][THREE_D]["cameraState"]
+    state = run.signals("/robot/state")
+    x, y, _ = camera["targetOffset"]
+    half = camera["distance"] / 2
+    assert y - half <= state["y"].min() and state["y"].max() <= y + half
+    assert x - half <= state["x"].min() and state["x"].max() <= x + half
+
+
+def test_a_comparison_plots_every_run_from_the_side_by_side_file(
+    tmp_path, open_loop_mcap, closed_loop_mcap
+):
+    out = tmp_path / "compare.json"
+    result = CliRunner().invoke(
+        main, ["layout", str(open_loop_mcap), str(closed_loop_mcap), "-o", str(out)]
+    )
+    assert result.exit_code == 0, result.output
+    layout = json.loads(out.read_text(encoding="utf-8"))
+    present = _present(tmp_path / "compare.mcap")
+    assert "/tf" not in present and not any(t.endswith("/tf") for t in present)
+    for value in message_paths(layout):
+        topic, field = value.split(".", 1)
+        assert field in present[topic], value
+    fig2 = layout["configById"]["Plot!fig2"]["paths"]
+    assert [p["label"] for p in fig2] == [
+        "v̄ [m/s] (paper-open-loop)", "v̄ [m/s] (paper-closed-loop)",
+        "ω̄ [rad/s] (paper-open-loop)", "ω̄ [rad/s] (paper-closed-loop)",
+    ]  # fmt: skip
+    fig3 = layout["configById"]["Plot!fig3"]["paths"]
+    assert [p["value"] for p in fig3] == [
+        "/paper-closed-loop/regulation/error.x_err",
+        "/paper-closed-loop/regulation/error.y_err",
+    ]
+    with open(tmp_path / "compare.mcap", "rb") as stream:
+        counts = {}
+        for _, channel, _ in make_reader(stream).iter_messages():
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+    assert (
+        counts["/paper-open-loop/observer/error"]
+        == open_run(open_loop_mcap).counts["/observer/error"]
+    )
+    assert counts["/paper-closed-loop/control"] == open_run(closed_loop_mcap).counts["/control"]
+
+
+def test_a_comparison_needs_a_file(open_loop_mcap, closed_loop_mcap):
+    result = CliRunner().invoke(main, ["layout", str(open_loop_mcap), str(closed_loop_mcap)])
+    assert result.exit_code == 2 and "give -o FILE.json" in result.output, result.output

@@ -64,7 +64,7 @@ def test_a_whole_file_gives_mcaps_messages(written):
     assert into.complete and ours == theirs
     assert into.ordered == ordered
     assert into.last_time == max(t for _, _, t, _, _ in ordered) == 3_000_000_000
-    assert sum(map(len, ours.values())) > 20_000
+    assert sum(map(len, ours.values())) > 6 * 3001  # the contract channels alone: 6 × 3001
 
 
 def test_a_file_cut_inside_a_chunk_gives_every_earlier_chunk(written, tmp_path):
