@@ -2,8 +2,8 @@
 
 A 3D panel on ``world`` seen from above, x to the right and y up as the paper draws the
 plane (the robot, its estimate, their paths, the target), Plot panels for the paper's
-Figs. 1–7 from the message paths of docs/mcap.md, titled as the app reads titles
-(``foxglovePanelTitle``), and a Log panel on ``/log``.
+Figs. 1–7 from the message paths of docs/mcap.md, titled as the apps read titles
+(:data:`TITLE_KEYS`), and a Log panel on ``/log``.
 
 - :func:`build_layout` with no run: the generic layout, every figure, the view on the
   paper's closed-loop region. The shipped copy is ``foxglove_layout.json`` beside this file.
@@ -24,7 +24,14 @@ from pathlib import Path
 from .runfile import RunFile
 
 SHIPPED = Path(__file__).with_name("foxglove_layout.json")
-TITLE_KEY = "foxglovePanelTitle"  # the key the app reads a panel's title from
+# The config key a panel's title is read from: Foxglove's, and Lichtblick's after its rename
+# (Lichtblick: packages/suite-base/src/util/layout.ts, PANEL_TITLE_CONFIG_KEY). Both are set.
+TITLE_KEYS = ("foxglovePanelTitle", "lichtblickPanelTitle")
+
+
+def _titled(title: str) -> dict[str, str]:
+    return dict.fromkeys(TITLE_KEYS, title)
+
 
 # (panel id, title, [(topic, field, label)]) in the paper's order.
 Series = tuple[str, str, str]
@@ -115,7 +122,7 @@ def run_view(runs: Sequence[RunFile]) -> View:
 
 def _plot(title: str, paths: list[tuple[str, str]]) -> dict:
     return {
-        TITLE_KEY: title,
+        **_titled(title),
         "paths": [
             {"value": value, "label": label, "enabled": True, "timestampMethod": "receiveTime"}
             for value, label in paths
@@ -145,7 +152,7 @@ def _three_d(view: View, path_topics: Sequence[str], scene_topics: Sequence[str]
         }
     grid = 10 ** math.ceil(math.log10(view.height * 2))  # a round size covering the view
     return {
-        TITLE_KEY: "The robot (blue) and its estimate (orange) in the plane",
+        **_titled("The robot (blue) and its estimate (orange) in the plane"),
         "followTf": "world",
         "followMode": "follow-none",
         "scene": {"transforms": {"showLabel": True, "axisScale": 0.5}},
@@ -225,7 +232,7 @@ def build_layout(runs: Sequence[RunFile] = (), labels: Sequence[str] = ()) -> di
     view = run_view(runs) if runs else GENERIC_VIEW
     config[THREE_D] = _three_d(view, path_topics, scene_topics)
     config[LOG] = {
-        TITLE_KEY: "Log",
+        **_titled("Log"),
         "searchTerms": [],
         "minLogLevel": 1,
         "topicToRender": f"{members[0][0]}/log",

@@ -14,7 +14,7 @@ from diffobs.reports.layout import (
     LOG,
     SHIPPED,
     THREE_D,
-    TITLE_KEY,
+    TITLE_KEYS,
     build_layout,
     message_paths,
     topics,
@@ -48,10 +48,102 @@ def test_layout_has_the_classic_shape_and_titled_panels():
     assert sum(p.startswith("Plot!") for p in panels) == 6
     assert sorted(_leaves(layout["layout"])) == sorted(panels)
     for panel, config in layout["configById"].items():
-        assert config[TITLE_KEY], panel
-        assert "title" not in config, panel  # no code of the app reads it
-    titles = [c[TITLE_KEY] for p, c in layout["configById"].items() if p.startswith("Plot!")]
+        assert all(config[key] for key in TITLE_KEYS), panel
+        assert "title" not in config, panel  # no code of the apps reads it
+    titles = [c[TITLE_KEYS[0]] for p, c in layout["configById"].items() if p.startswith("Plot!")]
     assert titles[0].startswith("Fig. 1 ") and titles[-1].startswith("Fig. 7 ")
+
+
+# The config keys each panel type reads, from the visualizer's source (Lichtblick, the
+# open-source continuation of Foxglove Studio); a key outside them would be silently lost.
+TITLES = {"foxglovePanelTitle", "lichtblickPanelTitle"}  # util/layout.ts PANEL_TITLE_CONFIG_KEY
+READS = {
+    # panels/Plot/utils/config.ts (PlotConfig), panels/Plot/Plot.tsx, Plot/PlotCoordinator.ts
+    "Plot": {
+        "paths",
+        "minXValue",
+        "maxXValue",
+        "minYValue",
+        "maxYValue",
+        "showLegend",
+        "legendDisplay",
+        "showPlotValuesInLegend",
+        "showXAxisLabels",
+        "showYAxisLabels",
+        "isSynced",
+        "xAxisVal",
+        "xAxisPath",
+        "followingViewWidth",
+        "sidebarDimension",
+    },
+    # panels/ThreeDeeRender/IRenderer.ts (RendererConfig)
+    "3D": {
+        "cameraState",
+        "followTf",
+        "followMode",
+        "scene",
+        "publish",
+        "transforms",
+        "topics",
+        "layers",
+        "imageMode",
+    },
+    # panels/Log/types.ts (Config)
+    "RosOut": {"searchTerms", "minLogLevel", "topicToRender", "nameFilter"},
+}
+# panels/Plot/utils/config.ts (PlotPath: BasePlotPath and its additions)
+PLOT_PATH = {"value", "enabled", "color", "label", "timestampMethod", "showLine", "lineSize"}
+# panels/ThreeDeeRender/camera.ts (CameraState)
+CAMERA = {
+    "distance",
+    "perspective",
+    "phi",
+    "target",
+    "targetOffset",
+    "targetOrientation",
+    "thetaOffset",
+    "fovy",
+    "near",
+    "far",
+}
+# ThreeDeeRender/renderables/SceneSettings.ts and IRenderer.ts (scene, scene.transforms)
+SCENE = {"enableStats", "backgroundColor", "labelScaleFactor", "ignoreColladaUpAxis",
+         "meshUpAxis", "transforms", "syncCamera", "topicsVisible"}  # fmt: skip
+SCENE_TRANSFORMS = {"editable", "showLabel", "labelSize", "axisScale", "lineWidth", "lineColor",
+                    "enablePreloading"}  # fmt: skip
+# renderables/PoseArrays.ts (PosesInFrame topics) and SceneEntities.ts (SceneUpdate topics)
+POSES_TOPIC = {"visible", "frameLocked", "type", "axisScale", "arrowScale", "lineWidth", "gradient"}
+SCENE_TOPIC = {"visible", "frameLocked", "showOutlines", "color", "selectedIdVariable"}
+# renderables/Grids.ts (a foxglove.Grid layer)
+GRID = {"visible", "frameLocked", "label", "instanceId", "layerId", "order", "frameId", "size",
+        "divisions", "lineWidth", "color", "position", "rotation"}  # fmt: skip
+
+
+def _check_panel_keys(layout: dict) -> None:
+    for panel, config in layout["configById"].items():
+        kind = panel.split("!", 1)[0]
+        assert set(config) <= READS[kind] | TITLES, (panel, set(config) - READS[kind] - TITLES)
+        assert TITLES <= set(config), panel
+        if kind == "Plot":
+            for path in config["paths"]:
+                assert set(path) <= PLOT_PATH, (panel, path)
+        if kind == "3D":
+            assert set(config["cameraState"]) <= CAMERA
+            assert set(config["scene"]) <= SCENE
+            assert set(config["scene"]["transforms"]) <= SCENE_TRANSFORMS
+            for topic, settings in config["topics"].items():
+                allowed = SCENE_TOPIC if topic.endswith("/scene") else POSES_TOPIC
+                assert set(settings) <= allowed, (topic, settings)
+            for layer in config["layers"].values():
+                assert layer["layerId"] == "foxglove.Grid" and set(layer) <= GRID
+
+
+def test_every_panel_uses_only_the_keys_its_panel_reads(open_loop_mcap, closed_loop_mcap):
+    _check_panel_keys(build_layout())
+    for path in (open_loop_mcap, closed_loop_mcap):
+        _check_panel_keys(build_layout([open_run(path)]))
+    runs = [open_run(open_loop_mcap), open_run(closed_loop_mcap)]
+    _check_panel_keys(build_layout(runs, ["a", "b"]))
 
 
 def test_the_view_is_from_above_x_right_y_up_on_the_paper_region():
