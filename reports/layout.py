@@ -228,7 +228,9 @@ def build_layout(runs: Sequence[RunFile] = (), labels: Sequence[str] = ()) -> di
         path_topics = [f"{prefix}{topic}" for prefix, _, _ in members for topic in PATH_TOPICS]
         scene_topics: list[str] = []  # the frames of two runs would clash in one tree
     else:
-        path_topics, scene_topics = list(PATH_TOPICS), ["/scene"]
+        run = members[0][2]
+        path_topics = [t for t in PATH_TOPICS if run is None or run.has(t)]
+        scene_topics = [t for t in ("/scene",) if run is None or run.has(t)]
     view = run_view(runs) if runs else GENERIC_VIEW
     config[THREE_D] = _three_d(view, path_topics, scene_topics)
     config[LOG] = {
@@ -237,6 +239,9 @@ def build_layout(runs: Sequence[RunFile] = (), labels: Sequence[str] = ()) -> di
         "minLogLevel": 1,
         "topicToRender": f"{members[0][0]}/log",
     }
+    view_and_log = {"first": THREE_D, "second": LOG, "direction": "column", "splitPercentage": 75}
+    if not plots:  # a file with none of the figures' signals (a Monte Carlo's statistics)
+        return _document(config, view_and_log)
     half = (len(plots) + 1) // 2
     charts = (
         _stack(plots)
@@ -248,22 +253,18 @@ def build_layout(runs: Sequence[RunFile] = (), labels: Sequence[str] = ()) -> di
             "splitPercentage": 50,
         }
     )
+    layout = {"first": view_and_log, "second": charts, "direction": "row", "splitPercentage": 40}
+    return _document(config, layout)
+
+
+def _document(config: dict, layout) -> dict:
+    """A layout file: the panels' configs and their arrangement."""
     return {
         "configById": config,
         "globalVariables": {},
         "userNodes": {},
         "playbackConfig": {"speed": 1},
-        "layout": {
-            "first": {
-                "first": THREE_D,
-                "second": LOG,
-                "direction": "column",
-                "splitPercentage": 75,
-            },
-            "second": charts,
-            "direction": "row",
-            "splitPercentage": 40,
-        },
+        "layout": layout,
     }
 
 
