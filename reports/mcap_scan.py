@@ -22,6 +22,7 @@ import zlib
 from collections.abc import Callable
 from pathlib import Path
 
+import lz4.frame
 import zstandard
 from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
@@ -128,10 +129,20 @@ def _read_chunk(data: bytes, body: int, end: int, on_record, into: Scan) -> None
             )
         except zstandard.ZstdError as exc:
             raise Corrupt(f"a chunk does not decompress ({exc})") from None
+    elif compression == "lz4":
+        try:
+            records = lz4.frame.LZ4FrameDecompressor().decompress(
+                compressed, max_length=uncompressed_size
+            )
+        except RuntimeError as exc:
+            raise Corrupt(f"a chunk does not decompress ({exc})") from None
     elif compression == "":
         records = compressed
     else:
-        raise Corrupt(f"a chunk is compressed with {compression!r}; diffobs writes zstd")
+        raise Corrupt(
+            f"a chunk is compressed with {compression!r}, which MCAP does not define "
+            "(zstd, lz4 or none)"
+        )
     if len(records) != uncompressed_size:
         raise Corrupt(f"a chunk holds {len(records)} bytes, its header says {uncompressed_size}")
     if crc != 0 and zlib.crc32(records) != crc:

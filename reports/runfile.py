@@ -145,7 +145,7 @@ def open_run(path: str | Path) -> RunFile:
     contents, truncated = read_contents(path)
     metadata = contents.metadata
     library = contents.header.library if contents.header else ""
-    if "diffobs.spec" not in metadata or not library.startswith("diffobs"):
+    if "diffobs.spec" not in metadata:  # whatever wrote the file: mcap's tools keep metadata
         raise InputFileError(
             str(path), "an MCAP file not written by diffobs (no diffobs.spec metadata)"
         )

@@ -2,7 +2,7 @@
 
 Eq. (14): ω̄̇ = −(a1 + fω1)·ω̄ − fω2·[tanh(α2·ω̂) − tanh(α2·ω)]
 Eq. (19): v̄̇ = −a3·φ(θ̂)ᵀφ(θ)·v̄ − fv1·v̄ − fv2·[tanh(α1·v̂) − tanh(α1·v)]
-(the paper prints eq. 14 without the factor fω2 on the tanh difference; DESIGN §1).
+(the line before eq. 14 drops the factor fω2; docs/design.md §Slips).
 The logged errors are differentiated with a five-point stencil (error O(h⁴)); the identity
 is an exact consequence of the observer equations, so the residual is only that of the
 stencil and of RK4.

@@ -1,0 +1,117 @@
+"""A diffobs run rewritten by mcap's own Writer, in each layout the MCAP specification allows,
+reads back as the original: the same spec, summary, channels and signals, the same checks,
+and the same report page but for the file's name."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from diffobs.cli.main import main
+from diffobs.reports import open_run, render_report
+from mcap.reader import make_reader
+from mcap.writer import CompressionType, IndexType, Writer
+
+LAYOUTS = {
+    "lz4": {"compression": CompressionType.LZ4},
+    "uncompressed": {"compression": CompressionType.NONE},
+    "unchunked": {"use_chunking": False},
+    "chunks-of-4-KiB": {"chunk_size": 4096},
+    "no-index-no-summary": {
+        "index_types": IndexType.NONE,
+        "repeat_channels": False,
+        "repeat_schemas": False,
+        "use_statistics": False,
+        "use_summary_offsets": False,
+    },
+    "no-crcs": {"enable_crcs": False},
+    "data-crcs": {"enable_data_crcs": True},
+}
+
+
+def rewrite(original: Path, out: Path, metadata_last: bool = False, **layout) -> Path:
+    """Every schema, channel, message, metadata record and attachment of ``original``,
+    written by mcap's Writer with ``layout`` (metadata and attachments first or last)."""
+    with open(original, "rb") as stream:
+        reader = make_reader(stream)
+        summary = reader.get_summary()
+        metadata = [(m.name, dict(m.metadata)) for m in reader.iter_metadata()]
+        attachments = list(reader.iter_attachments())
+        messages = list(reader.iter_messages(log_time_order=False))
+    with open(out, "wb") as stream:
+        writer = Writer(stream, **layout)
+        writer.start(profile="", library="another tool 1.0")
+        schema_ids = {
+            i: writer.register_schema(s.name, s.encoding, s.data)
+            for i, s in summary.schemas.items()
+        }
+        channel_ids = {
+            i: writer.register_channel(c.topic, c.message_encoding, schema_ids[c.schema_id])
+            for i, c in summary.channels.items()
+        }
+
+        def extras() -> None:
+            for name, record in metadata:
+                writer.add_metadata(name, record)
+            for a in attachments:
+                writer.add_attachment(a.create_time, a.log_time, a.name, a.media_type, a.data)
+
+        if not metadata_last:
+            extras()
+        for _, channel, m in messages:
+            writer.add_message(
+                channel_ids[channel.id], m.log_time, m.data, m.publish_time, m.sequence
+            )
+        if metadata_last:
+            extras()
+        writer.finish()
+    return out
+
+
+def _same_run(a, b) -> None:
+    assert (a.spec, a.summary, a.provenance, a.source_text) == (
+        b.spec,
+        b.summary,
+        b.provenance,
+        b.source_text,
+    )
+    assert a.counts == b.counts and a.fields == b.fields and a.truncated is b.truncated is None
+    for topic in a.counts:
+        if topic.startswith(("/robot", "/observer", "/control", "/regulation")):
+            ours, theirs = a.signals(topic), b.signals(topic)
+            assert list(ours) == list(theirs)
+            for field in ours:
+                np.testing.assert_array_equal(ours[field], theirs[field])
+    assert a.raw == b.raw  # every message, byte for byte
+
+
+@pytest.mark.parametrize("name", sorted(LAYOUTS))
+def test_every_layout_reads_back_as_the_original(tmp_path, closed_loop_mcap, name):
+    copy = rewrite(closed_loop_mcap, tmp_path / f"{name}.mcap", **LAYOUTS[name])
+    _same_run(open_run(closed_loop_mcap), open_run(copy))
+
+
+def test_metadata_and_attachments_after_the_messages(tmp_path, closed_loop_mcap):
+    copy = rewrite(closed_loop_mcap, tmp_path / "late.mcap", metadata_last=True)
+    _same_run(open_run(closed_loop_mcap), open_run(copy))
+
+
+@pytest.mark.parametrize("name", ["lz4", "unchunked", "no-index-no-summary"])
+def test_the_same_checks_and_report_page(tmp_path, closed_loop_mcap, name):
+    copy = rewrite(closed_loop_mcap, tmp_path / "copy.mcap", **LAYOUTS[name])
+    copy = copy.rename(tmp_path / "rewritten-run-b.mcap")
+    original = tmp_path / "original-run-a.mcap"
+    original.write_bytes(closed_loop_mcap.read_bytes())
+    pages = []
+    for path in (original, copy):
+        out = tmp_path / f"{path.stem}.html"
+        render_report([open_run(path)], out)
+        pages.append(out.read_text(encoding="utf-8").replace(path.stem, "RUN"))
+    assert pages[0] == pages[1]
+    tables = []
+    for path in (original, copy):
+        result = CliRunner().invoke(main, ["checks", str(path)])
+        tables.append((result.exit_code, result.output.replace(path.stem, "RUN").split()))
+    assert tables[0] == tables[1]
