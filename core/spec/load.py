@@ -138,7 +138,9 @@ def parse_override(item: str) -> tuple[str, Any]:
             f"--set {item}", None, "expected KEY=VALUE with a dotted key, e.g. noise.std=0"
         )
     try:
-        value = parse_scalar(raw)
+        value = parse_scalar(raw, f"--set {item}")
+    except SpecError:
+        raise
     except Exception:  # noqa: BLE001 - any YAML failure is the same user error
         raise SpecError(
             f"--set {item}", key, f"cannot read {raw!r} as a value (a number, true/false, text)"

@@ -1,8 +1,10 @@
 """Read YAML safely and remember the line of every key, so errors can say ``file:line``.
 
-Two departures from PyYAML's YAML 1.1 defaults, both towards what a user means:
-``1e-4`` is a float (YAML 1.2; PyYAML would read a string), and a key given twice in one
-mapping is an error instead of silently keeping the last.
+Three departures from PyYAML's YAML 1.1 defaults, all towards what a user means:
+``1e-4`` is a float (YAML 1.2; PyYAML would read a string), a key given twice in one
+mapping is an error instead of silently keeping the last, and anchors and aliases
+(``&name``, ``*name``) are refused before anything is built: a spec has no need for them,
+and nested aliases expand exponentially (a few lines can take minutes and gigabytes).
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ _Loader.add_implicit_resolver(
 
 def load_yaml(text: str, filename: str) -> tuple[Any, dict[Path, int]]:
     """Parse one YAML document; return the data and the 1-based line of each key path."""
+    _refuse_aliases(text, filename)
     try:
         node = yaml.compose(text, Loader=_Loader)
     except yaml.YAMLError as exc:
@@ -48,9 +51,27 @@ def load_yaml(text: str, filename: str) -> tuple[Any, dict[Path, int]]:
     return data, lines
 
 
-def parse_scalar(text: str) -> Any:
+def parse_scalar(text: str, where: str = "--set") -> Any:
     """A ``--set`` value read as a YAML scalar or flow collection (``0``, ``true``, ``[1, 2]``)."""
+    _refuse_aliases(text, where)
     return yaml.load(text, Loader=_Loader)
+
+
+def _refuse_aliases(text: str, filename: str) -> None:
+    """SpecError at the first anchor or alias, found by PyYAML's event parser (one pass over
+    the text, nothing built); a YAML syntax error is left for the loader to report."""
+    try:
+        for event in yaml.parse(text, Loader=_Loader):
+            if isinstance(event, yaml.AliasEvent) or getattr(event, "anchor", None):
+                kind = "alias *" if isinstance(event, yaml.AliasEvent) else "anchor &"
+                raise SpecError(
+                    f"{filename}:{event.start_mark.line + 1}",
+                    None,
+                    f"YAML {kind}{event.anchor} is not accepted in a spec: write the value out "
+                    "(or share it with `extends:`)",
+                )
+    except yaml.YAMLError:
+        return
 
 
 def _record(

@@ -4,6 +4,9 @@ what would be accepted, no traceback, and no output left under the final name.""
 from __future__ import annotations
 
 import re
+import resource
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -220,3 +223,44 @@ def test_bad_input_exits_2_with_one_clear_line(tmp_path, case):
 
 def test_there_are_at_least_25_cases():
     assert len(CASES) >= 25
+
+
+DIFFOBS = Path(sys.executable).parent / "diffobs"
+BOMB = "a: &a [x, x, x, x, x, x, x, x, x]\n" + "".join(
+    f"{b}: &{b} [*{a}, *{a}, *{a}, *{a}, *{a}, *{a}, *{a}, *{a}, *{a}]\n"
+    for a, b in zip("abcdefg", "bcdefgh", strict=True)
+)  # eight levels, each nine references to the one above: 9^8 leaves if expanded
+
+
+@pytest.mark.parametrize("command", ["validate", "run"])
+def test_a_yaml_alias_bomb_is_refused_at_once(tmp_path, command):
+    """Refused at its first anchor, in bounded CPU time and memory (the child's own usage),
+    exit 2, one line naming the file and line; nothing is written."""
+    spec = tmp_path / "bomb.yaml"
+    spec.write_text(BOMB, encoding="utf-8")
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    out = ["--out-dir", str(tmp_path / "out")] if command == "run" else []
+    result = subprocess.run(
+        [str(DIFFOBS), command, str(spec), *out], capture_output=True, text=True, timeout=120
+    )
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.strip() == (
+        f"Error: {spec}:1: YAML anchor &a is not accepted in a spec: write the value out "
+        "(or share it with `extends:`)"
+    )
+    assert (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime) < 10.0
+    assert after.ru_maxrss < 1_000_000  # kB: the interpreter and its imports, no expansion
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_alias_in_a_set_value_is_refused(tmp_path):
+    result = subprocess.run(
+        [str(DIFFOBS), "validate", str(EXPERIMENTS / "paper_open_loop.yaml"), "--set",
+         "noise=&n {kind: none}"],
+        capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.startswith("Error: --set noise=&n {kind: none}:1: YAML anchor &n"), (
+        result.stderr
+    )
