@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
-from .runfile import RunFile
+from .runfile import RunFile, read_contents
 
 
 def monte_carlo_plan(run: RunFile) -> str | None:
@@ -59,4 +60,35 @@ def describe_run(run: RunFile) -> str:
                 f"  {name:12} {m['initial']:>11.4g} {m['final']:>11.4g} "
                 f"{m['peak']:>11.4g} {m['rms']:>11.4g}"
             )
+    return "\n".join(lines)
+
+
+def describe_mcap(path: Path) -> str:
+    """What any MCAP file holds, as ``mcap info`` tells it: its library and profile, the
+    message count and time range, each channel (topic, schema, encoding, messages), the
+    metadata records and the attachments."""
+    contents, note = read_contents(Path(path), keep_order=True)
+    times = [log_time for _, _, log_time, _, _ in contents.ordered]
+    header = contents.header
+    lines = [
+        f"library:  {header.library if header else '?'}",
+        f"profile:  {header.profile if header else '?'}",
+        f"messages: {len(times)}",
+    ]
+    if times:
+        start, end = min(times), max(times)
+        lines.append(f"start:    {start / 1e9:.9f}   end: {end / 1e9:.9f}")
+        lines.append(f"duration: {(end - start) / 1e9:.9g} s")
+    lines.append(f"channels ({len(contents.channels)}):")
+    for channel_id, channel in sorted(contents.channels.items()):
+        schema = contents.schemas.get(channel.schema_id)
+        name = f"{schema.name} [{schema.encoding}]" if schema else "no schema"
+        count = len(contents.messages.get(channel_id, []))
+        lines.append(
+            f"  ({channel_id}) {channel.topic}  {count} msgs  {name}  [{channel.message_encoding}]"
+        )
+    lines.append(f"metadata: {', '.join(contents.metadata) or 'none'}")
+    lines.append(f"attachments: {', '.join(a.name for a in contents.attachments) or 'none'}")
+    if note:
+        lines.append(note)
     return "\n".join(lines)

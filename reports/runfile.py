@@ -23,6 +23,16 @@ from mcap.records import Attachment, Channel, Header, Metadata, Schema
 from .mcap_scan import MCAP_MAGIC, Corrupt, Scan, Truncated, scan
 
 
+class NotADiffobsRun(InputFileError):
+    """A valid MCAP file that holds no diffobs run (no ``diffobs.spec`` metadata)."""
+
+    def __init__(self, path: str) -> None:
+        super().__init__(path, "a valid MCAP, but not a diffobs run (no diffobs.spec metadata)")
+
+    def __reduce__(self):
+        return type(self), (self.path,)
+
+
 @dataclass
 class RunFile:
     """One run's MCAP: ``spec``, ``provenance``, ``summary`` (dicts) and per-topic arrays."""
@@ -146,9 +156,7 @@ def open_run(path: str | Path) -> RunFile:
     metadata = contents.metadata
     library = contents.header.library if contents.header else ""
     if "diffobs.spec" not in metadata:  # whatever wrote the file: mcap's tools keep metadata
-        raise InputFileError(
-            str(path), "an MCAP file not written by diffobs (no diffobs.spec metadata)"
-        )
+        raise NotADiffobsRun(str(path))
     counts, fields, raw = {}, {}, {}
     for channel_id, channel in contents.channels.items():
         raw[channel.topic] = contents.messages.get(channel_id, [])

@@ -177,11 +177,11 @@ CASES = {
     # MCAP inputs of info and report
     "info-not-mcap": (_bytes(b"hello", "x.mcap"), ["info"], ["x.mcap", "not an MCAP"]),
     "info-empty": (_bytes(b"", "x.mcap"), ["info"], ["x.mcap", "empty file"]),
-    "info-foreign": (_foreign_mcap, ["info"], ["foreign.mcap", "not written by diffobs"]),
+    "info-foreign": (_foreign_mcap, ["info"], ["foreign.mcap", "not a diffobs run"]),
     "info-bad-crc": (_corrupt_chunk, ["info"], ["bad.mcap", "CRC does not match"]),
     "report-not-mcap": (_bytes(b"hello", "x.mcap"), ["report"], ["x.mcap", "not an MCAP"]),
     "report-empty": (_bytes(b"", "x.mcap"), ["report"], ["x.mcap", "empty file"]),
-    "report-foreign": (_foreign_mcap, ["report"], ["foreign.mcap", "not written by diffobs"]),
+    "report-foreign": (_foreign_mcap, ["report"], ["foreign.mcap", "not a diffobs run"]),
     "report-bad-crc": (_corrupt_chunk, ["report"], ["bad.mcap", "CRC does not match"]),
 }
 

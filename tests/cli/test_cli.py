@@ -245,8 +245,14 @@ def test_reader_on_a_foreign_mcap_exits_2(tmp_path: Path, command: str) -> None:
         )
         writer.add_message(channel_id, log_time=0, data=b'{"a": 1}', publish_time=0)
         writer.finish()
-    assert_bad_input(invoke(command, path), str(path), "not written by diffobs")
+    result = invoke(command, path)
+    assert_bad_input(result, str(path), "not a diffobs run")
     assert not list(tmp_path.glob("*.html*"))
+    if command == "info":  # what the file holds, as mcap info tells it, before the refusal
+        assert "library:  someone-else" in result.stdout, result.stdout
+        assert "messages: 1" in result.stdout and "(1) /x  1 msgs  s [jsonschema]  [json]" in (
+            result.stdout
+        ), result.stdout
 
 
 def test_report_writes_html_beside_the_run(open_loop_run) -> None:
