@@ -40,3 +40,17 @@ class InputFileError(DiffobsError, OSError):
 
     def __reduce__(self):  # OSError's own pickling would call __init__ with the message alone
         return type(self), (self.path, self.reason)
+
+
+class WriteError(DiffobsError, OSError):
+    """An output file could not be written (a full disk, a quota, a read-only folder): a
+    failure of the run, not of its input, so the CLI exits 1."""
+
+    exit_code = 1
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path, self.reason = path, reason
+        super().__init__(f"{path}: {reason}")
+
+    def __reduce__(self):
+        return type(self), (self.path, self.reason)

@@ -178,6 +178,8 @@ def _row_failed(row: dict) -> bool:
 def _failure_line(row: dict) -> str:
     """One line for a failed run: how it ended, and each failed check with its value."""
     failed = [f"{c['name']}: {c['detail']}" for c in row["checks"] if not c["passed"]]
+    if row.get("error"):  # the run could not write its file
+        return f"Error: {row['error']}"
     if row["status"] != "ok":
         ended = f"{row['status']} at t = {row['t_end']:g} s"
         return f"Error: {_row_name(row)} {ended}" + (

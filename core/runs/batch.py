@@ -8,6 +8,7 @@ status, metrics and checks.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import math
@@ -24,6 +25,7 @@ import orjson
 
 from ..spec.experiment import Experiment, PlannedRun
 from .folder_lock import folder_lock
+from ..errors import WriteError
 from .run import run_spec
 from .warm_up import warm_up
 
@@ -95,24 +97,36 @@ def _run_locked(
     done = 0
     written = -math.inf  # when the index was last rewritten (time.monotonic)
 
+    full = False  # a run could not write its file: start no more
+
     def finished(i: int, row: dict) -> None:
-        nonlocal done, written
+        nonlocal done, written, full
         rows[i] = row
         done += 1
+        full = full or row["status"] == "failed"
         if report:
             report(done, len(planned), row)
         # so a killed command leaves the rows it finished; at most once a second, so a
         # sweep of many short runs does not rewrite a growing index after every one
         if done < len(planned) and time.monotonic() - written >= INDEX_PERIOD_S:
-            write_index(folder, experiment, _filled(rows, planned, "pending"))
+            with contextlib.suppress(OSError):  # a full disk: the final index will say so
+                write_index(folder, experiment, _filled(rows, planned, "pending"))
             written = time.monotonic()
 
     args = [(run, str(folder), command) for run in planned]
     if planned:
         warm_up(planned[0].loaded.spec)  # once here, not in every worker
-    map_in_pool(run_planned, args, finished, workers, should_stop)
+    map_in_pool(run_planned, args, finished, workers, lambda: full or should_stop())
     rows = _filled(rows, planned, "not-run")
-    write_index(folder, experiment, rows)
+    try:
+        write_index(folder, experiment, rows)
+    except OSError as exc:
+        kept = sum(row["status"] not in ("failed", "not-run") for row in rows)
+        raise WriteError(
+            str(folder / "index.json"),
+            f"cannot write the index ({exc.strerror or exc}); the {kept} runs finished are "
+            "kept in their files",
+        ) from None
     return BatchResult(folder, rows)
 
 
@@ -198,15 +212,21 @@ def worker_stop() -> Callable[[], bool] | None:
 
 
 def run_planned(run: PlannedRun, folder: str, command: list[str] | None) -> dict:
-    """One run (in a worker, or inline); returns its index row (plain data, crosses processes)."""
+    """One run (in a worker, or inline); returns its index row (plain data, crosses processes).
+
+    A run that cannot write its file (a full disk) has the row of a ``failed`` run, with the
+    error's one line under ``error``."""
     should_stop = worker_stop()
-    result = run_spec(
-        run.loaded,
-        Path(folder) / f"{run.stem}.mcap",
-        variant=run.variant,
-        command=command,
-        should_stop=should_stop,
-    )
+    try:
+        result = run_spec(
+            run.loaded,
+            Path(folder) / f"{run.stem}.mcap",
+            variant=run.variant,
+            command=command,
+            should_stop=should_stop,
+        )
+    except WriteError as exc:
+        return {**not_run_row(run, "failed"), "error": str(exc)}
     return index_row(run, result.path.name, result.summary)
 
 
@@ -272,6 +292,12 @@ def index_csv(rows: Sequence[dict]) -> str:
 
 
 def _atomic_write(path: Path, text: str) -> None:
+    """``text`` to ``path`` by way of ``path.part``, so a reader sees the old file or the new;
+    if the write fails (a full disk), no ``.part`` is left."""
     part = path.with_name(path.name + ".part")
-    part.write_text(text, encoding="utf-8")
-    os.replace(part, path)
+    try:
+        part.write_text(text, encoding="utf-8")
+        os.replace(part, path)
+    except OSError:
+        part.unlink(missing_ok=True)
+        raise

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from .checks import CheckEvaluator, CheckResult
-from ..errors import InputFileError
+from ..errors import DiffobsError, InputFileError, WriteError
 from ..record.foxglove import (
     ERROR,
     INFO,
@@ -93,18 +93,23 @@ def run_spec(
     if on_start:
         on_start()
     sim = Simulation(spec, should_stop=should_stop or (lambda: False))
-    with stream:
-        record = _RunRecord(stream, loaded, variant, command, sim)
-        for first, rows in sim:
-            record.block(first, rows)
-            tally.add(rows)
-            if progress:
-                progress(sim.ticks_done, sim.grid.n_ticks)
-        results, summary = tally.summary(sim)
-        record.finish(results, summary)
-        # rename while still holding the lock, so no second run slips in between
-        stream.flush()
-        os.replace(part, out)
+    try:
+        with stream:
+            record = _RunRecord(stream, loaded, variant, command, sim)
+            for first, rows in sim:
+                record.block(first, rows)
+                tally.add(rows)
+                if progress:
+                    progress(sim.ticks_done, sim.grid.n_ticks)
+            results, summary = tally.summary(sim)
+            record.finish(results, summary)
+            # rename while still holding the lock, so no second run slips in between
+            stream.flush()
+            os.replace(part, out)
+    except OSError as exc:
+        if isinstance(exc, DiffobsError):
+            raise
+        raise _write_failed(part, out, exc) from None
     return RunResult(path=out, status=sim.status, t_reached=sim.t_reached, summary=summary)
 
 
@@ -174,6 +179,19 @@ class _RunRecord:
         writer.write_message(LOG, end_ns, log_message(end_ns, level, end_text(summary)))
         writer.add_metadata("diffobs.summary", summary_record(summary))
         writer.finish()
+
+
+def _write_failed(part: Path, out: Path, exc: OSError) -> WriteError:
+    """The error of a write that failed (a full disk, a quota): the partial file is removed,
+    and the message says how far the file got."""
+    try:
+        written = part.stat().st_size
+        part.unlink()
+    except OSError:
+        written = None
+    got = f"after {written:,} bytes" if written is not None else "before its first bytes"
+    reason = exc.strerror or str(exc)
+    return WriteError(str(out), f"cannot write ({reason}) {got}; the partial file was removed")
 
 
 def open_exclusive(part: Path, out: Path):

@@ -6,12 +6,13 @@ from __future__ import annotations
 import pickle
 
 import pytest
-from diffobs.core.errors import DiffobsError, InputFileError, SpecError
+from diffobs.core.errors import DiffobsError, InputFileError, SpecError, WriteError
 
 ERRORS = [
     SpecError("spec.yaml:3", "noise.kind", "unknown kind 'pink'; accepted: 'gaussian'"),
     SpecError("", None, "a spec is a YAML mapping of keys"),
     InputFileError("runs/a.mcap", "cannot write here: Is a directory"),
+    WriteError("runs/a.mcap", "cannot write (No space left on device) after 4,096 bytes"),
 ]
 
 
@@ -21,7 +22,8 @@ def test_errors_pickle_whole(error):
     assert type(back) is type(error)
     assert str(back) == str(error) and back.args == error.args
     assert vars(back) == vars(error)
-    assert back.exit_code == 2 and isinstance(back, DiffobsError)
+    assert back.exit_code == (1 if isinstance(error, WriteError) else 2)
+    assert isinstance(back, DiffobsError)
 
 
 def test_messages_name_the_place_the_key_and_the_reason():
