@@ -290,10 +290,10 @@ FIGURES: tuple[FigureDef, ...] = (
 
 def run_figures_for(runs: Sequence[RunFile]) -> list[FigureDef]:
     """The figures every run can fill: open-loop runs get Figs. 1–2, closed-loop Figs. 3–7."""
-    closed = all(REG in run.counts for run in runs)
+    closed = all(run.has(REG) for run in runs)
     chosen = []
     for fig in FIGURES:
-        if not all(topic in run.counts for run in runs for topic in fig.topics):
+        if not all(run.has(topic) for run in runs for topic in fig.topics):
             continue
         if not any(all(run.has(*need) for need in fig.needs) for run in runs):
             continue

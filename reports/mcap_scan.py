@@ -42,6 +42,10 @@ _PARSED = {
     Opcode.DATA_END: DataEnd,
 }
 
+# A chunk may declare at most this many times its compressed size (plus 1 MiB): JSON rows
+# compress some tenfold, and the bound keeps a hostile file from making the reader allocate
+# gigabytes for a few bytes (decompression is also capped at the declared size).
+MAX_RATIO = 256
 Message = tuple[int, int, int, int, bytes]  # channel_id, sequence, log_time, publish_time, data
 _CHANNEL_OF = struct.Struct("<BQH")  # a record's opcode and length, and a message's channel
 
@@ -122,6 +126,11 @@ def _read_chunk(data: bytes, body: int, end: int, on_record, into: Scan) -> None
     if pos + records_length > end:
         raise Corrupt("a chunk's records run past the chunk")
     compressed = data[pos : pos + records_length]
+    if compression and uncompressed_size > MAX_RATIO * len(compressed) + (1 << 20):
+        raise Corrupt(
+            f"a chunk declares {uncompressed_size:,} bytes from {len(compressed):,} compressed, "
+            f"more than {MAX_RATIO}× (a compression bomb, or a broken file)"
+        )
     if compression == "zstd":
         try:
             records = zstandard.ZstdDecompressor().decompress(

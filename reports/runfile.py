@@ -51,8 +51,10 @@ class RunFile:
     _cache: dict[str, dict[str, np.ndarray]] = field(default_factory=dict, repr=False)
 
     def has(self, topic: str, field: str | None = None) -> bool:
-        """Whether the run logged ``topic`` (and, if given, that field of it)."""
-        return topic in self.counts and (field is None or field in self.fields.get(topic, []))
+        """Whether the run logged messages on ``topic`` (and, if given, that field of it)."""
+        return self.counts.get(topic, 0) > 0 and (
+            field is None or field in self.fields.get(topic, [])
+        )
 
     @property
     def name(self) -> str:
@@ -67,7 +69,12 @@ class RunFile:
         if topic not in self._cache:
             if topic not in self.counts:
                 raise KeyError(f"{self.path} has no channel {topic}")
-            self._cache[topic] = _columns(self.raw.get(topic, []))
+            try:
+                self._cache[topic] = _columns(self.raw.get(topic, []))
+            except (ValueError, TypeError) as exc:  # orjson's errors, nesting past its bound
+                raise InputFileError(
+                    str(self.path), f"a message on {topic} is not a flat JSON object ({exc})"
+                ) from None
         return self._cache[topic]
 
 
@@ -164,12 +171,12 @@ def open_run(path: str | Path) -> RunFile:
         schema = contents.schemas.get(channel.schema_id)
         try:
             fields[channel.topic] = list(json.loads(schema.data).get("properties", {}))
-        except (AttributeError, ValueError):
+        except (AttributeError, ValueError, RecursionError):
             fields[channel.topic] = []
     spec_record = metadata["diffobs.spec"]
     summary_record = metadata.get("diffobs.summary", {})
     yaml_attachments = [a for a in contents.attachments if a.media_type == "application/yaml"]
-    summary = json.loads(summary_record["json"]) if summary_record else {}
+    summary = _record_json(path, "diffobs.summary", summary_record) if summary_record else {}
     if truncated and not summary:
         summary = {
             "status": "truncated",
@@ -179,7 +186,7 @@ def open_run(path: str | Path) -> RunFile:
         }
     return RunFile(
         path=path,
-        spec=json.loads(spec_record.get("json", "{}")),
+        spec=_record_json(path, "diffobs.spec", spec_record),
         provenance=metadata.get("diffobs.provenance", {}),
         summary=summary,
         spec_record=spec_record,
@@ -190,3 +197,18 @@ def open_run(path: str | Path) -> RunFile:
         truncated=truncated,
         raw=raw,
     )
+
+
+def _record_json(path: Path, name: str, record: dict[str, str]) -> dict:
+    """The ``json`` entry of metadata record ``name``, a JSON object; anything else (not
+    JSON, nested past the parser's depth, not an object) is a broken file, exit 2."""
+    try:
+        value = json.loads(record.get("json", "{}"))
+    except (ValueError, RecursionError) as exc:
+        reason = "nested too deep" if isinstance(exc, RecursionError) else str(exc)
+        raise InputFileError(
+            str(path), f"metadata {name}: json is not valid JSON ({reason})"
+        ) from None
+    if not isinstance(value, dict):
+        raise InputFileError(str(path), f"metadata {name}: json is not a JSON object")
+    return value
