@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import orjson
-from diffobs.core import InputFileError
+from diffobs.core import CHANNELS, InputFileError
 from mcap.exceptions import McapError
 from mcap.records import Attachment, Channel, Header, Metadata, Schema
 
@@ -55,6 +55,18 @@ class RunFile:
         return self.counts.get(topic, 0) > 0 and (
             field is None or field in self.fields.get(topic, [])
         )
+
+    @property
+    def missing(self) -> list[str]:
+        """The contract channels a run of its spec writes that this file lacks (after
+        ``mcap filter``, say): the figures on them are not drawn. None for a Monte Carlo's
+        statistics file, whose channels are others."""
+        if "/mc/observer/error" in self.counts:
+            return []
+        controller = self.spec.get("controller", {})
+        target = controller.get("kind", "position-feedback") != "position-feedback"
+        expected = [t for t in CHANNELS if target or t != "/regulation/error"]
+        return [t for t in expected if not self.has(t)]
 
     @property
     def name(self) -> str:

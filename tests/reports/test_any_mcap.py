@@ -115,3 +115,39 @@ def test_the_same_checks_and_report_page(tmp_path, closed_loop_mcap, name):
         result = CliRunner().invoke(main, ["checks", str(path)])
         tables.append((result.exit_code, result.output.replace(path.stem, "RUN").split()))
     assert tables[0] == tables[1]
+
+
+def test_a_file_with_some_topics_gets_the_figures_it_can_fill(tmp_path, closed_loop_mcap):
+    """As after ``mcap filter``: only /observer/error and /log kept. The report draws
+    Figs. 2 and 6 and names the channels it lacks; no traceback."""
+    with open(closed_loop_mcap, "rb") as stream:
+        reader = make_reader(stream)
+        summary = reader.get_summary()
+        metadata = [(m.name, dict(m.metadata)) for m in reader.iter_metadata()]
+        kept = ("/observer/error", "/log")
+        messages = [(c, m) for _, c, m in reader.iter_messages() if c.topic in kept]
+    path = tmp_path / "filtered.mcap"
+    with open(path, "wb") as stream:
+        writer = Writer(stream)
+        writer.start(profile="", library="mcap filter")
+        ids = {}
+        for channel in summary.channels.values():
+            if channel.topic in kept:
+                schema = summary.schemas[channel.schema_id]
+                sid = writer.register_schema(schema.name, schema.encoding, schema.data)
+                ids[channel.id] = writer.register_channel(channel.topic, "json", sid)
+        for name, record in metadata:
+            writer.add_metadata(name, record)
+        for channel, m in messages:
+            writer.add_message(ids[channel.id], m.log_time, m.data, m.publish_time, m.sequence)
+        writer.finish()
+    run = open_run(path)
+    assert run.missing == ["/robot/state", "/robot/measurement", "/observer/estimate",
+                           "/control", "/regulation/error"]  # fmt: skip
+    page = tmp_path / "filtered.html"
+    result = CliRunner().invoke(main, ["report", str(path), "-o", str(page)])
+    assert result.exit_code == 0, result.output
+    html = page.read_text(encoding="utf-8")
+    assert "this file lacks /robot/state, /robot/measurement" in html
+    assert "Fig. 5" in html or "Fig. 2" in html
+    assert "Fig. 7" not in html and "Fig. 3" not in html
