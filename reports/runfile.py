@@ -178,6 +178,12 @@ def open_run(path: str | Path) -> RunFile:
         raise NotADiffobsRun(str(path))
     counts, fields, raw = {}, {}, {}
     for channel_id, channel in contents.channels.items():
+        if channel.topic in raw:  # `mcap merge` of two runs: two channels on one topic
+            raise InputFileError(
+                str(path),
+                f"two channels on {channel.topic}: the file holds more than one run (merged?); "
+                "give the runs as separate files (diffobs report A.mcap B.mcap compares them)",
+            )
         raw[channel.topic] = contents.messages.get(channel_id, [])
         counts[channel.topic] = len(raw[channel.topic])
         schema = contents.schemas.get(channel.schema_id)

@@ -151,3 +151,29 @@ def test_a_file_with_some_topics_gets_the_figures_it_can_fill(tmp_path, closed_l
     assert "this file lacks /robot/state, /robot/measurement" in html
     assert "Fig. 5" in html or "Fig. 2" in html
     assert "Fig. 7" not in html and "Fig. 3" not in html
+
+
+def test_a_merged_file_of_two_runs_is_refused_in_one_line(
+    tmp_path, open_loop_mcap, closed_loop_mcap
+):
+    """As after ``mcap merge``: both runs' channels in one file, the same topics twice."""
+    path = tmp_path / "merged.mcap"
+    with open(path, "wb") as out:
+        writer = Writer(out)
+        writer.start(profile="", library="mcap merge")
+        for original in (open_loop_mcap, closed_loop_mcap):
+            with open(original, "rb") as stream:
+                reader = make_reader(stream)
+                summary = reader.get_summary()
+                for channel in summary.channels.values():
+                    schema = summary.schemas[channel.schema_id]
+                    sid = writer.register_schema(schema.name, schema.encoding, schema.data)
+                    writer.register_channel(channel.topic, "json", sid)
+                for m in reader.iter_metadata():
+                    writer.add_metadata(m.name, dict(m.metadata))
+        writer.finish()
+    for command in ("info", "report", "checks"):
+        result = CliRunner().invoke(main, [command, str(path)])
+        assert result.exit_code == 2, result.output
+        lines = result.stderr.strip().splitlines()
+        assert len(lines) == 1 and "two channels on /robot/state" in lines[0], result.output
