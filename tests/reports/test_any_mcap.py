@@ -4,6 +4,7 @@ and the same report page but for the file's name."""
 
 from __future__ import annotations
 
+import struct
 from pathlib import Path
 
 import numpy as np
@@ -177,3 +178,31 @@ def test_a_merged_file_of_two_runs_is_refused_in_one_line(
         assert result.exit_code == 2, result.output
         lines = result.stderr.strip().splitlines()
         assert len(lines) == 1 and "two channels on /robot/state" in lines[0], result.output
+
+
+def _padded(path: Path, out: Path) -> Path:
+    """``path`` (unchunked, no summary) with 7 bytes of padding after every Header, Schema,
+    Channel, Metadata and Attachment record's fields, as the specification allows."""
+    data = path.read_bytes()
+    magic = data[:8]
+    pos, parts = 8, [magic]
+    while pos < len(data) - 8:
+        opcode, length = struct.unpack_from("<BQ", data, pos)
+        body = data[pos + 9 : pos + 9 + length]
+        if opcode in (0x01, 0x03, 0x04, 0x09, 0x0C):  # header, schema, channel, attachment, meta
+            body += b"\0" * 7
+        parts.append(struct.pack("<BQ", opcode, len(body)) + body)
+        pos += 9 + length
+    parts.append(data[pos:])
+    out.write_bytes(b"".join(parts))
+    return out
+
+
+def test_records_with_padding_read_back_as_the_original(tmp_path, closed_loop_mcap):
+    plain = rewrite(
+        closed_loop_mcap, tmp_path / "plain.mcap", use_chunking=False,
+        **{k: v for k, v in LAYOUTS["no-index-no-summary"].items()},
+    )  # fmt: skip
+    padded = _padded(plain, tmp_path / "padded.mcap")
+    assert padded.stat().st_size > plain.stat().st_size
+    _same_run(open_run(closed_loop_mcap), open_run(padded))
