@@ -17,6 +17,7 @@ ended.
 
 from __future__ import annotations
 
+import contextlib
 import gc
 import json
 import os
@@ -28,7 +29,7 @@ import numpy as np
 
 from . import group_stats
 from .batch import BatchResult, Report, index_row, not_run_row, workers_for, write_index
-from ..errors import SpecError
+from ..errors import DiffobsError, SpecError, WriteError
 from ..spec.experiment import Experiment
 from .group_stats import gather_groups, group_statistics
 from ..record.json_rows import encode_rows, template
@@ -109,8 +110,16 @@ def run_monte_carlo(
     with folder_lock(folder):
         if on_start:
             on_start()
-        return _run_locked(experiment, runs, folder, grid, signals, length, workers, report,
-                           progress, command, should_stop)  # fmt: skip
+        try:
+            return _run_locked(experiment, runs, folder, grid, signals, length, workers, report,
+                               progress, command, should_stop)  # fmt: skip
+        except OSError as exc:  # a full disk: the statistics file is gone, say what failed
+            if isinstance(exc, DiffobsError):
+                raise
+            where = exc.filename or folder / f"{experiment.name}-mc.mcap"
+            raise WriteError(
+                str(where), f"cannot write ({exc.strerror or exc}); no statistics were kept"
+            ) from None
 
 
 def _run_locked(
@@ -166,7 +175,11 @@ def _run_locked(
         row = not_run_row(run) if summary is None else index_row(run, "", summary)
         rows.append({**row, "kept": False})
     whole = not runner.broken and all(r["status"] == "ok" for r in rows)
-    statistics_path = stats_file.finish(rows) if whole else stats_file.discard()
+    try:
+        statistics_path = stats_file.finish(rows) if whole else stats_file.discard()
+    except OSError:
+        stats_file.discard()
+        raise
     write_index(folder, experiment, rows)
     if report:
         for done, row in enumerate(rows, start=1):
@@ -267,8 +280,9 @@ class _StatisticsFile:
         return self.path
 
     def discard(self) -> None:
-        """No statistics: the .part goes."""
-        self._stream.close()
+        """No statistics: the .part goes (its last bytes may not flush on a full disk)."""
+        with contextlib.suppress(OSError):
+            self._stream.close()
         self.part.unlink(missing_ok=True)
 
 

@@ -93,3 +93,27 @@ def test_an_experiment_keeps_what_it_finished(tmp_path, disk, paper_open_loop_pa
     files = sorted(p.name for p in folder.iterdir() if p.suffix in (".mcap", ".part"))
     assert files == sorted(row["file"] for row in result.rows[:2])
     assert result.exit_code == 1
+
+
+def test_a_monte_carlo_on_a_full_disk_fails_in_one_line(
+    tmp_path, monkeypatch, paper_open_loop_path
+):
+    """The statistics file hits the full disk: one WriteError naming it, exit 1, no .part."""
+    from diffobs.core import run_monte_carlo
+    from diffobs.core.runs import montecarlo
+
+    spec = tmp_path / "mc.yaml"
+    spec.write_text(
+        f"extends: {paper_open_loop_path}\nname: mc\nduration: 2\nchecks: []\n"
+        "monte_carlo: {runs: 8, keep: 0, vary: {initial.theta: {uniform: [0.3, 0.7]}}}\n",
+        encoding="utf-8",
+    )
+    budget = [50_000]
+    monkeypatch.setattr(
+        montecarlo, "open", lambda *a, **k: _Full(open(*a, **k), budget), raising=False
+    )
+    with pytest.raises(WriteError) as caught:
+        run_monte_carlo(load_experiment(spec), tmp_path / "out")
+    assert str(caught.value).startswith(f"{tmp_path / 'out' / 'mc' / 'mc-mc.mcap'}: cannot write")
+    assert caught.value.exit_code == 1
+    assert not list((tmp_path / "out").rglob("*.part"))
