@@ -117,3 +117,28 @@ def test_a_monte_carlo_on_a_full_disk_fails_in_one_line(
     assert str(caught.value).startswith(f"{tmp_path / 'out' / 'mc' / 'mc-mc.mcap'}: cannot write")
     assert caught.value.exit_code == 1
     assert not list((tmp_path / "out").rglob("*.part"))
+
+
+@pytest.mark.parametrize("code", [errno.EROFS, errno.EACCES, errno.EDQUOT])
+def test_a_read_only_folder_fails_in_one_line(tmp_path, monkeypatch, paper_open_loop_path, code):
+    """The file system refuses the file itself (a read-only folder, no permission, a quota):
+    one line, exit 1, nothing written. (As root a chmod does not stop a write, so the
+    refusal is made by the open call.)"""
+    import os
+
+    real_open = os.open
+
+    def refusing(path, *args, **kwargs):
+        if str(path).endswith(".part"):
+            raise OSError(code, os.strerror(code), str(path))
+        return real_open(path, *args, **kwargs)
+
+    monkeypatch.setattr(run_module.os, "open", refusing)
+    out = tmp_path / "ro" / "a.mcap"
+    result = CliRunner().invoke(main, ["run", str(paper_open_loop_path), "-o", str(out)])
+    assert result.exit_code == 1, result.output
+    assert result.stderr.strip() == (
+        f"Error: {out}: cannot write ({os.strerror(code)}) before its first byte; "
+        "nothing was written"
+    )
+    assert not list(tmp_path.rglob("*.mcap*"))
