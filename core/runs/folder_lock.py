@@ -15,7 +15,8 @@ import os
 from collections.abc import Iterator
 from pathlib import Path
 
-from ..errors import InputFileError
+from ..errors import InputFileError, WriteError
+from .run import NO_ROOM
 
 LOCK_NAME = ".diffobs.lock"
 
@@ -25,12 +26,16 @@ def folder_lock(folder: Path) -> Iterator[None]:
     """Hold ``folder``'s experiment lock (the folder made if need be) for the ``with`` block.
 
     Raises :class:`InputFileError` (exit 2) naming the folder and the holder's process id
-    if another process holds it, or if the folder cannot be written.
+    if another process holds it, or if the folder cannot be made; :class:`WriteError`
+    (exit 1) if the file system refuses to write there.
     """
     try:
         folder.mkdir(parents=True, exist_ok=True)
         fd = os.open(folder / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
     except OSError as exc:
+        if exc.errno in NO_ROOM:  # the file system refuses: a run's failure, exit 1
+            reason = f"cannot write ({exc.strerror}); nothing was written"
+            raise WriteError(str(folder), reason) from None
         raise InputFileError(str(folder), f"cannot write here: {exc.strerror or exc}") from None
     try:
         try:

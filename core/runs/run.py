@@ -184,7 +184,7 @@ class _RunRecord:
 
 # Write errors of the file system rather than of the path given: a full disk, a quota, a
 # read-only or forbidden folder. They are a run's failure (exit 1), not bad input.
-_NO_ROOM = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM}
+NO_ROOM = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM}
 
 
 def _write_failed(part: Path, out: Path, exc: OSError) -> WriteError:
@@ -210,7 +210,7 @@ def open_exclusive(part: Path, out: Path):
         out.parent.mkdir(parents=True, exist_ok=True)
         fd = os.open(part, os.O_RDWR | os.O_CREAT, 0o644)
     except OSError as exc:
-        if exc.errno in _NO_ROOM:  # the place is fine, the file system refuses (exit 1)
+        if exc.errno in NO_ROOM:  # the place is fine, the file system refuses (exit 1)
             reason = f"cannot write ({exc.strerror}) before its first byte; nothing was written"
             raise WriteError(str(out), reason) from None
         raise InputFileError(str(out), f"cannot write here: {exc.strerror or exc}") from None
