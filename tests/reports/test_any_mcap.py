@@ -206,3 +206,32 @@ def test_records_with_padding_read_back_as_the_original(tmp_path, closed_loop_mc
     padded = _padded(plain, tmp_path / "padded.mcap")
     assert padded.stat().st_size > plain.stat().st_size
     _same_run(open_run(closed_loop_mcap), open_run(padded))
+
+
+def _variants() -> dict[str, dict]:
+    """The record variants of the MCAP conformance suite that mcap's Writer makes, around a
+    diffobs run's messages: chunked or not, crossed with each index alone or left out, no
+    statistics, no summary offsets, no repeated schemas and channels."""
+    flags = [IndexType.ATTACHMENT, IndexType.CHUNK, IndexType.MESSAGE, IndexType.METADATA]
+    every = IndexType.ALL
+    options: dict[str, dict] = {"all": {}}
+    for flag in flags:
+        options[f"only-{flag.name.lower()}-index"] = {"index_types": flag}
+        options[f"no-{flag.name.lower()}-index"] = {"index_types": every & ~flag}
+    options["no-statistics"] = {"use_statistics": False}
+    options["no-summary-offsets"] = {"use_summary_offsets": False}
+    options["no-repeated-records"] = {"repeat_schemas": False, "repeat_channels": False}
+    return {
+        f"{'chunked' if chunked else 'unchunked'}-{name}": {**option, "use_chunking": chunked}
+        for chunked in (True, False)
+        for name, option in options.items()
+    }
+
+
+VARIANTS = _variants()
+
+
+@pytest.mark.parametrize("name", sorted(VARIANTS))
+def test_the_conformance_record_variants_read_back(tmp_path, open_loop_mcap, name):
+    copy = rewrite(open_loop_mcap, tmp_path / f"{name}.mcap", **VARIANTS[name])
+    _same_run(open_run(open_loop_mcap), open_run(copy))
