@@ -4,12 +4,12 @@ what would be accepted, no traceback, and no output left under the final name.""
 from __future__ import annotations
 
 import re
-import resource
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from child_usage import run_measured
 from click.testing import CliRunner
 from diffobs.cli.main import main
 from mcap.writer import Writer
@@ -238,19 +238,15 @@ def test_a_yaml_alias_bomb_is_refused_at_once(tmp_path, command):
     exit 2, one line naming the file and line; nothing is written."""
     spec = tmp_path / "bomb.yaml"
     spec.write_text(BOMB, encoding="utf-8")
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     out = ["--out-dir", str(tmp_path / "out")] if command == "run" else []
-    result = subprocess.run(
-        [str(DIFFOBS), command, str(spec), *out], capture_output=True, text=True, timeout=120
-    )
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    assert result.returncode == 2, result.stderr
-    assert result.stderr.strip() == (
+    result = run_measured([str(DIFFOBS), command, str(spec), *out])
+    assert result["code"] == 2, result["stderr"]
+    assert result["stderr"].strip() == (
         f"Error: {spec}:1: YAML anchor &a is not accepted in a spec: write the value out "
         "(or share it with `extends:`)"
     )
-    assert (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime) < 10.0
-    assert after.ru_maxrss < 1_000_000  # kB: the interpreter and its imports, no expansion
+    # the interpreter and its imports, no expansion
+    assert result["cpu_s"] < 10.0 and result["max_rss_kb"] < 1_000_000, result
     assert not (tmp_path / "out").exists()
 
 

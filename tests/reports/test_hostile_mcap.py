@@ -5,12 +5,11 @@ metadata that is not JSON. The bomb's refusal is bounded in the child's CPU time
 from __future__ import annotations
 
 import json
-import resource
 import struct
-import subprocess
 import sys
 from pathlib import Path
 
+from child_usage import run_measured
 from click.testing import CliRunner
 from diffobs.cli.main import main
 from mcap.reader import make_reader
@@ -68,18 +67,12 @@ def _refused(result, *fragments) -> None:
 
 def test_a_compression_bomb_is_refused_in_bounded_time_and_memory(tmp_path, open_loop_mcap):
     bomb = _bomb(open_loop_mcap, tmp_path / "bomb.mcap")
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    result = subprocess.run(
-        [str(DIFFOBS), "report", str(bomb)], capture_output=True, text=True, timeout=120
-    )
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    assert result.returncode == 2, result.stderr
-    assert result.stderr.startswith(
-        f"Error: {bomb}: corrupt MCAP: a chunk declares 1,099,511,627,776 bytes"
-    )
-    assert "compression bomb" in result.stderr and "Traceback" not in result.stderr
-    assert (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime) < 10.0
-    assert after.ru_maxrss < 1_000_000  # kB
+    result = run_measured([str(DIFFOBS), "report", str(bomb)])
+    assert result["code"] == 2, result["stderr"]
+    declared = f"Error: {bomb}: corrupt MCAP: a chunk declares 1,099,511,627,776 bytes"
+    assert result["stderr"].startswith(declared), result["stderr"]
+    assert "compression bomb" in result["stderr"] and "Traceback" not in result["stderr"]
+    assert result["cpu_s"] < 10.0 and result["max_rss_kb"] < 1_000_000, result
     assert not list(tmp_path.glob("*.html"))
 
 
