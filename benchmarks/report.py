@@ -55,8 +55,7 @@ def describe_figures(mcap: Path, folder: Path) -> tuple[Path, Path]:
     import matplotlib
     import numpy as np
     from diffobs.reports.figure_set import figures_for
-    from diffobs.reports.html import run_label
-    from diffobs.reports.runfile import open_run
+    from diffobs.reports.runfile import open_run, run_label
     from diffobs.reports.style import PAPER_RC
 
     run_file = open_run(mcap)

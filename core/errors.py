@@ -7,6 +7,8 @@ not an error, and the CLI exits 1 for it).
 
 from __future__ import annotations
 
+import errno
+
 
 class DiffobsError(Exception):
     """Base of every error diffobs raises on purpose."""
@@ -54,3 +56,19 @@ class WriteError(DiffobsError, OSError):
 
     def __reduce__(self):
         return type(self), (self.path, self.reason)
+
+
+# Write errors of the file system rather than of the path given: a full disk, a quota, a
+# read-only or forbidden folder. They are a run's failure (exit 1), not bad input.
+NO_ROOM = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM})
+
+
+def cannot_create(path: str, exc: OSError) -> DiffobsError:
+    """The error for an output file or folder that could not be made: :class:`WriteError`
+    (exit 1) when the file system refuses it, else :class:`InputFileError` (exit 2: the
+    path given cannot be a file there)."""
+    if exc.errno in NO_ROOM:
+        return WriteError(
+            path, f"cannot write ({exc.strerror}) before its first byte; nothing was written"
+        )
+    return InputFileError(path, f"cannot write here: {exc.strerror or exc}")

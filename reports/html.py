@@ -20,7 +20,7 @@ from .describe import monte_carlo_plan
 from .figure_set import figures_for
 from .metrics import SignalMetrics, is_monte_carlo, mc_final_stats, run_metrics, velocity_error_fit
 from .notes import PAPER_SLIPS, chosen_values
-from .runfile import RunFile
+from .runfile import RunFile, run_label
 from .style import PAPER_RC
 
 _SVG_HEAD = re.compile(r"^.*?(?=<svg)", re.S)
@@ -33,13 +33,6 @@ class RenderedFigure:
     caption: str
     paper: bool
     svg: str
-
-
-def run_label(run: RunFile, runs: Sequence[RunFile]) -> str:
-    """How a run is named in a comparison: its variant (spec name) or, if those clash, its file."""
-    names = [r.name for r in runs]
-    label = run.name if names.count(run.name) == 1 else run.path.stem
-    return label.replace("$", r"\$")
 
 
 def render_figures(

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import struct
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -88,6 +89,13 @@ class RunFile:
                     str(self.path), f"a message on {topic} is not a flat JSON object ({exc})"
                 ) from None
         return self._cache[topic]
+
+
+def run_label(run: RunFile, runs: Sequence[RunFile]) -> str:
+    """How a run is named in a comparison: its variant (spec name) or, if those clash, its file."""
+    names = [r.name for r in runs]
+    label = run.name if names.count(run.name) == 1 else run.path.stem
+    return label.replace("$", r"\$")
 
 
 def _columns(messages: list[bytes]) -> dict[str, np.ndarray]:

@@ -35,8 +35,8 @@ def layout(runs: tuple[Path, ...], output: Path | None) -> None:
       diffobs layout runs/paper-open-loop.mcap -o runs/open-loop-layout.json
     """
     from diffobs.reports import open_run
-    from diffobs.reports.html import run_label
     from diffobs.reports.layout import layout_json
+    from diffobs.reports.runfile import run_label
 
     opened = [open_run(path) for path in runs]
     labels = [run_label(run, opened) for run in opened] if len(opened) > 1 else []

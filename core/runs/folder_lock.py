@@ -15,8 +15,7 @@ import os
 from collections.abc import Iterator
 from pathlib import Path
 
-from ..errors import InputFileError, WriteError
-from .run import NO_ROOM
+from ..errors import InputFileError, cannot_create
 
 LOCK_NAME = ".diffobs.lock"
 
@@ -33,10 +32,7 @@ def folder_lock(folder: Path) -> Iterator[None]:
         folder.mkdir(parents=True, exist_ok=True)
         fd = os.open(folder / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
     except OSError as exc:
-        if exc.errno in NO_ROOM:  # the file system refuses: a run's failure, exit 1
-            reason = f"cannot write ({exc.strerror}); nothing was written"
-            raise WriteError(str(folder), reason) from None
-        raise InputFileError(str(folder), f"cannot write here: {exc.strerror or exc}") from None
+        raise cannot_create(str(folder), exc) from None
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import errno
 import fcntl
 import json
 import os
@@ -13,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from .checks import CheckEvaluator, CheckResult
-from ..errors import DiffobsError, InputFileError, WriteError
+from ..errors import DiffobsError, InputFileError, WriteError, cannot_create
 from ..record.foxglove import (
     ERROR,
     INFO,
@@ -182,11 +181,6 @@ class _RunRecord:
         writer.finish()
 
 
-# Write errors of the file system rather than of the path given: a full disk, a quota, a
-# read-only or forbidden folder. They are a run's failure (exit 1), not bad input.
-NO_ROOM = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM}
-
-
 def _write_failed(part: Path, out: Path, exc: OSError) -> WriteError:
     """The error of a write that failed (a full disk, a quota): the partial file is removed,
     and the message says how far the file got."""
@@ -210,10 +204,7 @@ def open_exclusive(part: Path, out: Path):
         out.parent.mkdir(parents=True, exist_ok=True)
         fd = os.open(part, os.O_RDWR | os.O_CREAT, 0o644)
     except OSError as exc:
-        if exc.errno in NO_ROOM:  # the place is fine, the file system refuses (exit 1)
-            reason = f"cannot write ({exc.strerror}) before its first byte; nothing was written"
-            raise WriteError(str(out), reason) from None
-        raise InputFileError(str(out), f"cannot write here: {exc.strerror or exc}") from None
+        raise cannot_create(str(out), exc) from None
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:

@@ -106,12 +106,6 @@ def rk4_from(t, dt, s, k1, n, c_n, s_n, q):
 
 
 @jit
-def outputs(t, s, n, c_n, s_n, q, out, i):
-    """Fill log row ``out[i]`` from the state at time t."""
-    write_row(t, s, n, stage(t, s, n, c_n, s_n, q)[1], q, out, i)
-
-
-@jit
 def write_row(t, s, n, seen, q, out, i):
     """Log row ``out[i]`` (the columns of ``signals.COLUMNS``, by name) from the state at time
     t and ``seen`` of :func:`stage_at` there.
