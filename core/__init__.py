@@ -46,6 +46,8 @@ _EXPORTS = {
     "load_spec": "spec.load",
     "Spec": "spec.model",
     "warm_up": "runs.warm_up",
+    "read_mcap": "record.read",
+    "check_mcap_file": "record.read",
 }
 
 __all__ = sorted([*_EXPORTS, "Timing", "timing"])

@@ -5,7 +5,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .runfile import RunFile, read_contents
+from diffobs.core import read_mcap
+
+from .runfile import RunFile
 
 
 def monte_carlo_plan(run: RunFile) -> str | None:
@@ -67,7 +69,7 @@ def describe_mcap(path: Path) -> str:
     """What any MCAP file holds, as ``mcap info`` tells it: its library and profile, the
     message count and time range, each channel (topic, schema, encoding, messages), the
     metadata records and the attachments."""
-    contents, note = read_contents(Path(path), keep_order=True)
+    contents, note = read_mcap(Path(path), keep_order=True)
     times = [log_time for _, _, log_time, _, _ in contents.ordered]
     header = contents.header
     lines = [

@@ -6,10 +6,10 @@ import json
 import os
 from pathlib import Path
 
-from diffobs.core import InputFileError
+from diffobs.core import InputFileError, read_mcap
 from mcap.writer import CompressionType, Writer
 
-from .runfile import open_run, read_contents
+from .runfile import open_run
 
 
 def recover(part: Path, out: Path) -> tuple[int, str | None]:
@@ -23,7 +23,7 @@ def recover(part: Path, out: Path) -> tuple[int, str | None]:
     run = open_run(part)  # refuses what is not a diffobs MCAP, or is corrupt
     if out.resolve() == part.resolve():
         raise InputFileError(str(out), "the copy must not overwrite the file it recovers")
-    contents, note = read_contents(part, keep_order=True)
+    contents, note = read_mcap(part, keep_order=True)
     tmp = out.with_name(out.name + ".part")
     with open(tmp, "wb") as stream:
         writer = Writer(stream, compression=CompressionType.ZSTD)

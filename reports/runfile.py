@@ -1,27 +1,22 @@
 """Read a diffobs run back from its MCAP file: metadata, channel counts and signal arrays.
 
-The file is read front to back once (:mod:`.mcap_scan`) with chunk CRCs checked, so the same
-code reads a whole
-file and the ``.part`` of a killed run: a file that ends early (no summary section, a last
-chunk cut short) yields every message up to its last complete chunk and says where it was
-cut; a chunk whose CRC does not match, or that does not decompress, is a corrupt file.
+The file is read front to back once (``diffobs.core.read_mcap``) with chunk CRCs checked, so
+the same code reads a whole file and the ``.part`` of a killed run: a file that ends early (no
+summary section, a last chunk cut short) yields every message up to its last complete chunk
+and says where it was cut; a chunk whose CRC does not match, or that does not decompress, is
+a corrupt file.
 """
 
 from __future__ import annotations
 
 import json
-import struct
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import orjson
-from diffobs.core import CHANNELS, InputFileError
-from mcap.exceptions import McapError
-from mcap.records import Attachment, Channel, Header, Metadata, Schema
-
-from .mcap_scan import MCAP_MAGIC, Corrupt, Scan, Truncated, scan
+from diffobs.core import CHANNELS, InputFileError, read_mcap
 
 
 class NotADiffobsRun(InputFileError):
@@ -116,70 +111,10 @@ def _columns(messages: list[bytes]) -> dict[str, np.ndarray]:
     return {k: np.asarray(v, dtype=float) for k, v in columns.items()}
 
 
-class _Contents(Scan):
-    """What :func:`scan` reads (messages per channel, in file order if asked) and the rare
-    records kept: header, schemas, channels, metadata, attachments."""
-
-    def __init__(self, ordered: bool) -> None:
-        super().__init__(ordered)
-        self.header: Header | None = None
-        self.schemas: dict[int, Schema] = {}
-        self.channels: dict[int, Channel] = {}
-        self.metadata: dict[str, dict[str, str]] = {}
-        self.attachments: list[Attachment] = []
-
-    def keep(self, record) -> None:
-        if isinstance(record, Header):
-            self.header = record
-        elif isinstance(record, Schema):
-            self.schemas[record.id] = record
-        elif isinstance(record, Channel):
-            self.channels[record.id] = record
-        elif isinstance(record, Metadata):
-            self.metadata[record.name] = dict(record.metadata)
-        elif isinstance(record, Attachment):
-            self.attachments.append(record)
-
-
-def read_contents(path: Path, keep_order: bool = False) -> tuple[_Contents, str | None]:
-    """Every record of the file, and a note if it ends early; corruption is an error.
-
-    With ``keep_order``, ``ordered`` holds every message as ``(channel_id, sequence,
-    log_time, publish_time, data)`` in file order."""
-    size = path.stat().st_size
-    contents = _Contents(ordered=keep_order)
-    try:
-        scan(path, contents.keep, contents)
-    except Corrupt as exc:
-        raise InputFileError(str(path), f"corrupt MCAP: {exc}") from None
-    except (Truncated, McapError, EOFError, struct.error, ValueError, OSError) as exc:
-        if contents.header is None:
-            raise InputFileError(str(path), f"unreadable MCAP: {exc}") from None
-        return contents, (
-            f"truncated: the file ends at byte {size} inside a record; read every message "
-            f"up to its last complete chunk, t = {contents.last_time / 1e9:g} s "
-            f"(stopped at byte {exc.at if isinstance(exc, Truncated) else size})"
-        )
-    if not contents.complete:
-        return contents, (
-            f"truncated: the file ends at byte {size}, after its last complete chunk, with no "
-            f"summary section; read every message, up to t = {contents.last_time / 1e9:g} s"
-        )
-    return contents, None
-
-
 def open_run(path: str | Path) -> RunFile:
     """Open a run written by diffobs; a missing file, a non-MCAP or a foreign MCAP is refused."""
     path = Path(path)
-    if not path.is_file():
-        raise InputFileError(str(path), "no such file" if not path.exists() else "not a file")
-    with open(path, "rb") as stream:
-        head = stream.read(len(MCAP_MAGIC))
-    if not head:
-        raise InputFileError(str(path), "an empty file, not an MCAP")
-    if head != MCAP_MAGIC:
-        raise InputFileError(str(path), "not an MCAP file (no MCAP magic at its start)")
-    contents, truncated = read_contents(path)
+    contents, truncated = read_mcap(path)
     metadata = contents.metadata
     library = contents.header.library if contents.header else ""
     if "diffobs.spec" not in metadata:  # whatever wrote the file: mcap's tools keep metadata

@@ -15,11 +15,11 @@ import os
 from collections.abc import Sequence
 from pathlib import Path
 
-from diffobs.core import InputFileError
+from diffobs.core import InputFileError, read_mcap
 from mcap.writer import CompressionType, Writer
 
 from .layout import topic_prefix
-from .runfile import RunFile, read_contents
+from .runfile import RunFile
 
 LEFT_OUT = ("/tf", "/scene")
 
@@ -37,7 +37,7 @@ def write_side_by_side(runs: Sequence[RunFile], labels: Sequence[str], out: Path
         writer.start(profile="", library="diffobs side-by-side")
         streams = []
         for run, label in zip(runs, labels, strict=True):
-            contents, _ = read_contents(run.path, keep_order=True)
+            contents, _ = read_mcap(run.path, keep_order=True)
             prefix = topic_prefix(label)
             ids = {}
             for old, channel in contents.channels.items():

@@ -1,4 +1,4 @@
-"""reports/mcap_scan.py against mcap's own StreamReader: the same messages, whole or cut."""
+"""core/record/scan.py against mcap's own StreamReader: the same messages, whole or cut."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 from diffobs.core import load_spec, run_spec
-from diffobs.reports.mcap_scan import Corrupt, Scan, Truncated, scan
+from diffobs.core.record.scan import Corrupt, Scan, Truncated, scan
 from mcap.reader import make_reader
 from mcap.records import Channel, Message
 from mcap.stream_reader import StreamReader
@@ -21,7 +21,7 @@ def written(tmp_path_factory, paper_closed_loop_path) -> Path:
 
 @pytest.fixture(scope="module")
 def paper_closed_loop_path() -> Path:
-    return Path(__file__).resolve().parents[2] / "experiments" / "paper_closed_loop.yaml"
+    return Path(__file__).resolve().parents[3] / "experiments" / "paper_closed_loop.yaml"
 
 
 def _mcap_messages(path: Path) -> tuple[dict[str, list[bytes]], list[tuple]]:

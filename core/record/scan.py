@@ -48,6 +48,7 @@ _PARSED = {
 MAX_RATIO = 256
 Message = tuple[int, int, int, int, bytes]  # channel_id, sequence, log_time, publish_time, data
 _CHANNEL_OF = struct.Struct("<BQH")  # a record's opcode and length, and a message's channel
+_LOG_TIME = struct.Struct("<15xQ")  # a message record's log_time (after opcode, length, ids)
 
 
 class Truncated(Exception):
@@ -65,8 +66,9 @@ class Corrupt(Exception):
 class Scan:
     """What :func:`scan` has read so far (all of it unless it raised)."""
 
-    def __init__(self, ordered: bool) -> None:
+    def __init__(self, ordered: bool, times: bool = False) -> None:
         self.messages: dict[int, list[bytes]] = {}  # channel_id → data, in file order
+        self.times: dict[int, list[int]] | None = {} if times else None  # and their log_time
         self.ordered: list[Message] | None = [] if ordered else None
         self.last_time = 0  # the latest log_time of a message read [ns]
         self.complete = False  # the footer was reached
@@ -97,6 +99,8 @@ def scan(path: Path, on_record: Callable[[object], None], into: Scan) -> Scan:
             channel_id, sequence, log_time, publish_time = _MESSAGE.unpack_from(data, body)
             message = data[body + _MESSAGE.size : end]
             into.messages.setdefault(channel_id, []).append(message)
+            if into.times is not None:
+                into.times.setdefault(channel_id, []).append(log_time)
             into.last_time = max(into.last_time, log_time)
             if into.ordered is not None:
                 into.ordered.append((channel_id, sequence, log_time, publish_time, message))
@@ -156,7 +160,7 @@ def _read_chunk(data: bytes, body: int, end: int, on_record, into: Scan) -> None
         raise Corrupt(f"a chunk holds {len(records)} bytes, its header says {uncompressed_size}")
     if crc != 0 and zlib.crc32(records) != crc:
         raise Corrupt(f"a chunk's CRC does not match (expected {crc}, got {zlib.crc32(records)})")
-    store = into.messages
+    store, times = into.messages, into.times
     header, fields = _RECORD.size, _RECORD.size + _MESSAGE.size
     unpack = _CHANNEL_OF.unpack_from
     pos, size, count = 0, len(records), 0
@@ -171,6 +175,8 @@ def _read_chunk(data: bytes, body: int, end: int, on_record, into: Scan) -> None
                 entries = store[channel_id] = []
             entries.append(records[pos + fields : stop])
             count += 1
+            if times is not None:
+                times.setdefault(channel_id, []).append(_LOG_TIME.unpack_from(records, pos)[0])
             if into.ordered is not None:
                 into.ordered.append(
                     (*_MESSAGE.unpack_from(records, pos + header), records[pos + fields : stop])

@@ -1,0 +1,91 @@
+"""Open any MCAP file for reading: the file checks, every record (:mod:`.scan`), and a note
+when it ends early.
+
+The reports read runs with it, and ``diffobs estimate`` reads recordings (a diffobs run or
+another tool's log). A file that ends early (no summary section, a last chunk cut short)
+yields every message up to its last complete chunk and says where it was cut; a chunk whose
+CRC does not match, or that does not decompress, is a corrupt file (exit 2).
+"""
+
+from __future__ import annotations
+
+import struct
+from pathlib import Path
+
+from mcap.exceptions import McapError
+from mcap.records import Attachment, Channel, Header, Metadata, Schema
+
+from ..errors import InputFileError
+from .scan import MCAP_MAGIC, Corrupt, Scan, Truncated, scan
+
+
+class Contents(Scan):
+    """What :func:`~.scan.scan` reads (messages per channel, their log times and file order
+    if asked) and the rare records kept: header, schemas, channels, metadata, attachments."""
+
+    def __init__(self, ordered: bool, times: bool = False) -> None:
+        super().__init__(ordered, times)
+        self.header: Header | None = None
+        self.schemas: dict[int, Schema] = {}
+        self.channels: dict[int, Channel] = {}
+        self.metadata: dict[str, dict[str, str]] = {}
+        self.attachments: list[Attachment] = []
+
+    def keep(self, record) -> None:
+        if isinstance(record, Header):
+            self.header = record
+        elif isinstance(record, Schema):
+            self.schemas[record.id] = record
+        elif isinstance(record, Channel):
+            self.channels[record.id] = record
+        elif isinstance(record, Metadata):
+            self.metadata[record.name] = dict(record.metadata)
+        elif isinstance(record, Attachment):
+            self.attachments.append(record)
+
+
+def check_mcap_file(path: Path) -> None:
+    """Refuse, in one line, a path that is not a readable file starting with the MCAP magic."""
+    if not path.is_file():
+        raise InputFileError(str(path), "no such file" if not path.exists() else "not a file")
+    try:
+        with open(path, "rb") as stream:
+            head = stream.read(len(MCAP_MAGIC))
+    except OSError as exc:
+        raise InputFileError(str(path), f"cannot read it ({exc.strerror or exc})") from None
+    if not head:
+        raise InputFileError(str(path), "an empty file, not an MCAP")
+    if head != MCAP_MAGIC:
+        raise InputFileError(str(path), "not an MCAP file (no MCAP magic at its start)")
+
+
+def read_mcap(
+    path: str | Path, keep_order: bool = False, times: bool = False
+) -> tuple[Contents, str | None]:
+    """Every record of the file, and a note if it ends early; corruption is an error.
+
+    With ``keep_order``, ``ordered`` holds every message as ``(channel_id, sequence,
+    log_time, publish_time, data)`` in file order; with ``times``, ``times`` holds each
+    channel's log times beside ``messages``."""
+    path = Path(path)
+    check_mcap_file(path)
+    size = path.stat().st_size
+    contents = Contents(ordered=keep_order, times=times)
+    try:
+        scan(path, contents.keep, contents)
+    except Corrupt as exc:
+        raise InputFileError(str(path), f"corrupt MCAP: {exc}") from None
+    except (Truncated, McapError, EOFError, struct.error, ValueError, OSError) as exc:
+        if contents.header is None:
+            raise InputFileError(str(path), f"unreadable MCAP: {exc}") from None
+        return contents, (
+            f"truncated: the file ends at byte {size} inside a record; read every message "
+            f"up to its last complete chunk, t = {contents.last_time / 1e9:g} s "
+            f"(stopped at byte {exc.at if isinstance(exc, Truncated) else size})"
+        )
+    if not contents.complete:
+        return contents, (
+            f"truncated: the file ends at byte {size}, after its last complete chunk, with no "
+            f"summary section; read every message, up to t = {contents.last_time / 1e9:g} s"
+        )
+    return contents, None
