@@ -12,7 +12,18 @@ import sys
 
 import click
 
-from .commands import checks, examples, info, layout, recover, report, run, schema, validate
+from .commands import (
+    checks,
+    estimate,
+    examples,
+    info,
+    layout,
+    recover,
+    report,
+    run,
+    schema,
+    validate,
+)
 
 
 class _Group(click.Group):
@@ -44,6 +55,7 @@ def main() -> None:
       diffobs schema                            every spec key, with its unit
       diffobs layout -o diffobs.json            a Foxglove layout for the runs
       diffobs checks runs/                      the checked claims of some runs, pass/fail
+      diffobs estimate LOG.mcap --spec S.yaml   the observer over a recorded log
 
     Exit codes: 0 success, 1 a check failed or a run diverged, 2 bad input,
     130 stopped by Ctrl-C (143 by SIGTERM for a run).
@@ -52,6 +64,7 @@ def main() -> None:
 
 for command in (
     run.run,
+    estimate.estimate,
     report.report,
     validate.validate,
     info.info,

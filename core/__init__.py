@@ -47,6 +47,10 @@ _EXPORTS = {
     "Spec": "spec.model",
     "warm_up": "runs.warm_up",
     "read_mcap": "record.read",
+    "Sources": "estimate.estimate",
+    "plan_estimate": "estimate.estimate",
+    "run_estimate": "estimate.estimate",
+    "warm_up_estimate": "estimate.estimate",
     "check_mcap_file": "record.read",
 }
 

@@ -47,8 +47,7 @@ def describe_run(run: RunFile) -> str:
         *([f"  file        {run.truncated}"] if run.truncated else []),
         f"  seed        {seed}, dt {spec.get('integrator', {}).get('dt')} s, "
         f"log {spec.get('log', {}).get('rate_hz')} Hz",
-        f"  controller  {spec.get('controller', {}).get('kind')}, noise "
-        f"{spec.get('noise', {}).get('kind')}",
+        *_source_lines(run, spec),
         f"  written by  diffobs {prov.get('diffobs_version', '?')} "
         f"(commit {prov.get('git_commit', '?')[:12]}) on {prov.get('created', '?')}",
         "  channels",
@@ -94,3 +93,21 @@ def describe_mcap(path: Path) -> str:
     if note:
         lines.append(note)
     return "\n".join(lines)
+
+
+def _source_lines(run: RunFile, spec: dict) -> list[str]:
+    """What drove the observer: the simulated controller and noise, or a recording."""
+    if not run.is_estimate:
+        return [
+            f"  controller  {spec.get('controller', {}).get('kind')}, noise "
+            f"{spec.get('noise', {}).get('kind')}"
+        ]
+    e = run.estimate
+    truth = e.get("truth") or {}
+    return [
+        f"  estimate    observer {spec.get('observer', {}).get('kind')} over "
+        f"{e.get('recording')} (sha256 {str(e.get('sha256'))[:12]})",
+        f"  inputs      pose {e.get('pose', {}).get('topic')} ({e.get('pose', {}).get('time')} "
+        f"time), torques {e.get('torques', {}).get('topic')} "
+        f"({e.get('torques', {}).get('time')} time), truth {truth.get('topic', 'none')}",
+    ]

@@ -34,6 +34,7 @@ class FigureDef:
     build: Callable[[Sequence[RunFile], Sequence[str]], Figure]
     paper: bool = True
     needs: tuple[tuple[str, str], ...] = ()  # (topic, field) at least one run must have
+    estimates_only: bool = False  # drawn only for estimates over recordings (diffobs estimate)
 
 
 def new_figure(panels: int) -> tuple[Figure, list]:
@@ -127,7 +128,7 @@ def _path(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
             label=f"path {name}" if len(runs) > 1 else "path",
         )
         ax.plot(state["x"][0], state["y"][0], "o", color=colour, ms=3)
-        target = run.spec.get("controller", {}).get("target")
+        target = None if run.is_estimate else run.spec.get("controller", {}).get("target")
         if target:
             ax.plot(target["x"], target["y"], "x", color="k", ms=6, label="target $z_d$")
             length = 0.05 * max(1.0, np.ptp(state["x"]), np.ptp(state["y"]))
@@ -212,7 +213,14 @@ V_BAR: Signal = (ERR, "v_bar", r"$\bar v$", "m/s")
 W_BAR: Signal = (ERR, "omega_bar", r"$\bar\omega$", "rad/s")
 
 FIGURES: tuple[FigureDef, ...] = (
-    FigureDef("fig1_noise", "1", "Noise signal added to θ and z", (MEAS,), _noise),
+    FigureDef(
+        "fig1_noise",
+        "1",
+        "Noise signal added to θ and z",
+        (MEAS,),
+        _noise,
+        needs=((MEAS, "noise_x"),),
+    ),
     FigureDef(
         "fig2_velocity_errors",
         "2",
@@ -285,6 +293,26 @@ FIGURES: tuple[FigureDef, ...] = (
         paper=False,
         needs=((ERR, "H_z"),),
     ),
+    FigureDef(
+        "figA4_estimates",
+        "A4",
+        "The estimates v̂, ω̂ over the recording, beside the truth v, ω where there is one",
+        ("/observer/estimate",),
+        _time_panels(
+            [
+                [
+                    ("/observer/estimate", "v_hat", r"$\hat v$", "m/s"),
+                    ("/robot/state", "v", "$v$", "m/s"),
+                ],
+                [
+                    ("/observer/estimate", "omega_hat", r"$\hat\omega$", "rad/s"),
+                    ("/robot/state", "omega", r"$\omega$", "rad/s"),
+                ],
+            ]
+        ),
+        paper=False,
+        estimates_only=True,
+    ),
 )
 
 
@@ -298,6 +326,8 @@ def run_figures_for(runs: Sequence[RunFile]) -> list[FigureDef]:
         if not any(all(run.has(*need) for need in fig.needs) for run in runs):
             continue
         if fig.number in ("1", "2") and closed:
+            continue
+        if fig.estimates_only and not all(run.is_estimate for run in runs):
             continue
         chosen.append(fig)
     return chosen

@@ -111,7 +111,7 @@ def run_view(runs: Sequence[RunFile]) -> View:
                 signals = run.signals(topic)
                 xs += [float(signals["x"].min()), float(signals["x"].max())]
                 ys += [float(signals["y"].min()), float(signals["y"].max())]
-        target = run.spec.get("controller", {}).get("target")
+        target = None if run.is_estimate else run.spec.get("controller", {}).get("target")
         if target:
             xs.append(float(target["x"]))
             ys.append(float(target["y"]))

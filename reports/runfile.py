@@ -59,10 +59,25 @@ class RunFile:
         statistics file, whose channels are others."""
         if "/mc/observer/error" in self.counts:
             return []
+        if self.is_estimate:
+            expected = self.estimate.get("channels", [])
+            return [t for t in expected if not self.has(t)]
         controller = self.spec.get("controller", {})
         target = controller.get("kind", "position-feedback") != "position-feedback"
         expected = [t for t in CHANNELS if target or t != "/regulation/error"]
         return [t for t in expected if not self.has(t)]
+
+    @property
+    def is_estimate(self) -> bool:
+        """Written by ``diffobs estimate`` over a recording, not by a simulation."""
+        return "estimate" in self.spec_record
+
+    @property
+    def estimate(self) -> dict:
+        """What an estimate read: the recording, its topics and time sources, the hold."""
+        if not self.is_estimate:
+            return {}
+        return _record_json(self.path, "diffobs.spec", {"json": self.spec_record["estimate"]})
 
     @property
     def name(self) -> str:

@@ -13,15 +13,19 @@ NOTICE = (
 NOTICE_AFTER_S = 1.5  # loading numba's cache takes a fraction of this; compiling, far more
 
 
-def warm_up(spec, monte_carlo: bool = False, announce: bool = True) -> None:
-    """:func:`diffobs.core.warm_up` of ``spec``; if it has not returned after NOTICE_AFTER_S
-    (numba is compiling, not loading its cache) and ``announce``, print NOTICE once."""
-    from diffobs.core import warm_up as load
+def warm_up(spec, monte_carlo: bool = False, announce: bool = True, estimate: bool = False) -> None:
+    """:func:`diffobs.core.warm_up` of ``spec`` (``warm_up_estimate`` for an estimate); if it
+    has not returned after NOTICE_AFTER_S (numba is compiling, not loading its cache) and
+    ``announce``, print NOTICE once."""
+    from diffobs.core import warm_up, warm_up_estimate
 
     timer = threading.Timer(NOTICE_AFTER_S, click.echo, args=(NOTICE,), kwargs={"err": True})
     if announce:
         timer.start()
     try:
-        load(spec, monte_carlo)
+        if estimate:
+            warm_up_estimate(spec)
+        else:
+            warm_up(spec, monte_carlo)
     finally:
         timer.cancel()

@@ -109,7 +109,7 @@ def run_spec(
     except OSError as exc:
         if isinstance(exc, DiffobsError):
             raise
-        raise _write_failed(part, out, exc) from None
+        raise write_failed(part, out, exc) from None
     return RunResult(path=out, status=sim.status, t_reached=sim.t_reached, summary=summary)
 
 
@@ -181,7 +181,7 @@ class _RunRecord:
         writer.finish()
 
 
-def _write_failed(part: Path, out: Path, exc: OSError) -> WriteError:
+def write_failed(part: Path, out: Path, exc: OSError) -> WriteError:
     """The error of a write that failed (a full disk, a quota): the partial file is removed,
     and the message says how far the file got."""
     try:

@@ -1,0 +1,146 @@
+"""``diffobs estimate``: run a spec's observer over a recorded log and write it as a run."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import click
+
+from ._common import override_option, resolve_spec_path
+from ._compile import warm_up
+from .run import EXIT_SIGNAL, _progress_bar, _say_failed, _StopOnSignal, _summary_line
+
+
+def _joints(ctx, param, value: str | None) -> tuple[str, str] | None:
+    if value is None:
+        return None
+    names = [n.strip() for n in value.split(",")]
+    if len(names) != 2 or not all(names):
+        raise click.BadParameter(f"{value!r}: give the two wheel joints as RIGHT,LEFT")
+    return names[0], names[1]
+
+
+@click.command()
+@click.argument("recording", type=click.Path(dir_okay=False, path_type=Path))
+@click.option(
+    "--spec",
+    "spec_path",
+    required=True,
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="The robot, observer, its initial values, the RK4 step and the log rate.",
+)
+@override_option
+@click.option("--pose", metavar="TOPIC", help="The measured pose; /tf:PARENT:CHILD for tf.")
+@click.option("--effort", metavar="TOPIC", help="The wheel torques (a JointState's effort).")
+@click.option("--joints", metavar="RIGHT,LEFT", callback=_joints, help="The wheel joints' names.")
+@click.option(
+    "--truth", metavar="TOPIC", help="Odometry or /robot/state to compare; none: no truth."
+)
+@click.option(
+    "--time",
+    "time_source",
+    type=click.Choice(["header", "log"]),
+    default="header",
+    show_default=True,
+    help="Sample times: the header stamps (messages without a header use their log time) "
+    "or the log times.",
+)
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False, path_type=Path),
+    help="The MCAP to write (default: OUT_DIR/<recording>-estimate-<observer kind>.mcap).",
+)
+@click.option(
+    "--out-dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=Path("runs"),
+    show_default=True,
+    help="Folder for the output when -o is not given.",
+)
+@click.option("-q", "--quiet", is_flag=True, help="No progress bar, no notes, no summary line.")
+def estimate(
+    recording: Path,
+    spec_path: Path,
+    overrides: tuple[str, ...],
+    pose: str | None,
+    effort: str | None,
+    joints: tuple[str, str] | None,
+    truth: str | None,
+    time_source: str,
+    output: Path | None,
+    out_dir: Path,
+    quiet: bool,
+) -> None:
+    """Run the observer of --spec over RECORDING (an MCAP log) and write the estimate as a run.
+
+    RECORDING gives the measured pose (x, y, θ) and the wheel torques τ1 (right), τ2 (left),
+    each at its own, possibly irregular, rate; a truth if there is one. A diffobs run needs
+    no topic flags (its /robot/measurement, /control and /robot/state). A ROS 2 recording
+    gives the pose as PoseStamped, PoseWithCovarianceStamped, Odometry or tf
+    (--pose /tf:world:base_link), the torques as a JointState's effort (wheels picked by
+    --joints, or by the names holding right and left) and the truth as Odometry (--truth).
+
+    Both inputs are held at their latest sample between samples (zero-order hold, as an
+    observer on the robot sees them) and the observer integrates with the spec's RK4 step
+    from the time both inputs begin. The spec's controller, noise, duration, seed and the
+    plant's initial state are not used (the recording takes their place).
+
+    The output is a run (report, info, checks and Foxglove read it): the estimate, the
+    measurements and inputs as used and, with a truth, the errors. Bad input is refused in
+    one line (exit 2); a gap in an input longer than ten of its sample intervals is a
+    warning. Ctrl-C or SIGTERM finishes the file (exit 130 / 143).
+
+    \b
+    Examples:
+      diffobs estimate runs/paper-open-loop.mcap --spec paper_open_loop.yaml
+      diffobs estimate runs/paper-open-loop.mcap --spec paper_open_loop.yaml \\
+          --set observer.kind=finite-difference --set observer.cutoff_hz=20 -o fd.mcap
+      diffobs estimate bag.mcap --spec robot.yaml --pose /mocap/pose \\
+          --effort /joint_states --joints right_wheel,left_wheel --truth /odom
+    """
+    from diffobs.core import InputFileError, Sources, load_spec, plan_estimate, run_estimate
+
+    loaded = load_spec(resolve_spec_path(spec_path), overrides)
+    sources = Sources(pose=pose, effort=effort, truth=truth, joints=joints, time=time_source)
+    plan = plan_estimate(loaded, recording, sources)
+    kind = loaded.spec.observer.kind
+    out = output or out_dir / f"{recording.stem}-estimate-{kind}.mcap"
+    if out.resolve() == recording.resolve():
+        raise InputFileError(str(out), "is the recording itself; give another -o")
+    for warning in plan.warnings:
+        click.echo(f"warning: {warning}", err=True)
+    if not quiet:
+        unused = ", ".join(u.split(" (")[0] for u in plan.record["unused"])
+        click.echo(f"note: not used from {loaded.path.name}: {unused}", err=True)
+    stop = _StopOnSignal()
+    with stop, _progress_bar(not quiet and sys.stderr.isatty(), loaded.spec.name) as progress:
+        warm_up(loaded.spec, announce=not quiet, estimate=True)
+        result = run_estimate(
+            plan,
+            out,
+            progress=progress,
+            should_stop=stop.requested,
+            command=["diffobs", *sys.argv[1:]],
+        )
+    if not quiet:
+        not_judged = result.summary.get("not_judged", [])
+        if not_judged:
+            click.echo(
+                f"note: {len(not_judged)} check(s) of the spec need a truth or the simulated "
+                f"plant and were not judged: {'; '.join(not_judged)}",
+                err=True,
+            )
+        click.echo(_summary_line(result))
+    if result.status == "interrupted":
+        sys.exit(EXIT_SIGNAL.get(stop.signum, 130))
+    if result.status == "diverged":
+        click.echo(
+            f"Error: the observer diverged at t = {result.t_reached:g} s "
+            f"(state non-finite or beyond 1e9); file kept: {result.path}",
+            err=True,
+        )
+    for check in result.failed_checks:
+        _say_failed(check, loaded.spec.name)
+    sys.exit(result.exit_code)

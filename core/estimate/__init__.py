@@ -1,0 +1,1 @@
+"""The observer over recorded logs (``diffobs estimate``, docs/design.md §Estimate)."""
