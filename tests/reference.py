@@ -213,3 +213,61 @@ def reference_solution(
     if not sol.success:
         raise RuntimeError(f"reference solve_ivp failed: {sol.message}")
     return reference_outputs(spec, sol.y, sol.t)
+
+
+def held_observer_rhs(s, z_m, th_m, u, spec: dict) -> np.ndarray:
+    """The observer of Proposition 1 alone (eqs. 6-12, 22), its inputs z_m, θ_m and u held:
+    the derivative of (v_I, omega_I, theta_hat, r_v)."""
+    o = spec["observer"]
+    of = _observer_friction(spec)
+    v_I, w_I, th_hat, r_v = s
+    if not o["dynamic_scaling"]:
+        r_v = 1.0
+    a1, a3, lam5 = o["a1"], o["a3"], o["lambda5"]
+    cb = 1.0 if o["coulomb"] else 0.0
+    x, y = z_m
+    v_hat = v_I + a3 * (x * np.cos(th_hat) + y * np.sin(th_hat))
+    w_hat = w_I + a1 * th_m
+    th_bar, r_bar = th_hat - th_m, r_v - 1.0
+    k_a = lam5 + 0.5 + 2.0 * a3 * r_bar * r_v
+    dth_hat = w_hat - k_a * th_bar
+    phi_perp_z = -np.sin(th_hat) * x + np.cos(th_hat) * y
+    phi_phi = np.cos(th_hat) * np.cos(th_m) + np.sin(th_hat) * np.sin(th_m)
+    f_v = of["fv1"] * v_hat + cb * of["fv2"] * np.tanh(of["alpha1"] * v_hat)
+    f_w = of["fw1"] * w_hat + cb * of["fw2"] * np.tanh(of["alpha2"] * w_hat)
+    dv_I = -a3 * phi_perp_z * dth_hat - a3 * phi_phi * v_hat + u[0] - f_v
+    dw_I = -a1 * w_hat + u[1] - f_w
+    dr_v = (-(a3 / 4.0) * r_bar + 2.0 * a3 * r_v * th_bar**2) if o["dynamic_scaling"] else 0.0
+    return np.array([dv_I, dw_I, dth_hat, dr_v])
+
+
+def held_observer_solution(spec: dict, pose_t, pose, input_t, inputs, t_out) -> np.ndarray:
+    """(v_hat, omega_hat) at ``t_out`` [s] of the observer driven by samples held at their
+    latest value (pose rows x, y, θ at ``pose_t``; input rows u1, u2 at ``input_t``), from
+    the spec's initial observer state at t = 0 (both first samples at or before 0).
+
+    Integrated with DOP853 at rtol 1e-12 between consecutive breakpoints (sample instants and
+    output times), where the inputs are constant."""
+    init = spec["initial"]
+    s = np.array([init["v_I"], init["omega_I"], init["theta_hat"], init["r_v"]], dtype=float)
+    if not spec["observer"]["dynamic_scaling"]:
+        s[3] = 1.0
+    breaks = np.union1d(np.union1d(pose_t, input_t), t_out)
+    breaks = breaks[(breaks >= 0.0) & (breaks <= t_out[-1])]
+    out, k = [], 0
+    a1, a3 = spec["observer"]["a1"], spec["observer"]["a3"]
+    for i, t0 in enumerate(breaks):
+        ip = np.searchsorted(pose_t, t0, side="right") - 1
+        iu = np.searchsorted(input_t, t0, side="right") - 1
+        (x, y, th), u = pose[ip], inputs[iu]
+        while k < len(t_out) and t_out[k] == t0:
+            v_hat = s[0] + a3 * (x * np.cos(s[2]) + y * np.sin(s[2]))
+            out.append((v_hat, s[1] + a1 * th))
+            k += 1
+        if i + 1 < len(breaks):
+            sol = solve_ivp(
+                lambda t, q, z=(x, y), th=th, u=u: held_observer_rhs(q, z, th, u, spec),
+                (t0, breaks[i + 1]), s, method="DOP853", rtol=1e-12, atol=1e-13,
+            )  # fmt: skip
+            s = sol.y[:, -1]
+    return np.array(out)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import DiffobsError, InputFileError
+from ..errors import DiffobsError
 from ..runs.metrics import RunningStats
 from ..runs.run import RunResult, open_exclusive, write_failed
 from ..signals import COL, ERROR_SIGNALS, N_COLUMNS
@@ -60,9 +60,9 @@ class Plan:
 def plan_estimate(loaded: LoadedSpec, recording: str | Path, sources: Sources) -> Plan:
     """Read ``recording`` and check it can drive the spec's observer (bad input: exit 2)."""
     rec = open_recording(recording)
-    pose_default, effort_default, truth_default = (None,) * 3
-    if sources.pose is None or sources.effort is None or sources.truth is None:
-        pose_default, effort_default, truth_default = _defaults(rec, sources)
+    pose_default, effort_default, truth_default = default_topics(
+        rec, pose=sources.pose is None, effort=sources.effort is None
+    )
     pose_name = sources.pose or pose_default
     effort_name = sources.effort or effort_default
     truth_name = truth_default if sources.truth is None else sources.truth
@@ -110,15 +110,6 @@ UNUSED = (
     "controller (the recording's torques)",
     "initial.x, initial.y, initial.theta, initial.v, initial.omega (the plant's)",
 )
-
-
-def _defaults(rec, sources: Sources):
-    try:
-        return default_topics(rec)
-    except InputFileError:
-        if sources.pose is None or sources.effort is None:
-            raise
-        return None, None, None  # both named: no default needed (truth stays absent)
 
 
 def run_estimate(

@@ -204,9 +204,12 @@ def truth_series(rec: Recording, name: str, time: str) -> Series:
     return _planar(rec, topic, stamps, rows, time, extra=speeds)
 
 
-def default_topics(rec: Recording) -> tuple[str | None, str | None, str | None]:
-    """Pose, torques and truth topics when none is given: a diffobs run's contract channels,
-    or the one topic of each ROS 2 type (no truth unless asked for)."""
+def default_topics(
+    rec: Recording, pose: bool = True, effort: bool = True
+) -> tuple[str | None, str | None, str | None]:
+    """Pose, torques and truth topics where none is given (``pose``, ``effort``: whether that
+    default is wanted): a diffobs run's contract channels, or the one topic of each ROS 2
+    type (no truth unless asked for)."""
     if rec.is_diffobs_run or "/robot/measurement" in rec.topics:
         truth = "/robot/state" if "/robot/state" in rec.topics else None
         return "/robot/measurement", "/control", truth
@@ -223,4 +226,8 @@ def default_topics(rec: Recording) -> tuple[str | None, str | None, str | None]:
         raise InputFileError(str(rec.path), f"{reason}; give {flag}; {rec.listing()}")
 
     pose_types = tuple(t for t in POSE_TYPES if t != "tf2_msgs/TFMessage")
-    return only(pose_types, "pose", "--pose"), only(EFFORT_TYPES, "torques", "--effort"), None
+    return (
+        only(pose_types, "pose", "--pose") if pose else None,
+        only(EFFORT_TYPES, "torques", "--effort") if effort else None,
+        None,
+    )
