@@ -55,7 +55,7 @@ def main() -> None:
       diffobs schema                            every spec key, with its unit
       diffobs layout -o diffobs.json            a Foxglove layout for the runs
       diffobs checks runs/                      the checked claims of some runs, pass/fail
-      diffobs estimate LOG.mcap --spec S.yaml   the observer over a recorded log
+      diffobs estimate runs/paper-open-loop.mcap --spec paper_open_loop.yaml  observer on a log
 
     Exit codes: 0 success, 1 a check failed or a run diverged, 2 bad input,
     130 stopped by Ctrl-C (143 by SIGTERM for a run).

@@ -92,13 +92,13 @@ def estimate(
     one line (exit 2); a gap in an input longer than ten of its sample intervals is a
     warning. Ctrl-C or SIGTERM finishes the file (exit 130 / 143).
 
+    A ROS 2 bag names its topics, e.g. `diffobs estimate bag.mcap --spec robot.yaml --pose
+    /mocap/pose --effort /joint_states --joints right_wheel,left_wheel --truth /odom`.
+
     \b
     Examples:
       diffobs estimate runs/paper-open-loop.mcap --spec paper_open_loop.yaml
-      diffobs estimate runs/paper-open-loop.mcap --spec paper_open_loop.yaml \\
-          --set observer.kind=finite-difference --set observer.cutoff_hz=20 -o fd.mcap
-      diffobs estimate bag.mcap --spec robot.yaml --pose /mocap/pose \\
-          --effort /joint_states --joints right_wheel,left_wheel --truth /odom
+      diffobs estimate runs/paper-open-loop.mcap --spec paper_open_loop.yaml --truth none
     """
     from diffobs.core import InputFileError, Sources, load_spec, plan_estimate, run_estimate
 
