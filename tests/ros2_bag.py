@@ -83,6 +83,10 @@ def pose_stamped(t_ns: int, x: float, y: float, theta: float) -> dict:
     return {"header": header(t_ns), "pose": pose(x, y, theta)}
 
 
+def pose_with_covariance(t_ns: int, x: float, y: float, theta: float) -> dict:
+    return {"header": header(t_ns), "pose": {"pose": pose(x, y, theta), "covariance": [0.0] * 36}}
+
+
 def joint_state(t_ns: int, efforts: dict[str, float]) -> dict:
     names = list(efforts)
     return {

@@ -29,7 +29,8 @@ from .recording import open_recording
 from .sources import default_topics, effort_series, pose_series, truth_series
 from .writer import EstimateRecord, EstimateTally
 
-BLOCK_TICKS = 1000
+BLOCK_TICKS = 1000  # at most this many rows per block
+BLOCK_STEPS = 100_000  # nor about more RK4 steps than this: a stop request is seen between blocks
 HOLD = (
     "zero-order hold: the pose and the torques are each held at their latest sample, as an "
     "observer running on the robot sees them"
@@ -133,7 +134,8 @@ def run_estimate(
     at = np.zeros(2, dtype=np.int64)
     status, done = "ok", 0
     tally = EstimateTally(spec, inputs.truth is not None)
-    buffer = np.zeros((min(BLOCK_TICKS, inputs.n_ticks), N_COLUMNS))
+    per_block = max(1, min(BLOCK_TICKS, BLOCK_STEPS * g.dt_ns // inputs.tick_ns))
+    buffer = np.zeros((min(per_block, inputs.n_ticks), N_COLUMNS))
     try:
         with stream:
             record = EstimateRecord(stream, plan, command)

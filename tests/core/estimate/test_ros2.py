@@ -17,7 +17,14 @@ import numpy as np
 import pytest
 from diffobs.core import Sources, load_spec, plan_estimate, run_estimate, run_spec
 from diffobs.reports.runfile import open_run
-from ros2_bag import joint_state, odometry, pose_stamped, tf_message, write_bag
+from ros2_bag import (
+    joint_state,
+    odometry,
+    pose_stamped,
+    pose_with_covariance,
+    tf_message,
+    write_bag,
+)
 
 SPEC = Path(__file__).resolve().parents[3] / "experiments" / "paper_open_loop.yaml"
 TURNED = ["duration=3", "initial.theta=3.0", "initial.omega=2.0", "initial.theta_hat=3.1"]
@@ -48,6 +55,8 @@ def _ros2_copy(run_path: Path, bag: Path, tf: bool = False) -> Path:
         if tf:
             messages.append(("/tf", "tf2_msgs/msg/TFMessage", stamp,
                              tf_message(stamp, "world", "base_link", *pose)))  # fmt: skip
+            messages.append(("/amcl_pose", "geometry_msgs/msg/PoseWithCovarianceStamped", stamp,
+                             pose_with_covariance(stamp, *pose)))  # fmt: skip
     messages.sort(key=lambda entry: entry[2])  # a recorder writes in log-time order
     return write_bag(bag, messages)
 
@@ -97,6 +106,12 @@ def test_the_wheels_found_by_name_and_the_pose_from_tf(recorded):
     own, ros = _estimate(recorded, "tf", sources)
     _assert_same(own, ros)
     assert ros.estimate["pose"]["topic"] == "/tf:world:base_link"
+
+
+def test_a_pose_with_covariance(recorded):
+    sources = Sources(pose="/amcl_pose", effort="/joint_states", truth="/odom", joints=JOINTS)
+    own, ros = _estimate(recorded, "amcl", sources)
+    _assert_same(own, ros)
 
 
 def test_log_times_shift_the_inputs(recorded):
