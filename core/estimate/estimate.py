@@ -60,7 +60,7 @@ class Plan:
 
 def plan_estimate(loaded: LoadedSpec, recording: str | Path, sources: Sources) -> Plan:
     """Read ``recording`` and check it can drive the spec's observer (bad input: exit 2)."""
-    rec = open_recording(recording, (sources.pose, sources.effort, sources.truth))
+    rec = open_recording(recording)
     pose_default, effort_default, truth_default = default_topics(
         rec, pose=sources.pose is None, effort=sources.effort is None
     )

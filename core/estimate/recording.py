@@ -106,20 +106,10 @@ def ros_type(schema_name: str) -> str:
     return f"{package}/{rest.rpartition('/')[2]}" if rest else schema_name
 
 
-# A diffobs run's channels that are never an estimate's input (unless named on the command
-# line): their messages are not kept, which halves the reading of a run.
-OUTPUT_TOPICS = frozenset(
-    {"/tf", "/path/true", "/path/estimated", "/scene", "/log", "/observer/estimate",
-     "/observer/error", "/regulation/error"}
-)  # fmt: skip
-
-
-def open_recording(path: str | Path, named: tuple[str | None, ...] = ()) -> Recording:
-    """Read ``path`` (any valid MCAP) with every channel's messages and log times (but those
-    of :data:`OUTPUT_TOPICS` that are not ``named``)."""
+def open_recording(path: str | Path) -> Recording:
+    """Read ``path`` (any valid MCAP) with every channel's messages and log times."""
     path = Path(path)
-    skip = OUTPUT_TOPICS - {n.partition(":")[0] for n in named if n}
-    contents, truncated = read_mcap(path, times=True, skip_topics=skip)
+    contents, truncated = read_mcap(path, times=True)
     topics: dict[str, Topic] = {}
     for channel_id, channel in sorted(contents.channels.items()):
         if channel.topic in topics:

@@ -23,8 +23,8 @@ class Contents(Scan):
     """What :func:`~.scan.scan` reads (messages per channel, their log times and file order
     if asked) and the rare records kept: header, schemas, channels, metadata, attachments."""
 
-    def __init__(self, ordered: bool, times: bool = False, skip_topics=()) -> None:
-        super().__init__(ordered, times, skip_topics)
+    def __init__(self, ordered: bool, times: bool = False) -> None:
+        super().__init__(ordered, times)
         self.header: Header | None = None
         self.schemas: dict[int, Schema] = {}
         self.channels: dict[int, Channel] = {}
@@ -60,18 +60,17 @@ def check_mcap_file(path: Path) -> None:
 
 
 def read_mcap(
-    path: str | Path, keep_order: bool = False, times: bool = False, skip_topics=()
+    path: str | Path, keep_order: bool = False, times: bool = False
 ) -> tuple[Contents, str | None]:
     """Every record of the file, and a note if it ends early; corruption is an error.
 
     With ``keep_order``, ``ordered`` holds every message as ``(channel_id, sequence,
     log_time, publish_time, data)`` in file order; with ``times``, ``times`` holds each
-    channel's log times beside ``messages``; the messages of ``skip_topics`` are not kept
-    (their channels are)."""
+    channel's log times beside ``messages``."""
     path = Path(path)
     check_mcap_file(path)
     size = path.stat().st_size
-    contents = Contents(ordered=keep_order, times=times, skip_topics=skip_topics)
+    contents = Contents(ordered=keep_order, times=times)
     try:
         scan(path, contents.keep, contents)
     except Corrupt as exc:

@@ -66,10 +66,8 @@ class Corrupt(Exception):
 class Scan:
     """What :func:`scan` has read so far (all of it unless it raised)."""
 
-    def __init__(self, ordered: bool, times: bool = False, skip_topics=()) -> None:
+    def __init__(self, ordered: bool, times: bool = False) -> None:
         self.messages: dict[int, list[bytes]] = {}  # channel_id → data, in file order
-        self.skip_topics = frozenset(skip_topics)  # topics whose messages are not kept
-        self.skipped: set[int] = set()  # the ids of their channels
         self.times: dict[int, list[int]] | None = {} if times else None  # and their log_time
         self.ordered: list[Message] | None = [] if ordered else None
         self.last_time = 0  # the latest log_time of a message read [ns]
@@ -100,9 +98,6 @@ def scan(path: Path, on_record: Callable[[object], None], into: Scan) -> Scan:
         elif opcode == Opcode.MESSAGE:  # a message outside chunks (diffobs writes none)
             channel_id, sequence, log_time, publish_time = _MESSAGE.unpack_from(data, body)
             message = data[body + _MESSAGE.size : end]
-            if channel_id in into.skipped:
-                pos = end
-                continue
             into.messages.setdefault(channel_id, []).append(message)
             if into.times is not None:
                 into.times.setdefault(channel_id, []).append(log_time)
@@ -110,19 +105,12 @@ def scan(path: Path, on_record: Callable[[object], None], into: Scan) -> Scan:
             if into.ordered is not None:
                 into.ordered.append((channel_id, sequence, log_time, publish_time, message))
         elif opcode in _PARSED:
-            on_record(_seen(_parse(opcode, data[body:end]), into))
+            on_record(_parse(opcode, data[body:end]))
             if opcode == Opcode.FOOTER:
                 into.complete = True
                 return into
         pos = end
     return into
-
-
-def _seen(record, into: Scan):
-    """``record``, its channel noted as skipped when it is on ``into.skip_topics``."""
-    if isinstance(record, Channel) and record.topic in into.skip_topics:
-        into.skipped.add(record.id)
-    return record
 
 
 def _parse(opcode: int, body: bytes):
@@ -172,7 +160,7 @@ def _read_chunk(data: bytes, body: int, end: int, on_record, into: Scan) -> None
         raise Corrupt(f"a chunk holds {len(records)} bytes, its header says {uncompressed_size}")
     if crc != 0 and zlib.crc32(records) != crc:
         raise Corrupt(f"a chunk's CRC does not match (expected {crc}, got {zlib.crc32(records)})")
-    store, times, skipped = into.messages, into.times, into.skipped
+    store, times = into.messages, into.times
     header, fields = _RECORD.size, _RECORD.size + _MESSAGE.size
     unpack = _CHANNEL_OF.unpack_from
     pos, size, count = 0, len(records), 0
@@ -181,7 +169,7 @@ def _read_chunk(data: bytes, body: int, end: int, on_record, into: Scan) -> None
         stop = pos + header + length
         if stop > size:
             raise Corrupt("a record runs past the end of its chunk")
-        if opcode == Opcode.MESSAGE and channel_id not in skipped:
+        if opcode == Opcode.MESSAGE:
             entries = store.get(channel_id)
             if entries is None:
                 entries = store[channel_id] = []
@@ -194,7 +182,7 @@ def _read_chunk(data: bytes, body: int, end: int, on_record, into: Scan) -> None
                     (*_MESSAGE.unpack_from(records, pos + header), records[pos + fields : stop])
                 )
         elif opcode in _PARSED:
-            on_record(_seen(_parse(opcode, records[pos + header : stop]), into))
+            on_record(_parse(opcode, records[pos + header : stop]))
         pos = stop
     if count:
         into.last_time = max(into.last_time, end_time)  # the chunk's latest log_time
