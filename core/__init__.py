@@ -51,6 +51,8 @@ _EXPORTS = {
     "plan_estimate": "estimate.estimate",
     "run_estimate": "estimate.estimate",
     "warm_up_estimate": "estimate.estimate",
+    "cluster_target": "cluster.connect",
+    "run_on_cluster": "cluster.experiment",
     "check_mcap_file": "record.read",
 }
 

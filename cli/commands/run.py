@@ -31,9 +31,27 @@ EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}  # 128 + signal number, 
     show_default=True,
     help="Folder for the output when -o is not given.",
 )
+@click.option(
+    "--scheduler",
+    metavar="ADDRESS",
+    help="Run the experiment's runs on a Dask cluster: tcp://HOST:PORT, or local[:N] for a "
+    "local cluster of N processes (default: DASK_SCHEDULER_ADDRESS if set; else this "
+    "machine's cores). Needs pip install 'diffobs[dask]'.",
+)
+@click.option(
+    "--scheduler-file",
+    type=click.Path(dir_okay=False),
+    help="The Dask scheduler's file (dask scheduler --scheduler-file), instead of --scheduler.",
+)
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar and no summary line.")
 def run(
-    spec: Path, overrides: tuple[str, ...], output: Path | None, out_dir: Path, quiet: bool
+    spec: Path,
+    overrides: tuple[str, ...],
+    output: Path | None,
+    out_dir: Path,
+    scheduler: str | None,
+    scheduler_file: str | None,
+    quiet: bool,
 ) -> None:
     """Simulate SPEC and stream every signal to an MCAP file.
 
@@ -49,12 +67,17 @@ def run(
     terminal they show one progress bar; otherwise one line for each run that fails, as it
     fails. Either way a summary line ends the output.
 
+    With --scheduler or --scheduler-file (or DASK_SCHEDULER_ADDRESS set) such a spec runs on
+    a Dask cluster instead, with the same files, index and statistics; OUT_DIR must be a
+    folder every worker can write (docs/cluster.md).
+
     \b
     Examples:
       diffobs run experiments/paper_open_loop.yaml
       diffobs run experiments/paper_open_loop.yaml --set noise.std=0 -o clean.mcap
       diffobs run paper_closed_loop.yaml --set observer.coulomb=false -o no-coulomb.mcap
       diffobs run experiments/noise_sweep.yaml --out-dir runs
+      diffobs run experiments/noise_sweep.yaml --scheduler local:2
     """
     from diffobs.core import load_experiment, run_spec
 
@@ -65,8 +88,15 @@ def run(
                 f"{spec} describes {len(experiment.runs)} runs (variants, sweep or Monte Carlo); "
                 "-o names one file: use --out-dir DIR"
             )
-        _run_many(experiment, out_dir, quiet)
+        from diffobs.core import cluster_target
+
+        _run_many(experiment, out_dir, quiet, cluster_target(scheduler, scheduler_file))
         return
+    if scheduler or scheduler_file:
+        raise click.UsageError(
+            f"{spec} is one run, which runs here; --scheduler runs the runs of an experiment "
+            "(variants, a sweep or a Monte Carlo)"
+        )
     loaded = experiment.runs[0].loaded
     out = output or out_dir / f"{loaded.spec.name}.mcap"
     stop = _StopOnSignal()
@@ -95,8 +125,8 @@ def run(
     sys.exit(result.exit_code)
 
 
-def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
-    from diffobs.core import run_experiment, run_monte_carlo
+def _run_many(experiment, out_dir: Path, quiet: bool, target=None) -> None:
+    from diffobs.core import run_experiment, run_monte_carlo, run_on_cluster
 
     bar = _progress_bar(not quiet and sys.stderr.isatty(), experiment.name)
     monte_carlo = experiment.monte_carlo is not None
@@ -117,7 +147,19 @@ def _run_many(experiment, out_dir: Path, quiet: bool) -> None:
 
     stop = _StopOnSignal()
     with stop, bar:
-        if monte_carlo:
+        if target is not None:
+            if not quiet:
+                click.echo(f"on the Dask cluster {target.label}", err=True)
+            result = run_on_cluster(
+                experiment,
+                out_dir,
+                target,
+                report=report,
+                progress=bar.update if bar.enabled and monte_carlo else None,
+                command=command,
+                should_stop=stop.requested,
+            )
+        elif monte_carlo:
             result = run_monte_carlo(
                 experiment,
                 out_dir,

@@ -211,12 +211,19 @@ def worker_stop() -> Callable[[], bool] | None:
     return _WORKER_STOP.is_set if _WORKER_STOP is not None else _INLINE_STOP
 
 
-def run_planned(run: PlannedRun, folder: str, command: list[str] | None) -> dict:
+def run_planned(
+    run: PlannedRun,
+    folder: str,
+    command: list[str] | None,
+    should_stop: Callable[[], bool] | None = None,
+    where: dict[str, str] | None = None,
+) -> dict:
     """One run (in a worker, or inline); returns its index row (plain data, crosses processes).
 
     A run that cannot write its file (a full disk) has the row of a ``failed`` run, with the
-    error's one line under ``error``."""
-    should_stop = worker_stop()
+    error's one line under ``error``. ``should_stop`` defaults to the pool's
+    (:func:`worker_stop`); ``where`` goes into the file's provenance."""
+    should_stop = should_stop or worker_stop()
     try:
         result = run_spec(
             run.loaded,
@@ -224,6 +231,7 @@ def run_planned(run: PlannedRun, folder: str, command: list[str] | None) -> dict
             variant=run.variant,
             command=command,
             should_stop=should_stop,
+            where=where,
         )
     except WriteError as exc:
         return {**not_run_row(run, "failed"), "error": str(exc)}
@@ -244,13 +252,17 @@ def index_row(run: PlannedRun, file: str, summary: dict) -> dict:
     }
 
 
-def write_index(folder: Path, experiment: Experiment, rows: Sequence[dict]) -> None:
-    """``index.json`` (everything) and ``index.csv`` (one flat row per run), each atomically."""
+def write_index(
+    folder: Path, experiment: Experiment, rows: Sequence[dict], cluster: dict | None = None
+) -> None:
+    """``index.json`` (everything) and ``index.csv`` (one flat row per run), each atomically;
+    ``cluster`` (the scheduler, and the worker of each run) goes into index.json only."""
     document = {
         "spec": experiment.name,
         "file": experiment.base.path.name,
         "seed": experiment.base.spec.seed,
         "runs": list(rows),
+        **({"cluster": cluster} if cluster is not None else {}),
     }
     # orjson writes the values json.dumps would (floats as their shortest round-trip
     # decimal), in C. A row holds no NaN or inf (a run's metrics are over finite rows),

@@ -225,10 +225,17 @@ def slab_messages(array: np.ndarray, lo: int, hi: int, first: int, signals, tick
         gather_groups(array, a, b, scratch)
         for name, values in statistics(scratch[: b - a]).items():
             stats[name][a - lo : b - lo] = values
-    times = [(first + tick) * tick_ns for tick in range(lo, hi)]
+    return stats_messages(stats, first + lo, signals, tick_ns)
+
+
+def stats_messages(stats: dict[str, np.ndarray], start: int, signals, tick_ns: int):
+    """The ``/mc/<topic>`` messages of :func:`statistics` ``stats`` of the ticks from
+    ``start`` on: ``(times, dense)`` for the writer's ``write_ticks``."""
+    n = len(next(iter(stats.values())))
+    times = [(start + tick) * tick_ns for tick in range(n)]
     dense = []
     for topic, entries in mc_fields(signals).items():
-        table = np.empty((hi - lo, len(entries) + 1))
+        table = np.empty((n, len(entries) + 1))
         table[:, 0] = [t / 1e9 for t in times]
         for j, (_, signal, stat) in enumerate(entries, start=1):
             table[:, j] = stats[stat][:, signals.index(signal)]

@@ -83,8 +83,11 @@ def run_spec(
     should_stop: Callable[[], bool] | None = None,
     command: list[str] | None = None,
     on_start: Callable[[], None] | None = None,
+    where: dict[str, str] | None = None,
 ) -> RunResult:
-    """Simulate ``loaded.spec`` and write every signal to ``out`` (via ``out.part``)."""
+    """Simulate ``loaded.spec`` and write every signal to ``out`` (via ``out.part``).
+
+    ``where`` goes into the file's provenance (a cluster's scheduler and worker)."""
     spec = loaded.spec
     out = Path(out)
     part = out.with_name(out.name + ".part")
@@ -95,7 +98,7 @@ def run_spec(
     sim = Simulation(spec, should_stop=should_stop or (lambda: False))
     try:
         with stream:
-            record = _RunRecord(stream, loaded, variant, command, sim)
+            record = _RunRecord(stream, loaded, variant, command, sim, where)
             for first, rows in sim:
                 record.block(first, rows)
                 tally.add(rows)
@@ -144,7 +147,7 @@ class RunTally:
 class _RunRecord:
     """The MCAP of one run: its opening records, every block's messages, the closing log."""
 
-    def __init__(self, stream, loaded: LoadedSpec, variant: str, command, sim: Simulation):
+    def __init__(self, stream, loaded: LoadedSpec, variant: str, command, sim: Simulation, where):
         spec = loaded.spec
         created = created_ns()
         self._tick_ns = sim.grid.tick_ns
@@ -160,7 +163,7 @@ class _RunRecord:
         for name, text in loaded.sources or ((loaded.path.name, loaded.text),):
             writer.add_attachment(name, "application/yaml", text.encode(), created)
         writer.add_metadata("diffobs.spec", spec_record(loaded, variant))
-        writer.add_metadata("diffobs.provenance", provenance(command, created))
+        writer.add_metadata("diffobs.provenance", {**provenance(command, created), **(where or {})})
         writer.write_message(LOG, 0, log_message(0, INFO, start_text(spec, variant)))
 
     def block(self, first: int, rows: np.ndarray) -> None:

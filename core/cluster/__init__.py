@@ -1,0 +1,1 @@
+"""Experiments on a Dask cluster (``diffobs run --scheduler``, docs/cluster.md)."""

@@ -1,0 +1,298 @@
+"""An experiment of several runs on a Dask cluster: the same files, index and statistics as
+on this machine (:mod:`diffobs.core.runs.batch`, :mod:`diffobs.core.runs.montecarlo`).
+
+- The experiment is scattered to every worker once; tasks carry run indices only.
+- Runs are grouped into about ``TASKS_PER_WORKER`` tasks a worker, so the scheduler's cost
+  per task (a few ms) stays small beside the runs'.
+- Workers write run files into ``OUT_DIR/<name>/``, which every worker must see (a shared
+  filesystem): each worker reads a token the client wrote there and writes one back before
+  any run starts (:func:`~.tasks.probe`).
+- A worker lost mid-task: the scheduler runs the task again elsewhere (Dask's own
+  rescheduling); the run files it rewrites are renamed whole, so nothing is duplicated.
+- Ctrl-C or SIGTERM (``should_stop``) sets a ``distributed.Event``: running runs end
+  ``interrupted``, runs not started are ``not-run``, and the index is written.
+- The scheduler gone: a :class:`~.connect.ClusterError` (exit 1), once the finished runs'
+  rows are in the index.
+- A Monte Carlo: each group task simulates its runs whole and keeps their error signals on
+  its worker; per range of ticks a task on each group's worker takes its slice, and one
+  task computes the statistics over all N runs in plan order (bit for bit the local
+  ones); the client writes them in tick order. The cluster holds N × ticks × signals
+  doubles at most (the groups' values until their slices are taken).
+"""
+
+from __future__ import annotations
+
+import math
+import secrets
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from ..runs.batch import BatchResult, Report, index_row, not_run_row, write_index
+from ..runs.folder_lock import folder_lock
+from ..runs.montecarlo import _StatisticsFile, slab_length
+from ..runs.run import summary_signals
+from ..sim.timing import timing
+from ..spec.experiment import Experiment
+from . import tasks
+from .connect import ClusterError, Target, close, connect
+
+TASKS_PER_WORKER = 4  # enough to balance uneven runs; few enough that overhead stays small
+STATS_TICKS = 4096  # ticks per statistics task of a Monte Carlo
+Progress = Callable[[int, int], None]
+
+
+def run_on_cluster(
+    experiment: Experiment,
+    out_dir: Path,
+    target: Target,
+    *,
+    report: Report | None = None,
+    progress: Progress | None = None,
+    command: list[str] | None = None,
+    should_stop: Callable[[], bool] = lambda: False,
+    on_start: Callable[[], None] | None = None,
+) -> BatchResult:
+    """Run ``experiment`` on the cluster ``target`` into ``out_dir/<name>/``."""
+    folder = Path(out_dir) / experiment.name
+    with folder_lock(folder):
+        client = connect(target)
+        try:
+            _check_folder(client, folder)
+            if on_start:
+                on_start()
+            job = _Job(client, experiment, folder, target, report, command, should_stop)
+            if experiment.monte_carlo is not None:
+                return job.monte_carlo(progress)
+            return job.batch()
+        finally:
+            close(client)
+
+
+def _workers(client) -> list[str]:
+    try:
+        client.wait_for_workers(1, timeout=60)
+    except TimeoutError:
+        raise ClusterError("the Dask scheduler has no worker (waited 60 s)") from None
+    return sorted(client.scheduler_info(n_workers=-1)["workers"])
+
+
+def _check_folder(client, folder: Path) -> None:
+    """Refuse, in one line, a cluster one of whose workers cannot write ``folder``."""
+    token = secrets.token_hex(8)
+    mine = folder / f".diffobs-probe-{token}"
+    mine.write_text(token)
+    try:
+        _workers(client)
+        answers = client.run(tasks.probe, str(folder.resolve()), token)
+        bad = {w: why for w, why in answers.items() if why}
+        if bad:
+            worker, why = sorted(bad.items())[0]
+            raise ClusterError(
+                f"worker {worker}: {why}; every worker must write the output folder "
+                f"(a shared filesystem), or give --out-dir on one"
+                + (f" ({len(bad)} workers cannot)" if len(bad) > 1 else "")
+            )
+    finally:
+        for path in folder.glob(f".diffobs-probe-{token}*"):
+            path.unlink(missing_ok=True)
+
+
+class _Job:
+    def __init__(self, client, experiment, folder, target, report, command, should_stop):
+        from distributed import Event
+
+        self.client, self.experiment, self.folder = client, experiment, folder
+        self.report, self.command, self.should_stop = report, command, should_stop
+        self.scheduler = client.scheduler.address if target.local is None else target.label
+        self.stop_name = f"diffobs-stop-{secrets.token_hex(8)}"
+        self.stop = Event(self.stop_name, client=client)
+        self.shared = client.scatter(experiment, broadcast=True, hash=False)
+        self.n_workers = len(_workers(client))
+        self.runs = list(experiment.runs)
+        self.workers: dict[int, str] = {}  # run index → the worker that ran it
+
+    def chunks(self, indices: list[int]) -> list[list[int]]:
+        size = max(1, math.ceil(len(indices) / (TASKS_PER_WORKER * self.n_workers)))
+        return [indices[i : i + size] for i in range(0, len(indices), size)]
+
+    def cluster_record(self) -> dict:
+        return {
+            "scheduler": self.scheduler,
+            "workers": {str(i): w for i, w in sorted(self.workers.items())},
+        }
+
+    def _run_chunks(self, indices: list[int], on_row: Callable[[int, dict], None]) -> None:
+        """Every run of ``indices`` as chunk tasks, ``on_row(i, row)`` as they finish."""
+
+        folder = str(self.folder.resolve())
+        futures = [
+            self.client.submit(
+                tasks.run_chunk,
+                self.shared,
+                chunk,
+                folder,
+                self.command,
+                self.stop_name,
+                self.scheduler,
+                pure=False,
+            )  # fmt: skip
+            for chunk in self.chunks(indices)
+        ]
+        self._collect(
+            futures, lambda result: [on_row(i, row) or self._note(i, w) for i, row, w in result]
+        )
+
+    def _note(self, i: int, worker: str) -> None:
+        self.workers[i] = worker
+
+    def _collect(self, futures, on_result) -> None:
+        """Each future's result to ``on_result`` as it finishes; a stop request sets the
+        Event and waits for the tasks to come back (runs not started return not-run)."""
+        from distributed import as_completed
+
+        pending = as_completed(futures, with_results=False)
+        stopping = None
+        try:
+            while not pending.is_empty():
+                if stopping is None and self.should_stop():
+                    self.stop.set()
+                    stopping = time.monotonic()
+                ready = pending.next_batch(block=False) if pending.count() else []
+                if not ready:
+                    time.sleep(0.05)
+                    continue
+                for future in ready:
+                    on_result(future.result())
+        except ClusterError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - the scheduler or a worker went away
+            for future in futures:
+                future.cancel()
+            raise _Lost(exc) from None
+
+    def batch(self) -> BatchResult:
+        rows: list[dict | None] = [None] * len(self.runs)
+        done = 0
+
+        def on_row(i: int, row: dict) -> None:
+            nonlocal done
+            rows[i] = row
+            done += 1
+            if self.report:
+                self.report(done, len(rows), row)
+
+        try:
+            self._run_chunks(list(range(len(self.runs))), on_row)
+        except _Lost as lost:
+            self._finish(rows)
+            raise lost.error(done, len(rows)) from None
+        return BatchResult(self.folder, self._finish(rows))
+
+    def _finish(self, rows: list[dict | None]) -> list[dict]:
+        full = [
+            r if r is not None else not_run_row(run) for r, run in zip(rows, self.runs, strict=True)
+        ]
+        write_index(self.folder, self.experiment, full, self.cluster_record())
+        return full
+
+    def monte_carlo(self, progress: Progress | None) -> BatchResult:
+        experiment = self.experiment
+        signals = summary_signals(experiment.base.spec)
+        grid = timing(experiment.base.spec)
+        kept: dict[int, dict] = {}
+        path = self.folder / f"{experiment.name}-mc.mcap"
+        stats_file = _StatisticsFile(path, experiment, signals, grid.tick_ns, self.command)
+        chunks = self.chunks(list(range(len(self.runs))))
+        length = slab_length(grid.n_ticks, len(signals), len(self.runs))
+        metas: dict[int, dict] = {}
+        try:
+            if experiment.monte_carlo.keep:
+                keep = list(range(experiment.monte_carlo.keep))
+                self._run_chunks(keep, lambda i, row: kept.__setitem__(i, {**row, "kept": True}))
+            submit = self.client.submit
+            groups = [
+                submit(tasks.mc_group, self.shared, c, signals, length, self.stop_name, pure=False)
+                for c in chunks
+            ]
+            # only the groups' summaries come to the client; their values stay on the workers
+            meta = [submit(tasks.group_meta, g, pure=False) for g in groups]
+            self._collect(meta, lambda result: metas.__setitem__(result["first"], result))
+            whole = not any(m["short"] for m in metas.values()) and not self.should_stop()
+            if whole:
+                whole = self._statistics(groups, signals, grid, stats_file, progress)
+        except _Lost as lost:
+            stats_file.discard()
+            rows = self._mc_rows(chunks, metas, kept)
+            write_index(self.folder, experiment, rows, self.cluster_record())
+            done = sum(r["status"] not in ("not-run", "interrupted") for r in rows)
+            raise lost.error(done, len(rows)) from None
+        except BaseException:
+            stats_file.discard()
+            raise
+        rows = self._mc_rows(chunks, metas, kept)
+        ok = whole and all(r["status"] == "ok" for r in rows)
+        statistics_path = stats_file.finish(rows) if ok else stats_file.discard()
+        write_index(self.folder, experiment, rows, self.cluster_record())
+        if self.report:
+            for done, row in enumerate(rows, start=1):
+                self.report(done, len(rows), row)
+        return BatchResult(self.folder, rows, statistics_path)
+
+    def _statistics(self, groups, signals, grid, stats_file, progress) -> bool:
+        """The statistics file, range by range in tick order; False if stopped first."""
+        n_ticks, submit = grid.n_ticks, self.client.submit
+        pending = []
+        for lo in range(0, n_ticks, STATS_TICKS):
+            hi = min(lo + STATS_TICKS, n_ticks)
+            parts = [submit(tasks.ticks_of, g, lo, hi, pure=False) for g in groups]
+            task = submit(tasks.mc_statistics, lo, hi, signals, grid.tick_ns, *parts, pure=False)
+            pending.append(task)
+        del groups[:]  # a group's values are released once its slices are taken
+        try:
+            for k, future in enumerate(pending):
+                while not future.done():
+                    if self.should_stop():
+                        self.client.cancel(pending)
+                        return False
+                    time.sleep(0.05)
+                times, dense = future.result()
+                stats_file.write(times, dense)
+                if progress:
+                    progress(k + 1, len(pending))
+        except Exception as exc:  # noqa: BLE001 - the scheduler or a worker went away
+            raise _Lost(exc) from None
+        return True
+
+    def _mc_rows(self, chunks, metas: dict[int, dict], kept: dict[int, dict]) -> list[dict]:
+        """Every run's index row, in plan order, from the groups that came back."""
+        rows = []
+        for chunk in chunks:
+            meta = metas.get(chunk[0])
+            for j, i in enumerate(chunk):
+                run = self.runs[i]
+                if meta is not None:
+                    self.workers.setdefault(i, meta["worker"])
+                if i in kept:
+                    rows.append(kept[i])
+                    continue
+                summary = None if meta is None else meta["summaries"][j]
+                row = not_run_row(run) if summary is None else index_row(run, "", summary)
+                rows.append({**row, "kept": False})
+        return rows
+
+
+class _Lost(Exception):
+    """The scheduler (or the connection to it) went away mid-experiment."""
+
+    def __init__(self, cause: BaseException) -> None:
+        super().__init__(str(cause))
+        self.cause = cause
+
+    def error(self, done: int, total: int) -> ClusterError:
+        reason = f"{type(self.cause).__name__}: {self.cause}".rstrip(": ")
+        return ClusterError(
+            f"lost the Dask cluster ({reason}); the {done} of {total} runs finished are kept, "
+            "and the index lists the others as not-run",
+            exit_code=1,
+        )

@@ -1,0 +1,133 @@
+"""What a Dask worker runs for an experiment: a chunk of its runs, a Monte Carlo group's
+signals, the statistics of a range of ticks, the check that it can write the output folder.
+
+Every task gets the experiment as one shared future (shipped to each worker once, by
+``Client.scatter(broadcast=True)``) and the indices of its runs, so a task's arguments are
+a few numbers whatever the spec. A stop request is a ``distributed.Event``: a task runs no
+new run once it is set, and a running run ends ``interrupted`` between its blocks, as on a
+local pool.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..runs.batch import not_run_row, run_planned
+from ..runs.montecarlo import statistics, stats_messages
+from ..runs.run import RunTally
+from ..signals import COL
+from ..sim.simulate import Simulation
+
+STOP_POLL_S = 0.5  # a worker asks the scheduler about the stop Event at most this often
+
+
+def _here() -> str:
+    from distributed import get_worker
+
+    return get_worker().address
+
+
+def stop_flag(name: str):
+    """A cheap ``should_stop`` for the stop Event ``name``: polled at most every STOP_POLL_S."""
+    from distributed import Event
+
+    event = Event(name)
+    last, state = [-float("inf")], [False]
+
+    def should_stop() -> bool:
+        now = time.monotonic()
+        if not state[0] and now - last[0] >= STOP_POLL_S:
+            last[0] = now
+            state[0] = event.is_set()
+        return state[0]
+
+    return should_stop
+
+
+def run_chunk(experiment, indices, folder: str, command, stop: str, scheduler: str) -> list:
+    """Runs ``indices`` of ``experiment`` into ``folder``: ``(index, row, worker)`` each."""
+    worker = _here()
+    should_stop = stop_flag(stop)
+    where = {"scheduler": scheduler, "worker": worker}
+    out = []
+    for i in indices:
+        run = experiment.runs[i]
+        if should_stop():
+            out.append((i, not_run_row(run), worker))
+            continue
+        out.append((i, run_planned(run, folder, command, should_stop, where), worker))
+    return out
+
+
+def mc_group(experiment, indices, signals, length: int, stop: str) -> dict:
+    """Runs ``indices`` of a Monte Carlo, whole: their summaries (None: never started) and
+    their ``signals`` at every tick, (ticks, signals, runs) in plan order; ``short`` if one
+    ended early (diverged or stopped), so there are no statistics over N runs. Blocks of
+    ``length`` ticks, the local slabs', feed each run's tally: its metrics add up in the
+    same order, so its index row is the local one bit for bit."""
+    worker = _here()
+    should_stop = stop_flag(stop)
+    columns = np.array([COL[s] for s in signals], dtype=np.int64)
+    values = None
+    summaries, short = [], False
+    for k, i in enumerate(indices):
+        run = experiment.runs[i]
+        if should_stop():
+            summaries.append(None)
+            short = True
+            continue
+        sim = Simulation(run.loaded.spec, block_ticks=length, should_stop=should_stop)
+        if values is None:
+            values = np.empty((sim.grid.n_ticks, len(signals), len(indices)))
+        tally = RunTally(run.loaded.spec, run.variant)
+        for first, rows in sim:
+            tally.add(rows)
+            values[first : first + len(rows), :, k] = rows[:, columns]
+        short = short or sim.ticks_done < sim.grid.n_ticks
+        started = sim.ticks_done > 0 or sim.status != "interrupted"
+        summaries.append(tally.summary(sim)[1] if started else None)
+    return {
+        "first": indices[0],
+        "summaries": summaries,
+        "values": values,
+        "short": short,
+        "worker": worker,
+    }
+
+
+def group_meta(group: dict) -> dict:
+    """A group's result without its values: what the client needs for the index."""
+    return {k: v for k, v in group.items() if k != "values"}
+
+
+def ticks_of(group: dict, lo: int, hi: int) -> np.ndarray:
+    """A group's values of ticks lo … hi − 1 (on the worker that holds the group)."""
+    return np.ascontiguousarray(group["values"][lo:hi])
+
+
+def mc_statistics(lo: int, hi: int, signals, tick_ns: int, *parts: np.ndarray):
+    """The ``/mc/<topic>`` messages of ticks lo … hi − 1 from every group's values of them,
+    concatenated in plan order: the local Monte Carlo's statistics, bit for bit."""
+    values = np.concatenate(parts, axis=2)
+    return stats_messages(statistics(values), lo, signals, tick_ns)
+
+
+def probe(folder: str, token: str, dask_worker=None) -> str:
+    """On a worker (``Client.run``, which passes ``dask_worker``): read the client's token in
+    ``folder`` and write one back; what went wrong, or ''."""
+    here = Path(folder)
+    try:
+        seen = (here / f".diffobs-probe-{token}").read_text()
+    except OSError as exc:
+        return f"cannot read {folder} ({exc.strerror or exc}): not the folder the client sees"
+    if seen != token:
+        return f"{folder} holds another client's file: not the folder the client sees"
+    name = dask_worker.address.replace("/", "_").replace(":", "_")
+    try:
+        (here / f".diffobs-probe-{token}-{name}").write_text(token)
+    except OSError as exc:
+        return f"cannot write {folder} ({exc.strerror or exc})"
+    return ""
