@@ -44,7 +44,20 @@ class Target:
 
 
 def cluster_target(scheduler: str | None, scheduler_file: str | None) -> Target | None:
-    """The cluster the options (or DASK_SCHEDULER_ADDRESS) name; None: run on this machine."""
+    """The cluster the options (or DASK_SCHEDULER_ADDRESS) name; None: run on this machine.
+    A cluster needs dask.distributed: without it, one line says what to install."""
+    target = _target(scheduler, scheduler_file)
+    if target is not None:
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            raise ClusterError(
+                f"running on a Dask cluster needs dask.distributed: {INSTALL}"
+            ) from None
+    return target
+
+
+def _target(scheduler: str | None, scheduler_file: str | None) -> Target | None:
     if scheduler and scheduler_file:
         raise ClusterError("give --scheduler or --scheduler-file, not both")
     if scheduler_file:

@@ -22,12 +22,14 @@ on this machine (:mod:`diffobs.core.runs.batch`, :mod:`diffobs.core.runs.monteca
 
 from __future__ import annotations
 
+import json
 import math
 import secrets
 import time
 from collections.abc import Callable
 from pathlib import Path
 
+from ..errors import DiffobsError
 from ..runs.batch import BatchResult, Report, index_row, not_run_row, write_index
 from ..runs.folder_lock import folder_lock
 from ..runs.montecarlo import _StatisticsFile, slab_length
@@ -185,9 +187,30 @@ class _Job:
         try:
             self._run_chunks(list(range(len(self.runs))), on_row)
         except _Lost as lost:
+            done += self._from_files(rows)
             self._finish(rows)
             raise lost.error(done, len(rows)) from None
         return BatchResult(self.folder, self._finish(rows))
+
+    def _from_files(self, rows: list[dict | None]) -> int:
+        """The rows of runs whose files were finished but whose task's answer was lost with
+        the scheduler: read back from each whole file's summary. Returns how many."""
+        from ..record.read import read_mcap
+
+        found = 0
+        for i, run in enumerate(self.runs):
+            path = self.folder / f"{run.stem}.mcap"
+            if rows[i] is not None or not path.is_file():
+                continue
+            try:
+                contents, truncated = read_mcap(path)
+                summary = json.loads(contents.metadata["diffobs.summary"]["json"])
+            except (DiffobsError, KeyError, ValueError):
+                continue
+            if truncated is None:
+                rows[i] = index_row(run, path.name, summary)
+                found += 1
+        return found
 
     def _finish(self, rows: list[dict | None]) -> list[dict]:
         full = [
@@ -290,7 +313,8 @@ class _Lost(Exception):
         self.cause = cause
 
     def error(self, done: int, total: int) -> ClusterError:
-        reason = f"{type(self.cause).__name__}: {self.cause}".rstrip(": ")
+        text = " ".join(str(self.cause).split())  # one line
+        reason = f"{type(self.cause).__name__}: {text}".rstrip(": ")
         return ClusterError(
             f"lost the Dask cluster ({reason}); the {done} of {total} runs finished are kept, "
             "and the index lists the others as not-run",
