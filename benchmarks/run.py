@@ -25,7 +25,7 @@ from pathlib import Path
 if __package__ in (None, ""):  # run as a file: import the package from the repository root
     sys.path[0] = str(Path(__file__).resolve().parents[1])
 
-from benchmarks import estimate, kernel, long_run, monte_carlo, pipeline, report, startup  # noqa: E402
+from benchmarks import cluster, estimate, kernel, long_run, monte_carlo, pipeline, report, startup  # noqa: E402
 from benchmarks.machine import lines, machine  # noqa: E402
 from benchmarks.targets import Failure, Target, table  # noqa: E402
 
@@ -42,6 +42,7 @@ TARGETS: list[tuple[str, float, Measurement]] = [
     ("peak RSS long / short run", pipeline.MEMORY_LIMIT, pipeline.memory),
     ("diffobs --help / import click", startup.LIMIT, lambda tmp, quick: startup.measure(quick)),
     ("estimate of a log / run of it", estimate.LIMIT, estimate.measure),
+    ("Monte Carlo on a local Dask cluster / threads", cluster.LIMIT, cluster.measure),
 ]
 
 

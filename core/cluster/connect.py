@@ -107,6 +107,11 @@ def connect(target: Target):
         raise ClusterError(f"running on a Dask cluster needs dask.distributed: {INSTALL}") from None
     try:
         if target.local is not None:
+            import dask.config
+
+            # Dask's statistical profiler samples each task's thread every 10 ms, taking the
+            # GIL from a run's Python between kernel calls; a local cluster runs without it.
+            dask.config.set({"distributed.worker.profile.enabled": False})
             cluster = LocalCluster(
                 n_workers=target.local,
                 threads_per_worker=1,

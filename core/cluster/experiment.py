@@ -40,7 +40,7 @@ from . import tasks
 from .connect import ClusterError, Target, close, connect
 
 TASKS_PER_WORKER = 4  # enough to balance uneven runs; few enough that overhead stays small
-STATS_TICKS = 4096  # ticks per statistics task of a Monte Carlo
+STATS_TICKS = 4096  # at most this many ticks per statistics task of a Monte Carlo
 Progress = Callable[[int, int], None]
 
 
@@ -265,9 +265,10 @@ class _Job:
     def _statistics(self, groups, signals, grid, stats_file, progress) -> bool:
         """The statistics file, range by range in tick order; False if stopped first."""
         n_ticks, submit = grid.n_ticks, self.client.submit
+        step = min(STATS_TICKS, math.ceil(n_ticks / (TASKS_PER_WORKER * self.n_workers)))
         pending = []
-        for lo in range(0, n_ticks, STATS_TICKS):
-            hi = min(lo + STATS_TICKS, n_ticks)
+        for lo in range(0, n_ticks, step):
+            hi = min(lo + step, n_ticks)
             parts = [submit(tasks.ticks_of, g, lo, hi, pure=False) for g in groups]
             task = submit(tasks.mc_statistics, lo, hi, signals, grid.tick_ns, *parts, pure=False)
             pending.append(task)

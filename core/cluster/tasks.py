@@ -18,7 +18,7 @@ import numpy as np
 from ..runs.batch import not_run_row, run_planned
 from ..runs.montecarlo import statistics, stats_messages
 from ..runs.run import RunTally
-from ..signals import COL
+from ..signals import COL, N_COLUMNS
 from ..sim.simulate import Simulation
 
 STOP_POLL_S = 0.5  # a worker asks the scheduler about the stop Event at most this often
@@ -64,7 +64,7 @@ def run_chunk(experiment, indices, folder: str, command, stop: str, scheduler: s
 
 def mc_group(experiment, indices, signals, length: int, stop: str) -> dict:
     """Runs ``indices`` of a Monte Carlo, whole: their summaries (None: never started) and
-    their ``signals`` at every tick, (ticks, signals, runs) in plan order; ``short`` if one
+    their ``signals`` at every tick, (runs, ticks, signals) in plan order; ``short`` if one
     ended early (diverged or stopped), so there are no statistics over N runs. Blocks of
     ``length`` ticks, the local slabs', feed each run's tally: its metrics add up in the
     same order, so its index row is the local one bit for bit."""
@@ -72,6 +72,7 @@ def mc_group(experiment, indices, signals, length: int, stop: str) -> dict:
     should_stop = stop_flag(stop)
     columns = np.array([COL[s] for s in signals], dtype=np.int64)
     values = None
+    buffer = np.empty((length, N_COLUMNS))  # every run's blocks, in turn: no fresh pages a run
     summaries, short = [], False
     for k, i in enumerate(indices):
         run = experiment.runs[i]
@@ -79,13 +80,15 @@ def mc_group(experiment, indices, signals, length: int, stop: str) -> dict:
             summaries.append(None)
             short = True
             continue
-        sim = Simulation(run.loaded.spec, block_ticks=length, should_stop=should_stop)
+        sim = Simulation(
+            run.loaded.spec, block_ticks=length, should_stop=should_stop, buffer=buffer
+        )
         if values is None:
-            values = np.empty((sim.grid.n_ticks, len(signals), len(indices)))
+            values = np.empty((len(indices), sim.grid.n_ticks, len(signals)))
         tally = RunTally(run.loaded.spec, run.variant)
         for first, rows in sim:
             tally.add(rows)
-            values[first : first + len(rows), :, k] = rows[:, columns]
+            values[k, first : first + len(rows)] = rows[:, columns]  # a run's rows together
         short = short or sim.ticks_done < sim.grid.n_ticks
         started = sim.ticks_done > 0 or sim.status != "interrupted"
         summaries.append(tally.summary(sim)[1] if started else None)
@@ -104,8 +107,9 @@ def group_meta(group: dict) -> dict:
 
 
 def ticks_of(group: dict, lo: int, hi: int) -> np.ndarray:
-    """A group's values of ticks lo … hi − 1 (on the worker that holds the group)."""
-    return np.ascontiguousarray(group["values"][lo:hi])
+    """A group's values of ticks lo … hi − 1 as (ticks, signals, runs), on the worker that
+    holds the group."""
+    return np.ascontiguousarray(group["values"][:, lo:hi].transpose(1, 2, 0))
 
 
 def mc_statistics(lo: int, hi: int, signals, tick_ns: int, *parts: np.ndarray):
