@@ -15,6 +15,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # a cluster each, runs of seconds: run by .ci/run (make test-all)
+
 EXPERIMENTS = Path(__file__).resolve().parents[3] / "experiments"
 DIFFOBS = Path(sys.executable).parent / "diffobs"
 SWEEP = """\
