@@ -67,6 +67,10 @@ def test_a_sweep_gives_the_local_files_and_index(tmp_path, cluster):
     assert record["scheduler"] == cluster.address
     assert set(record["workers"]) == {str(i) for i in range(6)}
     assert set(record["workers"].values()) <= set(_worker_addresses(cluster))
+    with open(remote / "base__noise.std=0.01.mcap", "rb") as stream:
+        metadata = {m.name: m.metadata for m in make_reader(stream).iter_metadata()}
+    where = metadata["diffobs.provenance"]
+    assert where["scheduler"] == cluster.address and where["worker"] == record["workers"]["1"]
 
 
 def test_a_monte_carlo_gives_the_local_statistics_bit_for_bit(tmp_path, cluster):
