@@ -16,7 +16,9 @@ import numpy as np
 import orjson
 
 from ..errors import InputFileError
-from ..record.read import Contents, read_mcap
+from ..record.indexed import IndexedFile, open_indexed
+from ..record.read import Contents, check_mcap_file, read_mcap
+from ..record.scan import Corrupt
 
 
 @dataclass(frozen=True)
@@ -30,10 +32,25 @@ class Topic:
 @dataclass
 class Recording:
     path: Path
-    contents: Contents
+    contents: Contents | IndexedFile
     truncated: str | None
     topics: dict[str, Topic]
     _decoders: dict[int, object] = field(default_factory=dict, repr=False)
+    _read: dict[int, tuple[list[bytes], np.ndarray]] = field(default_factory=dict, repr=False)
+
+    def _channel(self, channel_id: int) -> tuple[list[bytes], np.ndarray]:
+        """A channel's messages and log times [ns], read once."""
+        if channel_id not in self._read:
+            if isinstance(self.contents, IndexedFile):
+                try:
+                    self._read[channel_id] = self.contents.messages(channel_id)
+                except Corrupt as exc:
+                    raise InputFileError(str(self.path), f"corrupt MCAP: {exc}") from None
+            else:
+                times = self.contents.times.get(channel_id, [])
+                data = self.contents.messages.get(channel_id, [])
+                self._read[channel_id] = data, np.asarray(times, dtype=np.int64)
+        return self._read[channel_id]
 
     @property
     def is_diffobs_run(self) -> bool:
@@ -61,12 +78,11 @@ class Recording:
         return self.topics[name]
 
     def log_times(self, topic: Topic) -> np.ndarray:
-        times = self.contents.times.get(topic.channel_id, [])
-        return np.asarray(times, dtype=np.int64)
+        return self._channel(topic.channel_id)[1].astype(np.int64)
 
     def messages(self, topic: Topic) -> list:
         """Every message of ``topic`` decoded: dicts for JSON, objects for ROS 2 CDR."""
-        data = self.contents.messages.get(topic.channel_id, [])
+        data = self._channel(topic.channel_id)[0]
         try:
             if topic.encoding == "json":
                 return orjson.loads(b"[" + b",".join(data) + b"]")
@@ -107,9 +123,14 @@ def ros_type(schema_name: str) -> str:
 
 
 def open_recording(path: str | Path) -> Recording:
-    """Read ``path`` (any valid MCAP) with every channel's messages and log times."""
+    """Read ``path`` (any valid MCAP): through its message indexes where it has them
+    (:mod:`diffobs.core.record.indexed`), else every record."""
     path = Path(path)
-    contents, truncated = read_mcap(path, times=True)
+    check_mcap_file(path)
+    contents = open_indexed(path)
+    truncated = None
+    if contents is None:
+        contents, truncated = read_mcap(path, times=True)
     topics: dict[str, Topic] = {}
     for channel_id, channel in sorted(contents.channels.items()):
         if channel.topic in topics:

@@ -117,9 +117,8 @@ def _parse(opcode: int, body: bytes):
     return _PARSED[opcode].read(ReadDataStream(io.BytesIO(body)))
 
 
-def _read_chunk(data: bytes, body: int, end: int, on_record, into: Scan) -> None:
-    """The chunk record ``data[body:end]``: its schemas and channels to ``on_record``, its
-    messages into ``into``."""
+def chunk_records(data: bytes, body: int, end: int) -> bytes:
+    """The records of the chunk record ``data[body:end]``, checked and decompressed."""
     start_time, end_time, uncompressed_size, crc = _CHUNK.unpack_from(data, body)
     pos = body + _CHUNK.size
     (name_length,) = struct.unpack_from("<I", data, pos)
@@ -160,6 +159,14 @@ def _read_chunk(data: bytes, body: int, end: int, on_record, into: Scan) -> None
         raise Corrupt(f"a chunk holds {len(records)} bytes, its header says {uncompressed_size}")
     if crc != 0 and zlib.crc32(records) != crc:
         raise Corrupt(f"a chunk's CRC does not match (expected {crc}, got {zlib.crc32(records)})")
+    return records
+
+
+def _read_chunk(data: bytes, body: int, end: int, on_record, into: Scan) -> None:
+    """The chunk record ``data[body:end]``: its schemas and channels to ``on_record``, its
+    messages into ``into``."""
+    end_time = _CHUNK.unpack_from(data, body)[1]
+    records = chunk_records(data, body, end)
     store, times = into.messages, into.times
     header, fields = _RECORD.size, _RECORD.size + _MESSAGE.size
     unpack = _CHANNEL_OF.unpack_from
