@@ -7,6 +7,7 @@ the cluster options are refused in one line that says what to install.
 
 from __future__ import annotations
 
+import logging
 import re
 from dataclasses import dataclass
 
@@ -105,6 +106,11 @@ def connect(target: Target):
         from distributed import Client, LocalCluster
     except ImportError:
         raise ClusterError(f"running on a Dask cluster needs dask.distributed: {INSTALL}") from None
+    # The client's own logging would print a traceback when the scheduler goes away; the
+    # command says what happened in one line instead (the workers keep their logs).
+    for name in ["distributed", *logging.root.manager.loggerDict]:
+        if name.startswith("distributed"):
+            logging.getLogger(name).setLevel(logging.CRITICAL)
     try:
         if target.local is not None:
             import dask.config
