@@ -126,27 +126,19 @@ class _Job:
 
     def _run_chunks(self, indices: list[int], on_row: Callable[[int, dict], None]) -> None:
         """Every run of ``indices`` as chunk tasks, ``on_row(i, row)`` as they finish."""
-
         folder = str(self.folder.resolve())
+        args = (folder, self.command, self.stop_name, self.scheduler)
         futures = [
-            self.client.submit(
-                tasks.run_chunk,
-                self.shared,
-                chunk,
-                folder,
-                self.command,
-                self.stop_name,
-                self.scheduler,
-                pure=False,
-            )  # fmt: skip
+            self.client.submit(tasks.run_chunk, self.shared, chunk, *args, pure=False)
             for chunk in self.chunks(indices)
         ]
-        self._collect(
-            futures, lambda result: [on_row(i, row) or self._note(i, w) for i, row, w in result]
-        )
 
-    def _note(self, i: int, worker: str) -> None:
-        self.workers[i] = worker
+        def on_result(result: list) -> None:
+            for i, row, worker in result:
+                self.workers[i] = worker
+                on_row(i, row)
+
+        self._collect(futures, on_result)
 
     def _collect(self, futures, on_result) -> None:
         """Each future's result to ``on_result`` as it finishes; a stop request sets the
@@ -154,12 +146,12 @@ class _Job:
         from distributed import as_completed
 
         pending = as_completed(futures, with_results=False)
-        stopping = None
+        stopped = False
         try:
             while not pending.is_empty():
-                if stopping is None and self.should_stop():
-                    self.stop.set()
-                    stopping = time.monotonic()
+                if not stopped and self.should_stop():
+                    self.stop.set()  # the tasks finish or skip their runs, and come back
+                    stopped = True
                 ready = pending.next_batch(block=False) if pending.count() else []
                 if not ready:
                     time.sleep(0.05)
