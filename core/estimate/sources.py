@@ -55,20 +55,36 @@ def _json(rec: Recording, topic: Topic, fields: Sequence[str], what: str) -> Ser
     """The contract channel's fields, at the messages' log times; None if not JSON."""
     if topic.encoding != "json":
         return None
-    objects = rec.messages(topic)
-    missing = [f for f in fields if objects and f not in objects[0]]
-    if missing or not isinstance(objects[0] if objects else {}, dict):
+    path, objects = str(rec.path), rec.messages(topic)
+    wrong = next((i for i, o in enumerate(objects) if not isinstance(o, dict)), None)
+    if wrong is not None:
+        raise InputFileError(path, f"{topic.name}: message {wrong} is not a JSON object")
+    keys = list(objects[0]) if objects else []
+    missing = [f for f in fields if f not in keys]
+    if missing:
         raise InputFileError(
-            str(rec.path),
+            path,
             f"{topic.name} has no field {', '.join(missing)} for the {what} "
-            f"(fields: {', '.join(objects[0]) if objects else 'none'})",
+            f"(fields: {', '.join(keys) or 'none'})",
         )
-    values = np.array([[o[f] for f in fields] for o in objects], dtype=float).reshape(
-        -1, len(fields)
-    )
-    return checked(
-        str(rec.path), Series(topic.name, rec.log_times(topic), values, tuple(fields), "log")
-    )
+    try:
+        if all(list(o) == keys for o in objects):  # a contract channel: one layout throughout
+            table = np.array([list(o.values()) for o in objects], dtype=float)
+            values = table.reshape(-1, len(keys))[:, [keys.index(f) for f in fields]]
+        else:
+            values = np.array([[o[f] for f in fields] for o in objects], dtype=float)
+    except (KeyError, TypeError, ValueError):
+        bad = next(i for i, o in enumerate(objects) if not _numbers(o, fields))
+        raise InputFileError(
+            path, f"{topic.name}: message {bad} lacks a number for one of {', '.join(fields)}"
+        ) from None
+    series = Series(topic.name, rec.log_times(topic), values.reshape(-1, len(fields)),
+                    tuple(fields), "log")  # fmt: skip
+    return checked(path, series)
+
+
+def _numbers(o: dict, fields: Sequence[str]) -> bool:
+    return all(isinstance(o.get(f), int | float) and not isinstance(o.get(f), bool) for f in fields)
 
 
 def _times(rec: Recording, topic: Topic, stamps: list[int], time: str) -> tuple[np.ndarray, str]:

@@ -12,7 +12,9 @@ file :func:`open_indexed` returns None and the caller scans.
 
 from __future__ import annotations
 
+import os
 import struct
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -50,17 +52,27 @@ class IndexedFile:
         elif isinstance(record, Attachment):
             self.attachments.append(record)
 
+    def _decompress(self) -> None:
+        """Every chunk's records, once, on a thread per core (zstandard, lz4 and zlib's CRC
+        release the GIL)."""
+        if self._records or not self.chunks:
+            return
+        with ThreadPoolExecutor(max_workers=min(len(self.chunks), os.cpu_count() or 1)) as pool:
+            done = pool.map(
+                lambda chunk: chunk_records(self._data, chunk[0], chunk[1]), self.chunks
+            )
+            self._records = dict(enumerate(done))
+
     def messages(self, channel_id: int) -> tuple[list[bytes], np.ndarray]:
         """The channel's messages in file order, and their log times [ns]."""
+        self._decompress()
         out: list[bytes] = []
         times = []
-        for k, (body, end, indexes) in enumerate(self.chunks):
+        for k, (_, _, indexes) in enumerate(self.chunks):
             entries = indexes.get(channel_id)
             if entries is None or not len(entries):
                 continue
-            records = self._records.get(k)
-            if records is None:
-                records = self._records[k] = chunk_records(self._data, body, end)
+            records = self._records[k]
             entries = entries[np.argsort(entries[:, 1], kind="stable")]  # file order
             starts, stops = _bounds(records, entries[:, 1], channel_id)
             out += [records[a:b] for a, b in zip(starts.tolist(), stops.tolist(), strict=True)]
