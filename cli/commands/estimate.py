@@ -9,7 +9,7 @@ import click
 
 from ._common import override_option, resolve_spec_path
 from ._compile import warm_up
-from .run import EXIT_SIGNAL, _progress_bar, _say_failed, _StopOnSignal, _summary_line
+from .run import _progress_bar, _StopOnSignal, _summary_line, exit_as_result
 
 
 def _joints(ctx, param, value: str | None) -> tuple[str, str] | None:
@@ -133,14 +133,4 @@ def estimate(
                 err=True,
             )
         click.echo(_summary_line(result))
-    if result.status == "interrupted":
-        sys.exit(EXIT_SIGNAL.get(stop.signum, 130))
-    if result.status == "diverged":
-        click.echo(
-            f"Error: the observer diverged at t = {result.t_reached:g} s "
-            f"(state non-finite or beyond 1e9); file kept: {result.path}",
-            err=True,
-        )
-    for check in result.failed_checks:
-        _say_failed(check, loaded.spec.name)
-    sys.exit(result.exit_code)
+    exit_as_result(result, stop, loaded.spec.name, "the observer")

@@ -112,16 +112,22 @@ def run(
         )
     if not quiet:
         click.echo(_summary_line(result))
+    exit_as_result(result, stop, loaded.spec.name, loaded.spec.name)
+
+
+def exit_as_result(result, stop: _StopOnSignal, name: str, what: str) -> None:
+    """Exit as a single run (or estimate) ended: 130 / 143 if stopped, else its exit code,
+    having named ``what`` diverged and each failed check of ``name``."""
     if result.status == "interrupted":
         sys.exit(EXIT_SIGNAL.get(stop.signum, 130))
     if result.status == "diverged":
         click.echo(
-            f"Error: {loaded.spec.name} diverged at t = {result.t_reached:g} s "
+            f"Error: {what} diverged at t = {result.t_reached:g} s "
             f"(state non-finite or beyond 1e9); file kept: {result.path}",
             err=True,
         )
     for check in result.failed_checks:
-        _say_failed(check, loaded.spec.name)
+        _say_failed(check, name)
     sys.exit(result.exit_code)
 
 

@@ -19,38 +19,22 @@ from pathlib import Path
 
 import numpy as np
 from mcap.opcode import Opcode
-from mcap.records import Attachment, Channel, Header, Metadata, Schema
 
+from .read import RareRecords
 from .scan import _PARSED, _RECORD, MCAP_MAGIC, Corrupt, _parse, chunk_records
 
 _INDEX = struct.Struct("<HI")  # a MessageIndex's channel id and the byte length of its entries
 _HEAD = 1 + 8 + 2 + 4 + 8 + 8  # a Message record's opcode, length, channel, sequence, times
 
 
-class IndexedFile:
+class IndexedFile(RareRecords):
     """The file's rare records, and each channel's messages and log times on demand."""
 
     def __init__(self, data: bytes) -> None:
+        super().__init__()
         self._data = data
-        self.header: Header | None = None
-        self.schemas: dict[int, Schema] = {}
-        self.channels: dict[int, Channel] = {}
-        self.metadata: dict[str, dict[str, str]] = {}
-        self.attachments: list[Attachment] = []
         self.chunks: list[tuple[int, int, dict[int, np.ndarray]]] = []  # body, end, indexes
         self._records: dict[int, bytes] = {}  # chunk number → its records, decompressed
-
-    def keep(self, record) -> None:
-        if isinstance(record, Header):
-            self.header = record
-        elif isinstance(record, Schema):
-            self.schemas[record.id] = record
-        elif isinstance(record, Channel):
-            self.channels[record.id] = record
-        elif isinstance(record, Metadata):
-            self.metadata[record.name] = dict(record.metadata)
-        elif isinstance(record, Attachment):
-            self.attachments.append(record)
 
     def _decompress(self) -> None:
         """Every chunk's records, once, on a thread per core (zstandard, lz4 and zlib's CRC

@@ -19,12 +19,10 @@ from ..errors import InputFileError
 from .scan import MCAP_MAGIC, Corrupt, Scan, Truncated, scan
 
 
-class Contents(Scan):
-    """What :func:`~.scan.scan` reads (messages per channel, their log times and file order
-    if asked) and the rare records kept: header, schemas, channels, metadata, attachments."""
+class RareRecords:
+    """The rare records of a file, as read: header, schemas, channels, metadata, attachments."""
 
-    def __init__(self, ordered: bool, times: bool = False) -> None:
-        super().__init__(ordered, times)
+    def __init__(self) -> None:
         self.header: Header | None = None
         self.schemas: dict[int, Schema] = {}
         self.channels: dict[int, Channel] = {}
@@ -42,6 +40,15 @@ class Contents(Scan):
             self.metadata[record.name] = dict(record.metadata)
         elif isinstance(record, Attachment):
             self.attachments.append(record)
+
+
+class Contents(Scan, RareRecords):
+    """What :func:`~.scan.scan` reads (messages per channel, their log times and file order
+    if asked) and the rare records kept."""
+
+    def __init__(self, ordered: bool, times: bool = False) -> None:
+        Scan.__init__(self, ordered, times)
+        RareRecords.__init__(self)
 
 
 def check_mcap_file(path: Path) -> None:
