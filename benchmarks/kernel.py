@@ -22,8 +22,10 @@ from diffobs.core import load_spec, timing
 from diffobs.core.signals import N_COLUMNS
 from diffobs.core.sim.kernel import run_ticks
 from diffobs.core.sim.noise import NoiseSource
+from diffobs.core.sim.observers import observer_of
 from diffobs.core.sim.params import initial_state, model_of
 
+from .c_reference import N_COLUMNS as C_COLUMNS
 from .c_reference import draws_needed, time_simulate
 from .measure import OPEN_LOOP, take_turns, wall
 from .targets import Side, Target
@@ -45,15 +47,14 @@ def kernel_call(spec, noise: np.ndarray):
     if spec.observer.kind != "immersion-invariance":
         raise ValueError("the kernel benchmark runs the paper's observer")
     g = timing(spec)
-    q = model_of(spec)
-    out = np.empty((g.n_ticks, N_COLUMNS))
-    s0 = initial_state(spec)
+    q, p = model_of(spec), observer_of(spec).params(spec)
+    out = np.zeros((g.n_ticks, N_COLUMNS))
+    s0 = initial_state(spec, noise[0])
 
     def call() -> np.ndarray:
-        s = s0.copy()
-        done = run_ticks(
-            s, 0, g.n_ticks, g.steps_per_tick, g.n_steps, g.dt_ns, q, noise,
-            g.steps_per_draw, 0, out,
+        done, _ = run_ticks(
+            s0, 0, g.n_ticks, g.steps_per_tick, g.n_steps, g.dt_ns, q, p, noise,
+            g.steps_per_draw, 0, 1, out,
         )  # fmt: skip
         if done != g.n_ticks:
             raise RuntimeError(f"the benchmark run diverged after {done} of {g.n_ticks} ticks")
@@ -76,7 +77,7 @@ def measure(quick: bool, rounds: int = 7) -> Target:
     spec = load_spec(OPEN_LOOP, ["duration=2"] if quick else []).spec
     noise = noise_rows(spec)
     call = kernel_call(spec, noise)
-    rows = call().copy()  # the warm-up: numba compiles or loads its cache
+    rows = call()[:, :C_COLUMNS].copy()  # the warm-up: numba compiles or loads its cache
     _, c_rows = time_simulate(spec, noise, repeats=1)  # the C library builds or loads
     difference = worst_difference(c_rows, rows)
     if not difference <= AGREEMENT:

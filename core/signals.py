@@ -3,7 +3,9 @@
 The kernel fills rows in ``COLUMNS`` order (``sim.kernel.write_row``, by ``ROW``); the
 writer slices them into the channels of the MCAP contract (docs/mcap.md). Fields carry the
 contract's names; the measured position is stored in columns ``x_m``, ``y_m``, ``theta_m``
-and published as ``x``, ``y``, ``theta`` on ``/robot/measurement``.
+and published as ``x``, ``y``, ``theta`` on ``/robot/measurement``. Three columns are no
+field of a channel: ``x_est``, ``y_est``, ``theta_est``, the estimated pose that the 3D view
+draws as ``base_link_est`` (the measured pose unless the observer has its own).
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ COLUMNS: tuple[str, ...] = (
     "v_bar", "omega_bar", "theta_bar", "r_v_bar", "z_v", "H_z",
     "u1", "u2", "tau1", "tau2",
     "x_err", "y_err", "theta_err",
+    "x_est", "y_est", "theta_est",
 )  # fmt: skip
 N_COLUMNS = len(COLUMNS)
 COL = {name: i for i, name in enumerate(COLUMNS)}
@@ -51,23 +54,13 @@ UNITS = {
     "tau1": "N·m", "tau2": "N·m", "x_err": "m", "y_err": "m", "theta_err": "rad",
 }  # fmt: skip
 
-# Fields an observer cannot fill, by ``observer.kind``: logged absent, never as NaN. The
-# finite-difference baseline has no θ̂, r_v or integral states (its filter sits in their slots).
-ABSENT_FIELDS: dict[str, frozenset[str]] = {
-    "finite-difference": frozenset(
-        {"theta_hat", "r_v", "v_I", "omega_I", "theta_bar", "r_v_bar", "z_v", "H_z"}
-    )
-}
+# What every observer logs: the estimate v̂, ω̂ and its errors. Each observer declares which
+# of the other fields of the /observer/ channels it fills (core/sim/observers/base.py).
+COMMON_ESTIMATE_FIELDS = frozenset({"t", "v_hat", "omega_hat", "v_bar", "omega_bar"})
 
 
-def absent_fields(observer_kind: str) -> frozenset[str]:
-    """The fields a run with this observer does not log."""
-    return ABSENT_FIELDS.get(observer_kind, frozenset())
-
-
-def channel_fields(topic: str, observer_kind: str) -> tuple[tuple[str, str], ...]:
-    """The (field, column) pairs ``topic`` carries for a run with this observer."""
-    absent = absent_fields(observer_kind)
+def channel_fields(topic: str, absent: frozenset[str] = frozenset()) -> tuple[tuple[str, str], ...]:
+    """The (field, column) pairs ``topic`` carries, less the ``absent`` fields."""
     return tuple((f, c) for f, c in CHANNELS[topic] if f not in absent)
 
 

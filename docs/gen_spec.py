@@ -54,8 +54,10 @@ each key enters are in [design.md](design.md).
   numbers, so every log tick and noise draw falls on a step; `duration`·`log.rate_hz` is a
   whole number; at most 1e10 steps. A run logs `duration`·`log.rate_hz` + 1 ticks on every
   channel.
-- **Tagged mappings:** `controller` and `noise` are chosen by their `kind`, and each kind has
-  its own keys (the tables below).
+- **Tagged mappings:** `observer`, `controller` and `noise` are chosen by their `kind`, and
+  each kind has its own keys (the tables below); an `observer` that names no `kind` is the
+  paper's (`immersion-invariance`). `initial` holds the plant's x(0) … ω(0) and the keys
+  an observer starts from; the keys of another observer are noted as unused, not refused.
 
 ## Experiments: extends, variants, sweep, monte_carlo
 
@@ -78,7 +80,9 @@ Each entry of `checks:` names a signal as `topic_without_leading_slash.field` (`
 
 `diffobs run SPEC --set KEY=VALUE` (and `diffobs validate`) patches any key, repeatable:
 `--set noise.std=0`, `--set observer.coulomb=false`, `--set 'noise={kind: none}'`,
-`--set 'checks=[]'`. The value is read as YAML; a mapping replaces the whole key. Patches apply
+`--set 'checks=[]'`. The value is read as YAML; a mapping replaces the whole key.
+`--set observer.kind=finite-difference --set observer.cutoff_hz=20` switches the observer:
+naming another `kind` keeps only the keys the new kind accepts. Patches apply
 after `extends` is merged and before the variants and the sweep; the patched spec is
 validated as a whole, and an error names the `--set` it came from.
 """
@@ -89,8 +93,9 @@ EXPERIMENT_ROWS = (
         "extends",
         "text",
         "path of another spec, relative to this file (up to 8 levels): its mapping is merged "
-        "under this one; mappings merge, lists and scalars replace, and a `noise` or "
-        "`controller` naming another `kind` replaces the base's whole",
+        "under this one; mappings merge, lists and scalars replace, and an `observer`, "
+        "`noise` or `controller` naming another `kind` keeps only the base's keys that "
+        "kind accepts",
     ),
     (
         "variants",

@@ -18,6 +18,7 @@ from types import ModuleType
 import diffobs.core.signals
 import diffobs.core.sim
 import diffobs.core.spec
+import diffobs.core.spec.fields
 import diffobs.core.spec.model
 
 PACKAGE = "_diffobs_plain"
@@ -25,6 +26,11 @@ PACKAGE = "_diffobs_plain"
 
 def _identity(function):
     return function
+
+
+def _keep(*args):
+    """A decorator factory of _jit's (unrolled, by_type) that leaves the function as it is."""
+    return _identity
 
 
 @cache
@@ -36,6 +42,7 @@ def _install() -> None:
     sim.__path__ = [str(sim_dir)]
     jit = types.ModuleType(f"{PACKAGE}.sim._jit")
     jit.jit = jit.jit_inline = _identity
+    jit.unrolled = jit.by_type = _keep
     sys.modules.update(
         {
             PACKAGE: root,
@@ -43,6 +50,7 @@ def _install() -> None:
             f"{PACKAGE}.sim._jit": jit,
             f"{PACKAGE}.signals": diffobs.core.signals,
             f"{PACKAGE}.spec": diffobs.core.spec,
+            f"{PACKAGE}.spec.fields": diffobs.core.spec.fields,
             f"{PACKAGE}.spec.model": diffobs.core.spec.model,
         }
     )

@@ -99,10 +99,6 @@ def reference_rhs(t: float, s: np.ndarray, spec: dict) -> np.ndarray:
     o, pf = spec["observer"], spec["friction"]
     of = _observer_friction(spec)
     x, y, th, v, w, v_I, w_I, th_hat, r_v = s
-    if not o["dynamic_scaling"]:
-        r_v = 1.0
-    a1, a3, lam5 = o["a1"], o["a3"], o["lambda5"]
-    cb = 1.0 if o["coulomb"] else 0.0  # coulomb: false drops tanh terms, observer only
     u1, u2 = _inputs(t, s, spec)
     v_hat, w_hat = _estimates(s, spec)
 
@@ -114,6 +110,11 @@ def reference_rhs(t: float, s: np.ndarray, spec: dict) -> np.ndarray:
     if _finite_difference(spec):  # q' = w_c (m - q) for each measurement; r_v stays 1
         dq_x, dq_y, dq_th = _derivatives(s, spec)
         return np.array([dx, dy, dth, dv, dw, dq_x, dq_y, dq_th, 0.0], dtype=float)
+
+    if not o["dynamic_scaling"]:
+        r_v = 1.0
+    a1, a3, lam5 = o["a1"], o["a3"], o["lambda5"]
+    cb = 1.0 if o["coulomb"] else 0.0  # coulomb: false drops tanh terms, observer only
 
     # observer (Proposition 1), with z_m = (x, y), theta_m = theta
     th_bar = th_hat - th
@@ -140,11 +141,12 @@ def initial_state(spec: dict) -> np.ndarray:
     finite-difference: q = (x, y, theta) at t = 0 (the first, noise-free measurement), r_v = 1.
     """
     init = spec["initial"]
+    if _finite_difference(spec):
+        x, y, th = float(init["x"]), float(init["y"]), float(init["theta"])
+        return np.array([x, y, th, float(init["v"]), float(init["omega"]), x, y, th, 1.0])
     s0 = np.array([float(init[k]) for k in STATE_NAMES])
     if not spec["observer"]["dynamic_scaling"]:
         s0[8] = 1.0
-    if _finite_difference(spec):
-        s0[5:9] = float(init["x"]), float(init["y"]), float(init["theta"]), 1.0
     return s0
 
 
@@ -153,7 +155,7 @@ def reference_outputs(spec: dict, sol_y: np.ndarray, t: np.ndarray) -> dict[str,
     s = np.asarray(sol_y, dtype=float)
     t = np.asarray(t, dtype=float)
     out = {name: s[i].copy() for i, name in enumerate(STATE_NAMES)}
-    if not spec["observer"]["dynamic_scaling"] or _finite_difference(spec):
+    if _finite_difference(spec) or not spec["observer"]["dynamic_scaling"]:
         out["r_v"] = np.ones_like(t)
     v_hat, w_hat = _estimates(s, spec)
     u1, u2 = _inputs(t, s, spec)

@@ -1,6 +1,7 @@
 """The shape of the code (docs/design.md §Layout): no import cycle anywhere, function-level
 imports included; one import direction, cli → reports → core, and inside core runs → sim →
-spec, record → errors, signals; the numba plumbing imports nothing of diffobs; small files."""
+spec, record → errors, signals (the spec reads the observers' declarations, sim/observers/,
+and nothing else of sim); the numba plumbing imports nothing of diffobs; small files."""
 
 from __future__ import annotations
 
@@ -108,6 +109,10 @@ FORBIDDEN = [
 ]
 
 
+# The edges a FORBIDDEN pair allows: the spec assembles its observer from the registry.
+ALLOWED = {("diffobs.core.spec.model", "diffobs.core.sim.observers")}
+
+
 @pytest.mark.parametrize("importer, imported", FORBIDDEN)
 def test_one_import_direction(importer, imported):
     wrong = [
@@ -115,7 +120,7 @@ def test_one_import_direction(importer, imported):
         for a, targets in GRAPH.items()
         if a.startswith(importer)
         for b in targets
-        if b.startswith(imported) and b != "diffobs.core"
+        if b.startswith(imported) and b != "diffobs.core" and (a, b) not in ALLOWED
     ]
     assert not wrong, wrong
 

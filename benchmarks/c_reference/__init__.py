@@ -7,7 +7,16 @@ to it.
 
 from __future__ import annotations
 
-from .build import BuildFailed, CompilerNotFound, Job, Params, compiler, library, library_path
+from .build import (
+    N_COLUMNS,
+    BuildFailed,
+    CompilerNotFound,
+    Job,
+    Params,
+    compiler,
+    library,
+    library_path,
+)
 from .params import initial_of, params_of
 from .run import Batch, ManyResult, batch_of, draws_needed, simulate, simulate_many, time_simulate
 
@@ -16,6 +25,7 @@ __all__ = [
     "BuildFailed",
     "CompilerNotFound",
     "Job",
+    "N_COLUMNS",
     "ManyResult",
     "Params",
     "batch_of",

@@ -28,7 +28,7 @@ CFLAGS = ("-O3", "-march=native", "-shared", "-fPIC")
 LIBS = ("-lm", "-pthread")
 
 N_STATE = 9  # x, y, θ, v, ω, v_I, ω_I, θ̂, r_v (q_x, q_y, q_θ, 1 for finite-difference)
-N_COLUMNS = 31  # a log row, in diffobs.core.COLUMNS order
+N_COLUMNS = 31  # a log row: the first 31 of diffobs.core.COLUMNS (not the 3D view's pose)
 
 # dobs_params.ctrl_kind and dobs_params.obs_kind, as reference.c defines them.
 POSITION_FEEDBACK, OUTPUT_FEEDBACK, STATE_FEEDBACK = 0, 1, 2

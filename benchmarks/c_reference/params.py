@@ -34,16 +34,17 @@ def params_of(spec: Spec) -> Params:
     friction compensation)."""
     r, f, o = spec.robot, spec.friction, spec.observer
     b, c = spec.observer_friction, spec.controller
+    fd = o.kind == "finite-difference"
     p = Params(
         mass=r.mass, inertia=r.inertia, wheel_r=r.wheel_radius, half_axle=r.half_axle,
         fv1=f.fv1, fv2=f.fv2, alpha1=f.alpha1, fw1=f.fw1, fw2=f.fw2, alpha2=f.alpha2,
-        a1=o.a1, a3=o.a3, lambda5=o.lambda5,
-        coulomb=int(o.coulomb), scaling=int(o.dynamic_scaling),
+        a1=0.0 if fd else o.a1, a3=0.0 if fd else o.a3, lambda5=0.0 if fd else o.lambda5,
+        coulomb=0 if fd else int(o.coulomb), scaling=0 if fd else int(o.dynamic_scaling),
         ofv1=b.fv1, ofv2=b.fv2, oalpha1=b.alpha1, ofw1=b.fw1, ofw2=b.fw2, oalpha2=b.alpha2,
         ctrl_kind=_CONTROLLERS[c.kind],
         obs_kind=_OBSERVERS[o.kind],
     )  # fmt: skip
-    if o.kind == "finite-difference":
+    if fd:
         p.w_c = 2.0 * math.pi * o.cutoff_hz
     if c.kind == "position-feedback":
         p.kx, p.kc = c.kx, c.kc

@@ -114,6 +114,8 @@ def estimate(
     if not quiet:
         unused = ", ".join(u.split(" (")[0] for u in plan.record["unused"])
         click.echo(f"note: not used from {loaded.path.name}: {unused}", err=True)
+        for note in loaded.notes:
+            click.echo(f"note: {note}", err=True)
     stop = _StopOnSignal()
     with stop, _progress_bar(not quiet and sys.stderr.isatty(), loaded.spec.name) as progress:
         warm_up(loaded.spec, announce=not quiet, estimate=True)
@@ -126,11 +128,7 @@ def estimate(
         )
     if not quiet:
         not_judged = result.summary.get("not_judged", [])
-        if not_judged:
-            click.echo(
-                f"note: {len(not_judged)} check(s) of the spec need a truth or the simulated "
-                f"plant and were not judged: {'; '.join(not_judged)}",
-                err=True,
-            )
+        for check in not_judged:
+            click.echo(f"note: not judged: {check['name']}: {check['reason']}", err=True)
         click.echo(_summary_line(result))
     exit_as_result(result, stop, loaded.spec.name, "the observer")

@@ -33,7 +33,7 @@ from ..errors import DiffobsError
 from ..runs.batch import BatchResult, Report, index_row, not_run_row, write_index
 from ..runs.folder_lock import folder_lock
 from ..runs.montecarlo import _StatisticsFile, slab_length
-from ..runs.run import summary_signals
+from ..runs.channels import summary_signals
 from ..sim.timing import timing
 from ..spec.experiment import Experiment
 from . import tasks

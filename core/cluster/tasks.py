@@ -17,7 +17,7 @@ import numpy as np
 
 from ..runs.batch import not_run_row, run_planned
 from ..runs.montecarlo import statistics, stats_messages
-from ..runs.run import RunTally
+from ..runs.tally import RunTally
 from ..signals import COL, N_COLUMNS
 from ..sim.simulate import Simulation
 
@@ -72,7 +72,7 @@ def mc_group(experiment, indices, signals, length: int, stop: str) -> dict:
     should_stop = stop_flag(stop)
     columns = np.array([COL[s] for s in signals], dtype=np.int64)
     values = None
-    buffer = np.empty((length, N_COLUMNS))  # every run's blocks, in turn: no fresh pages a run
+    buffer = np.zeros((length, N_COLUMNS))  # every run's blocks, in turn: no fresh pages a run
     summaries, short = [], False
     for k, i in enumerate(indices):
         run = experiment.runs[i]
@@ -91,7 +91,7 @@ def mc_group(experiment, indices, signals, length: int, stop: str) -> dict:
             values[k, first : first + len(rows)] = rows[:, columns]  # a run's rows together
         short = short or sim.ticks_done < sim.grid.n_ticks
         started = sim.ticks_done > 0 or sim.status != "interrupted"
-        summaries.append(tally.summary(sim)[1] if started else None)
+        summaries.append(tally.of_simulation(sim)[1] if started else None)
     return {
         "first": indices[0],
         "summaries": summaries,

@@ -10,24 +10,29 @@ contract, so ``report``, ``info``, ``checks`` and Foxglove read the output as an
 
 from __future__ import annotations
 
-import os
+import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from ..errors import DiffobsError
+from ..record.foxglove import INFO, WARNING
+from ..runs.channels import estimate_layout
+from ..runs.frame import run_file
 from ..runs.metrics import RunningStats
-from ..runs.run import RunResult, open_exclusive, write_failed
-from ..signals import COL, ERROR_SIGNALS, N_COLUMNS
-from ..sim.params import THH, VI, WI, initial_state, model_of
+from ..runs.record import RunRecord, spec_record
+from ..runs.run import RunResult
+from ..runs.tally import RunTally
+from ..signals import ERROR_SIGNALS, N_COLUMNS
+from ..sim.observers import observer_of
+from ..sim.params import model_of
 from ..sim.timing import timing
 from ..spec.load import LoadedSpec
+from ..spec.model import NoNoise
 from .inputs import Inputs, prepare
 from .recording import open_recording
 from .sources import default_topics, effort_series, pose_series, truth_series
-from .writer import EstimateRecord, EstimateTally
 
 BLOCK_TICKS = 1000  # at most this many rows per block
 BLOCK_STEPS = 100_000  # nor about more RK4 steps than this: a stop request is seen between blocks
@@ -124,54 +129,80 @@ def run_estimate(
     """Run the planned estimate into ``out`` (via ``out.part``, renamed when whole)."""
     from ..sim.offline import observe_ticks  # numba: loaded when an estimate runs
 
-    out = Path(out)
-    part = out.with_name(out.name + ".part")
-    stream = open_exclusive(part, out)
     spec, inputs = plan.loaded.spec, plan.inputs
-    q = model_of(spec)
+    q, p = model_of(spec), observer_of(spec).params(spec)
     g = timing(spec)
     state = _initial(spec, inputs)
+    truth = np.zeros((0, 5)) if inputs.truth is None else np.nan_to_num(inputs.truth)
     at = np.zeros(2, dtype=np.int64)
     status, done = "ok", 0
-    tally = EstimateTally(spec, inputs.truth is not None)
+    layout = estimate_layout(spec, inputs.truth is not None)
+    tally = RunTally(spec, layout=layout, label="estimate", missing=MISSING)
     per_block = max(1, min(BLOCK_TICKS, BLOCK_STEPS * g.dt_ns // inputs.tick_ns))
     buffer = np.zeros((min(per_block, inputs.n_ticks), N_COLUMNS))
-    try:
-        with stream:
-            record = EstimateRecord(stream, plan, command)
-            for warning in plan.warnings:
-                record.warn(warning)
-            while done < inputs.n_ticks:
-                if should_stop and should_stop():
-                    status = "interrupted"
-                    break
-                n = min(len(buffer), inputs.n_ticks - done)
-                got = observe_ticks(
-                    state, done, n, inputs.n_ticks - 1, inputs.tick_ns, g.dt_ns,
-                    inputs.pose_t, inputs.pose, inputs.input_t, inputs.inputs, q, at, buffer,
-                )  # fmt: skip
-                rows = _with_truth(buffer[:got], inputs, done, q)
-                record.block(done, rows)
-                tally.add(
-                    rows, None if inputs.covered is None else inputs.covered[done : done + got]
-                )
-                done += got
-                if progress:
-                    progress(done, inputs.n_ticks)
-                if got < n:
-                    status = "diverged"
-                    break
-            t_reached = max(done - 1, 0) * inputs.tick_ns / 1e9
-            duration = (inputs.n_ticks - 1) * inputs.tick_ns / 1e9
-            results, summary = tally.summary(status, t_reached, done, duration)
-            record.finish(results, summary, done)
-            stream.flush()
-            os.replace(part, out)
-    except OSError as exc:
-        if isinstance(exc, DiffobsError):
-            raise
-        raise write_failed(part, out, exc) from None
-    return RunResult(path=out, status=status, t_reached=t_reached, summary=summary)
+    with run_file(out) as stream:
+        record = RunRecord(
+            stream,
+            plan.loaded,
+            layout,
+            tick_ns=inputs.tick_ns,
+            n_ticks=inputs.n_ticks,
+            spec_record=estimate_spec_record(plan, layout),
+            opening=[(INFO, start_text(plan))] + [(WARNING, w) for w in plan.warnings],
+            command=command,
+            covered=inputs.covered,
+            noun="estimate",
+        )
+        while done < inputs.n_ticks:
+            if should_stop and should_stop():
+                status = "interrupted"
+                break
+            n = min(len(buffer), inputs.n_ticks - done)
+            got, state = observe_ticks(
+                state, done, n, inputs.n_ticks - 1, inputs.tick_ns, g.dt_ns, inputs.pose_t,
+                inputs.pose, inputs.input_t, inputs.inputs, truth, q, p, at, buffer,
+            )  # fmt: skip
+            rows = buffer[:got]
+            record.block(done, rows)
+            covered = None if inputs.covered is None else inputs.covered[done : done + got]
+            tally.add(rows if covered is None else rows[covered])
+            done += got
+            if progress:
+                progress(done, inputs.n_ticks)
+            if got < n:
+                status = "diverged"
+                break
+        t_reached = max(done - 1, 0) * inputs.tick_ns / 1e9
+        duration = (inputs.n_ticks - 1) * inputs.tick_ns / 1e9
+        results, summary = tally.summary(status, t_reached, done, duration)
+        record.finish(results, summary)
+    return RunResult(path=Path(out), status=status, t_reached=t_reached, summary=summary)
+
+
+# Why an estimate has no /robot/state, /observer/error (without a truth) or /regulation/error.
+MISSING = "an estimate has no simulated plant, and needs a truth for the errors"
+
+
+def start_text(plan: Plan) -> str:
+    r, spec = plan.record, plan.loaded.spec
+    truth = f", truth {r['truth']['topic']}" if r["truth"] else ", no truth"
+    return (
+        f"estimate started: {spec.name}, observer {spec.observer.kind}, over "
+        f"{r['recording']} (pose {r['pose']['topic']}, torques {r['torques']['topic']}"
+        f"{truth}), {plan.inputs.n_ticks} log ticks; inputs held at their latest sample"
+    )
+
+
+def estimate_spec_record(plan: Plan, layout) -> dict[str, str]:
+    """``diffobs.spec`` of an estimate: the spec as used (its duration the estimate's span,
+    no noise of its own), and under ``estimate`` the recording and how it was read."""
+    inputs, spec = plan.inputs, plan.loaded.spec
+    duration = (inputs.n_ticks - 1) * inputs.tick_ns / 1e9
+    used = spec.model_copy(update={"duration": duration, "noise": NoNoise(kind="none")})
+    record = spec_record(plan.loaded, "estimate", used)
+    estimate = {**plan.record, "channels": layout.topics}
+    record["estimate"] = json.dumps(estimate, sort_keys=True)
+    return record
 
 
 def warm_up_estimate(spec) -> None:
@@ -181,39 +212,15 @@ def warm_up_estimate(spec) -> None:
 
     times, rows = np.array([0, 1], dtype=np.int64), np.zeros((1, N_COLUMNS))
     observe_ticks(
-        _initial(spec, None), 0, 1, 0, 1, 1, times, np.zeros((2, 3)), times,
-        np.zeros((2, 4)), model_of(spec), np.zeros(2, dtype=np.int64), rows,
+        tuple(observer_of(spec).start(spec, (0.0, 0.0, 0.0))), 0, 1, 0, 1, 1, times,
+        np.zeros((2, 3)), times, np.zeros((2, 4)), np.zeros((0, 5)), model_of(spec),
+        observer_of(spec).params(spec), np.zeros(2, dtype=np.int64), rows,
     )  # fmt: skip
     RunningStats(ERROR_SIGNALS).add(rows)
 
 
-def _initial(spec, inputs: Inputs | None) -> np.ndarray:
-    """The observer's initial state: the spec's; the finite-difference filter starts at the
-    first measurement (as in a run), so its derivative estimate starts at 0."""
-    state = initial_state(spec)
-    state[:5] = 0.0  # the plant's slots: no plant here
-    if spec.observer.kind == "finite-difference" and inputs is not None:
-        first = int(np.searchsorted(inputs.pose_t, 0, side="right")) - 1
-        state[[VI, WI, THH]] = inputs.pose[first]
-    return state
-
-
-def _with_truth(rows: np.ndarray, inputs: Inputs, first: int, q) -> np.ndarray:
-    """``rows`` with the truth and the errors against it, or the measured pose in the truth's
-    place (for /tf and the paths) when there is none."""
-    c = COL
-    if inputs.truth is None:
-        rows[:, [c["x"], c["y"], c["theta"]]] = rows[:, [c["x_m"], c["y_m"], c["theta_m"]]]
-        rows[:, [c["v"], c["omega"]]] = 0.0
-        return rows
-    truth = inputs.truth[first : first + len(rows)]
-    rows[:, [c["x"], c["y"], c["theta"], c["v"], c["omega"]]] = np.nan_to_num(truth)
-    v_bar = rows[:, c["v_hat"]] - rows[:, c["v"]]
-    w_bar = rows[:, c["omega_hat"]] - rows[:, c["omega"]]
-    th_bar = rows[:, c["theta_hat"]] - rows[:, c["theta"]]
-    r_bar = rows[:, c["r_v"]] - 1.0
-    z_v = v_bar / rows[:, c["r_v"]]
-    rows[:, c["v_bar"]], rows[:, c["omega_bar"]], rows[:, c["theta_bar"]] = v_bar, w_bar, th_bar
-    rows[:, c["r_v_bar"]], rows[:, c["z_v"]] = r_bar, z_v
-    rows[:, c["H_z"]] = 0.5 * (q.alpha2 * w_bar**2 + q.alpha1 * z_v**2 + th_bar**2 + r_bar**2)
-    return rows
+def _initial(spec, inputs: Inputs) -> tuple[float, ...]:
+    """The observer's initial state, from the spec and the first measurement: the pose
+    sample held at t = 0, as a run's observer starts from z_m(0), θ_m(0)."""
+    first = int(np.searchsorted(inputs.pose_t, 0, side="right")) - 1
+    return tuple(observer_of(spec).start(spec, tuple(float(v) for v in inputs.pose[first])))

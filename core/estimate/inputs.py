@@ -4,9 +4,9 @@ compiled observer reads, and the truth resampled at the ticks.
 - The estimate spans the time both the pose and the torques cover: from the later of their
   first samples (the origin, t = 0 in the output) to the earlier of their last ones, in log
   ticks of the spec's rate.
-- θ_m is the pose's heading made continuous, on the 2π branch nearest the spec's
-  ``initial.theta_hat`` (the I&I observer's ω̂ = ω_I + a1·θ_m and θ̄ = θ̂ − θ_m see the
-  branch; the finite-difference baseline does not, and keeps the first sample's).
+- θ_m is the pose's heading made continuous, on the 2π branch nearest the heading the
+  observer declares (``heading_near``: the I&I observer's ``initial.theta_hat``, whose
+  ω̂ = ω_I + a1·θ_m and θ̄ = θ̂ − θ_m see the branch), else the first sample's.
 - u = M⁻¹·B·τ (eq. 2 solved for u): u1 = (τ1 + τ2)/(r·m), u2 = 2R·(τ1 − τ2)/(r·I).
 - The truth is interpolated linearly at the ticks it spans (its heading continuous, on the
   pose's branch); ticks outside its span have no truth.
@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputFileError
+from ..sim.observers import observer_of
 from ..spec.model import Spec
 from .series import Series, continuous
 
@@ -57,7 +58,7 @@ def prepare(
             f"({tick_ns / 1e9:g} s): nothing to estimate",
         )
     n_ticks = (end - origin) // tick_ns + 1
-    near = None if spec.observer.kind == "finite-difference" else spec.initial.theta_hat
+    near = observer_of(spec).heading_near(spec)
     theta_m = continuous(pose.column("theta"), near)
     pose_arr = np.column_stack([pose.column("x"), pose.column("y"), theta_m])
     tau1, tau2 = effort.column("tau1"), effort.column("tau2")

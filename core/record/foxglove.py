@@ -1,7 +1,8 @@
 """Foxglove's own message types, JSON-encoded, for the 3D view and the log (docs/mcap.md).
 
 - ``/tf`` (foxglove.FrameTransform) at every log tick: ``world → base_link`` (the true pose)
-  and ``world → base_link_est`` (the measured position with the observer's θ̂);
+  and ``world → base_link_est`` (the estimated pose: columns ``x_est``, ``y_est``,
+  ``theta_est``, which the observer sets; the measured position with the paper's θ̂);
 - ``/path/true`` and ``/path/estimated`` (foxglove.PosesInFrame) once a second and at the
   end: the path so far, sampled at 10 Hz and thinned by halves past ``MAX_POSES`` so memory
   and each message stay bounded and the file grows linearly with the run;
@@ -117,7 +118,7 @@ class TfEncoder:
         '{"timestamp":{"sec":%%d,"nsec":%%d},"parent_frame_id":"world","child_frame_id":"%s",'
         '"translation":{"x":%%s,"y":%%s,"z":0.0},"rotation":{"x":0.0,"y":0.0,"z":%%s,"w":%%s}}'
     )
-    _FRAMES = ((BASE, "x", "y", "theta"), (BASE_EST, "x_m", "y_m", "theta_hat"))
+    _FRAMES = ((BASE, "x", "y", "theta"), (BASE_EST, "x_est", "y_est", "theta_est"))
 
     def encode(self, times_ns: list[int], rows: np.ndarray) -> tuple[list[bytes], list[bytes]]:
         stamps = [divmod(t, 1_000_000_000) for t in times_ns]
@@ -164,7 +165,7 @@ class PathsAndScene:
                 continue
             row = rows[i]
             true = (float(row[COL["x"]]), float(row[COL["y"]]), float(row[COL["theta"]]))
-            est = (float(row[COL["x_m"]]), float(row[COL["y_m"]]), float(row[COL["theta_hat"]]))
+            est = (float(row[COL["x_est"]]), float(row[COL["y_est"]]), float(row[COL["theta_est"]]))
             if sample:
                 self._remember(true, est)
             if publish:

@@ -37,7 +37,9 @@ from ..record.writer import FastRunWriter
 from ..record.contract import ChannelDef
 from ..record.provenance import created_ns, provenance, version
 from .folder_lock import folder_lock
-from .run import run_spec, spec_record, summary_record, summary_signals
+from .channels import summary_signals
+from .record import spec_record, summary_record
+from .run import run_spec
 from ..signals import REGULATION_SIGNALS, UNITS
 from .slabs import SlabRunner
 from .warm_up import warm_up

@@ -33,7 +33,7 @@ import numpy as np
 
 from ..spec.experiment import PlannedRun
 from .group_stats import scatter_runs
-from .run import RunTally
+from .tally import RunTally
 from ..signals import COL, N_COLUMNS
 from ..sim.simulate import Simulation
 
@@ -76,7 +76,7 @@ class SlabRunner:
         self._n_pieces = [len(p) for p in pieces]
         # A thread advances a group each run into rows of its own, then copies the group
         # into the slab together (group_stats.scatter_runs).
-        self._rows = [np.empty((GROUP, length, N_COLUMNS)) for _ in range(threads)]
+        self._rows = [np.zeros((GROUP, length, N_COLUMNS)) for _ in range(threads)]
         blocks = -(-length // 8)  # the layout of group_stats.scatter_runs
         self._arrays = [np.empty((len(signals), blocks, n, 8)) for _ in range(2)]
         # The first touch of the second array (page faults, pages zeroed) on a thread of its own, while this one loads the kernel and the others write
@@ -195,4 +195,4 @@ class SlabRunner:
         sim = self.sims[i]
         if sim.status == "pending" or sim.status == "interrupted" and not sim.ticks_done:
             return None
-        return self.tallies[i].summary(sim)[1]
+        return self.tallies[i].of_simulation(sim)[1]

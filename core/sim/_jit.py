@@ -8,13 +8,35 @@ the GIL (``nogil``), so a Monte Carlo's threads run in parallel.
 ``error_model="numpy"`` drops numba's zero-divisor checks, which no division of the kernel
 needs: steps_per_draw ≥ 1, the robot's R > 0 (spec), e^{2|x|} + 1 > 1, and r_v ≥ 1 in
 z_v = v̄/r_v (eq. 22 from r_v(0) > 1, or held at 1). ``boundscheck`` is off, numba's default.
+
+numba checks a cached function against its own file only, but the kernel's compiled code
+holds the observers', the plant's and the controller's functions too: the cache of a
+function of this folder (core/sim/, at any depth) is checked against every file of it
+(:func:`_folder_stamp`), so editing an observer recompiles the kernel instead of loading
+stale code.
+
+Two decorators make one Python function serve compiled callers of any specialisation:
+:func:`unrolled` (a tuple operation written out for the tuple's length) and
+:func:`by_type` (a call resolved by the class of its first argument). Both leave the
+Python function as it is, for Python callers.
 """
 
 from __future__ import annotations
 
+import inspect
+import os
+from collections.abc import Callable
+from functools import cache
+from pathlib import Path
+
 from numba import njit
+from numba.core import caching
+from numba.extending import overload
+
+_FOLDER = Path(__file__).resolve().parent
 
 _OPTIONS = {"cache": True, "nogil": True, "boundscheck": False, "error_model": "numpy"}
+_INLINE_OPTIONS = {"nogil": True, "boundscheck": False, "error_model": "numpy"}
 
 jit = njit(**_OPTIONS)
 """Compile a function with diffobs's options (see the module's docstring)."""
@@ -22,3 +44,98 @@ jit = njit(**_OPTIONS)
 jit_inline = njit(**_OPTIONS, inline="always")
 """As :data:`jit`, and inlined by numba into its callers: for the stages of a step, which
 pass the whole parameter tuple (LLVM alone does not inline them)."""
+
+
+def unrolled(source: Callable[[int], str]):
+    """Compile calls of the decorated function ``f(s, ...)`` on a tuple ``s`` of length n as
+    the function whose Python source ``source(n)`` gives (named as ``f``): the operation
+    written out element by element, so the tuple stays in registers. The decorated function
+    itself stays the Python version, for any length."""
+
+    def decorate(function: Callable) -> Callable:
+        def written_out(n: int) -> Callable:
+            namespace: dict = {}
+            exec(source(n), namespace)  # noqa: S102 - source written by diffobs itself
+            return namespace[function.__name__]
+
+        params, first = _parameters(function)
+        namespace = {"written_out": written_out}
+        exec(  # noqa: S102 - the signature of diffobs's own function
+            f"def typer({params}):\n    return written_out(len({first}))\n", namespace
+        )
+        _overload_as(function, namespace["typer"])
+        return function
+
+    return decorate
+
+
+def by_type(implementation: Callable[[type, str], Callable]):
+    """Compile calls of the decorated function ``f(p, ...)`` as calls of
+    ``implementation(type(p), "f")``, a compiled function chosen when the caller is compiled
+    by the class of ``p`` (a namedtuple): every caller is specialised per class, and the call
+    costs what a direct one would. The decorated function itself stays the Python version
+    (which should make the same choice at run time)."""
+
+    def decorate(function: Callable) -> Callable:
+        name = function.__name__
+        params, first = _parameters(function)
+        namespace = {"implementation": implementation}
+        exec(  # noqa: S102 - the signature of diffobs's own function
+            f"def typer({params}):\n"
+            f"    target = implementation({first}.instance_class, {name!r})\n"
+            f"    def call({params}):\n"
+            f"        return target({params})\n"
+            f"    return call\n",
+            namespace,
+        )
+        _overload_as(function, namespace["typer"])
+        return function
+
+    return decorate
+
+
+def _parameters(function: Callable) -> tuple[str, str]:
+    """``function``'s parameters as a Python parameter list, and its first one."""
+    names = list(inspect.signature(function).parameters)
+    return ", ".join(names), names[0]
+
+
+def _overload_as(function: Callable, typer: Callable) -> None:
+    overload(function, inline="always", jit_options=_INLINE_OPTIONS)(typer)
+
+
+@cache
+def _folder_stamp() -> tuple:
+    """(path, mtime, size) of every Python file of this folder, read once per process."""
+    files = sorted(_FOLDER.rglob("*.py"))
+    return tuple((str(f.relative_to(_FOLDER)), *_stat(f)) for f in files)
+
+
+def _stat(path: Path) -> tuple[int, int]:
+    st = os.stat(path)
+    return st.st_mtime_ns, st.st_size
+
+
+def _folder_stamped(locator: type) -> type:
+    """``locator`` for the functions of this folder, its source stamp the whole folder's."""
+
+    class FolderStamped(locator):
+        @classmethod
+        def from_function(cls, py_func, py_file):
+            if not Path(py_file).resolve().is_relative_to(_FOLDER):
+                return None
+            return super().from_function(py_func, py_file)
+
+        def get_source_stamp(self):
+            return super().get_source_stamp(), _folder_stamp()
+
+    FolderStamped.__name__ = f"FolderStamped{locator.__name__}"
+    return FolderStamped
+
+
+_LOCATORS = (
+    caching.UserProvidedCacheLocator,
+    caching.InTreeCacheLocator,
+    caching.UserWideCacheLocator,
+)
+caching.CacheImpl._locator_classes[:0] = [_folder_stamped(c) for c in _LOCATORS]

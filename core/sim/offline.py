@@ -1,17 +1,16 @@
-"""The observer alone, over recorded samples: Proposition 1 (or the finite-difference
-baseline) driven by a logged pose and logged inputs instead of the simulated plant
-(``diffobs estimate``, docs/design.md §Estimate).
+"""The observer alone, over recorded samples: the spec's observer driven by a logged pose and
+logged inputs instead of the simulated plant (``diffobs estimate``, docs/design.md §Estimate).
 
 Each input is held at its latest sample (zero-order hold): the pose z_m, θ_m and the input
 u = M⁻¹·B·τ change only at their own sample instants, as they do for an observer running on
-the robot. Between the output's log ticks the observer states are integrated with the spec's
-RK4 step, each step ending early at any sample instant that falls inside it, so that every
-step sees constant inputs and keeps RK4's fourth order against the exact solution of the
-held-input system (tests/core/sim/test_offline.py).
+the robot. Between the output's log ticks the observer's states are integrated with the
+spec's RK4 step, each step ending early at any sample instant that falls inside it, so that
+every step sees constant inputs and keeps RK4's fourth order against the exact solution of
+the held-input system (tests/core/sim/test_offline.py). A filter corrects its state at every
+pose sample after the first (which it starts from).
 
-Times are whole nanoseconds from the estimate's origin. The state keeps the simulation's
-nine slots (:mod:`.params`); the plant's five stay 0, so the RK4 tableau (:mod:`.rk4`) and
-the observer's equations (:mod:`.observer`) are the simulation's own.
+Times are whole nanoseconds from the estimate's origin. The state is the observer's own
+tuple; the RK4 tableau (:mod:`.rk4`) and the observer's functions are the simulation's own.
 """
 
 from __future__ import annotations
@@ -19,35 +18,30 @@ from __future__ import annotations
 import math
 
 from ..signals import ROW
-from . import controller, observer, rk4
+from . import controller, rk4
 from ._jit import jit, jit_inline
 from .kernel import DIVERGENCE_BOUND
-from .params import N_STATE, RV, THH, VI, WI
+from .observers import calls as observer
 
 
 @jit_inline
-def held_rhs(s, x_m, y_m, th_m, c_m, s_m, u1, u2, q):
-    """ṡ of the observer's states for held measurements and input; also v̂, ω̂ there."""
-    if q.fd:
-        c_h, s_h = 0.0, 0.0
-    else:
-        c_h, s_h = math.cos(s[THH]), math.sin(s[THH])
-    v_hat, w_hat = observer.estimate(s, x_m, y_m, th_m, c_h, s_h, c_m, s_m, q)
+def held_rhs(o, m, u1, u2, q, p):
+    """ȯ for a held measurement m and input u; also (aux, v̂, ω̂) there."""
+    aux = observer.prepare(p, o)
+    v_hat, w_hat = observer.estimate(p, o, aux, m)
     tv_hat, tw_hat = controller.hat_tanh(v_hat, w_hat, q.tanh_rhs, q)
-    dv_i, dw_i, dth_h, dr_v = observer.rates(
-        s, x_m, y_m, th_m, c_h, s_h, c_m, s_m, v_hat, w_hat, tv_hat, tw_hat, u1, u2, q
-    )
-    return (0.0, 0.0, 0.0, 0.0, 0.0, dv_i, dw_i, dth_h, dr_v), (v_hat, w_hat)
+    rates = observer.rates(p, o, aux, m, v_hat, w_hat, tv_hat, tw_hat, u1, u2)
+    return rates, (aux, v_hat, w_hat)
 
 
 @jit_inline
-def held_step(s, h, x_m, y_m, th_m, c_m, s_m, u1, u2, q):
+def held_step(o, h, m, u1, u2, q, p):
     """One RK4 step of length h [s] with the inputs held."""
-    k1 = held_rhs(s, x_m, y_m, th_m, c_m, s_m, u1, u2, q)[0]
-    k2 = held_rhs(rk4.axpy(s, 0.5 * h, k1), x_m, y_m, th_m, c_m, s_m, u1, u2, q)[0]
-    k3 = held_rhs(rk4.axpy(s, 0.5 * h, k2), x_m, y_m, th_m, c_m, s_m, u1, u2, q)[0]
-    k4 = held_rhs(rk4.axpy(s, h, k3), x_m, y_m, th_m, c_m, s_m, u1, u2, q)[0]
-    return rk4.combine(s, h, k1, k2, k3, k4)
+    k1 = held_rhs(o, m, u1, u2, q, p)[0]
+    k2 = held_rhs(rk4.axpy(o, 0.5 * h, k1), m, u1, u2, q, p)[0]
+    k3 = held_rhs(rk4.axpy(o, 0.5 * h, k2), m, u1, u2, q, p)[0]
+    k4 = held_rhs(rk4.axpy(o, h, k3), m, u1, u2, q, p)[0]
+    return rk4.combine(o, h, k1, k2, k3, k4)
 
 
 @jit
@@ -59,39 +53,56 @@ def _advance(times, i, t):
 
 
 @jit
+def _measured(pose, i):
+    """m = (x_m, y_m, θ_m, cos θ_m, sin θ_m) of pose sample i."""
+    th_m = pose[i, 2]
+    return pose[i, 0], pose[i, 1], th_m, math.cos(th_m), math.sin(th_m)
+
+
+@jit
 def observe_ticks(
-    s, k0, n_ticks, last_tick, tick_ns, dt_ns, pose_t, pose, input_t, inputs, q, at, out
-):
+    o, k0, n_ticks, last_tick, tick_ns, dt_ns, pose_t, pose, input_t, inputs, truth, q, p, at,
+    out,
+):  # fmt: skip
     """Log rows ``out[0:n_ticks]`` of ticks ``k0 …`` (tick k at k·tick_ns), integrating the
-    observer from each tick to the next; no integration past tick ``last_tick``.
+    observer's state tuple ``o`` from each tick to the next; no integration past tick
+    ``last_tick``. Returns (rows written, the state reached).
 
     ``pose`` rows are (x_m, y_m, θ_m) at ``pose_t``, ``inputs`` rows (u1, u2, τ1, τ2) at
     ``input_t`` (int64 ns, strictly increasing, the first at or before tick 0); ``q`` is the
-    spec's :class:`~.params.Model`. ``at`` holds
-    the index of the current pose and input samples and is updated, like ``s``, for the
-    next block. A row fills t, the measurement, the estimate and the inputs; the truth and
-    error columns are left as they are. Returns the rows written: fewer than ``n_ticks``
-    means the observer diverged (a state non-finite or beyond the simulation's bound).
+    spec's :class:`~.params.Model` and ``p`` the observer's parameters. ``truth`` holds
+    (x, y, θ, v, ω) per tick of the whole estimate, or no rows: then the measured pose and
+    v = ω = 0 stand in for it (the errors are not published). ``at`` holds the index of the
+    current pose and input samples and is updated for the next block. Fewer rows than
+    ``n_ticks`` means the observer diverged (a state non-finite or beyond the simulation's
+    bound, or a filter's correction failed).
     """
-    state = (s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8])
+    state = o
     ip, iu = at[0], at[1]
     done = 0
+    filtering = observer.is_filter(p)
     for i in range(n_ticks):
         k = k0 + i
         t = k * tick_ns
         ip, iu = _advance(pose_t, ip, t), _advance(input_t, iu, t)
-        x_m, y_m, th_m = pose[ip, 0], pose[ip, 1], pose[ip, 2]
+        m = _measured(pose, ip)
         u1, u2 = inputs[iu, 0], inputs[iu, 1]
-        c_m, s_m = math.cos(th_m), math.sin(th_m)
-        v_hat, w_hat = held_rhs(state, x_m, y_m, th_m, c_m, s_m, u1, u2, q)[1]
+        aux, v_hat, w_hat = held_rhs(state, m, u1, u2, q, p)[1]
+        if len(truth):
+            true = (truth[k, 0], truth[k, 1], truth[k, 2], truth[k, 3], truth[k, 4])
+        else:
+            true = (m[0], m[1], m[2], 0.0, 0.0)
         row = out[i]
         row[ROW.t] = t / 1e9
-        row[ROW.x_m], row[ROW.y_m], row[ROW.theta_m] = x_m, y_m, th_m
+        row[ROW.x], row[ROW.y], row[ROW.theta] = true[0], true[1], true[2]
+        row[ROW.v], row[ROW.omega] = true[3], true[4]
+        row[ROW.x_m], row[ROW.y_m], row[ROW.theta_m] = m[0], m[1], m[2]
         row[ROW.v_hat], row[ROW.omega_hat] = v_hat, w_hat
-        row[ROW.theta_hat], row[ROW.r_v] = state[THH], state[RV]
-        row[ROW.v_I], row[ROW.omega_I] = state[VI], state[WI]
+        row[ROW.v_bar], row[ROW.omega_bar] = v_hat - true[3], w_hat - true[4]
         row[ROW.u1], row[ROW.u2] = u1, u2
         row[ROW.tau1], row[ROW.tau2] = inputs[iu, 2], inputs[iu, 3]
+        row[ROW.x_est], row[ROW.y_est], row[ROW.theta_est] = m[0], m[1], m[2]
+        observer.log(p, state, aux, m, v_hat, w_hat, true, row)
         if not _finite(state, v_hat, w_hat):
             break
         done = i + 1
@@ -104,25 +115,27 @@ def observe_ticks(
                 stop = min(stop, pose_t[ip + 1])
             if iu + 1 < len(input_t):
                 stop = min(stop, input_t[iu + 1])
-            state = held_step(state, (stop - now) / 1e9, x_m, y_m, th_m, c_m, s_m, u1, u2, q)
+            state = held_step(state, (stop - now) / 1e9, m, u1, u2, q, p)
             now = stop
             if ip + 1 < len(pose_t) and pose_t[ip + 1] <= now:
                 ip += 1
-                x_m, y_m, th_m = pose[ip, 0], pose[ip, 1], pose[ip, 2]
-                c_m, s_m = math.cos(th_m), math.sin(th_m)
+                m = _measured(pose, ip)
+                if filtering:
+                    state, ok = observer.update(p, state, m)
+                    if not ok:
+                        at[0], at[1] = ip, iu
+                        return done, state
             if iu + 1 < len(input_t) and input_t[iu + 1] <= now:
                 iu += 1
                 u1, u2 = inputs[iu, 0], inputs[iu, 1]
-    for j in range(N_STATE):
-        s[j] = state[j]
     at[0], at[1] = ip, iu
-    return done
+    return done, state
 
 
 @jit
 def _finite(state, v_hat, w_hat):
     """Every state within ±DIVERGENCE_BOUND and the estimate finite."""
-    for j in range(N_STATE):
-        if not abs(state[j]) <= DIVERGENCE_BOUND:  # also catches NaN
+    for value in state:
+        if not abs(value) <= DIVERGENCE_BOUND:  # also catches NaN
             return False
     return abs(v_hat) <= DIVERGENCE_BOUND and abs(w_hat) <= DIVERGENCE_BOUND

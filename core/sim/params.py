@@ -1,25 +1,30 @@
-"""The spec's numbers as the kernel reads them: one named tuple of scalars, :class:`Model`.
+"""The spec's numbers as the kernel reads them: the plant's and the controller's in one named
+tuple of scalars, :class:`Model`, and the observer's in a tuple of its own
+(``core/sim/observers/``).
 
-The tuple is passed to the compiled kernel whole; numba keeps it in registers, so naming a
-parameter (``q.a3``) costs nothing. Friction appears twice: the plant's (``fv1`` …) and
-the observer's belief (``ofv1`` …), which the controllers' friction compensation also uses
+The tuples are passed to the compiled kernel whole; numba keeps them in registers, so naming
+a parameter (``q.kx``) costs nothing. The friction belief ``ofv1`` … is the observer's
+(``spec.observer_friction``), which the controllers' friction compensation uses
 (docs/design.md §Decisions).
 
-State vector order (nine states, docs/design.md §State): x, y, θ, v, ω, v_I, ω_I, θ̂, r_v.
-``observer.kind: finite-difference`` keeps the state nine long: its low-pass states q_x,
-q_y, q_θ sit in the v_I, ω_I, θ̂ slots and r_v is held at 1.
+State order (docs/design.md §State): the plant's x, y, θ, v, ω, then the observer's own
+states in the order its declaration gives.
 """
 
 from __future__ import annotations
 
 from collections import namedtuple
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..spec.model import Spec
+from .observers import observer_of
 
-X, Y, TH, V, W, VI, WI, THH, RV = range(9)
-N_STATE = 9
+if TYPE_CHECKING:
+    from ..spec.model import Spec
+
+X, Y, TH, V, W = range(5)
+N_PLANT = 5
 
 # Values of Model.ctrl_kind.
 POSITION_FEEDBACK, OUTPUT_FEEDBACK, STATE_FEEDBACK = 0, 1, 2
@@ -30,17 +35,15 @@ _CONTROLLERS = {
 }
 
 # tanh_u: the controller's friction compensation needs tanh(α̂1·v̂), tanh(α̂2·ω̂)
-# (output-feedback); tanh_rhs: a stage needs them (tanh_u, or the observer's Coulomb terms).
+# (output-feedback); tanh_rhs: a stage needs them (tanh_u, or the observer's model).
 Model = namedtuple(
     "Model",
     (
         "mass", "inertia", "wheel_r", "half_axle",  # robot
         "fv1", "fv2", "alpha1", "fw1", "fw2", "alpha2",  # plant friction
-        "a1", "a3", "lambda5", "coulomb", "scaling",  # observer (Proposition 1)
         "ofv1", "ofv2", "oalpha1", "ofw1", "ofw2", "oalpha2",  # observer's friction belief
         "ctrl_kind", "kx", "kc", "x_d", "y_d", "theta_d",  # controller
         "p_v", "d_v", "p_w", "d_w", "k_i", "exc_a", "exc_w", "exc_phi", "fric_comp",
-        "fd", "w_c",  # finite-difference baseline: on, and ω_c = 2π·cutoff_hz [rad/s]
         "tanh_u", "tanh_rhs",
     ),
 )  # fmt: skip
@@ -48,15 +51,7 @@ Model = namedtuple(
 
 def model_of(spec: Spec) -> Model:
     """The :class:`Model` of ``spec``: floats for numbers, bools for switches, an int kind."""
-    r, f, o, b, c = (
-        spec.robot,
-        spec.friction,
-        spec.observer,
-        spec.observer_friction,
-        spec.controller,
-    )
-    fd = o.kind == "finite-difference"
-    coulomb = bool(o.coulomb)
+    r, f, b, c = spec.robot, spec.friction, spec.observer_friction, spec.controller
     if c.kind == "position-feedback":
         kx, kc = c.kx, c.kc
         target = (0.0,) * 3
@@ -72,31 +67,26 @@ def model_of(spec: Spec) -> Model:
         fric_comp = bool(c.friction_compensation)
     kind = _CONTROLLERS[c.kind]
     tanh_u = fric_comp and kind == OUTPUT_FEEDBACK
-    numbers = [
-        r.mass, r.inertia, r.wheel_radius, r.half_axle,
-        f.fv1, f.fv2, f.alpha1, f.fw1, f.fw2, f.alpha2,
-        o.a1, o.a3, o.lambda5,
-    ]  # fmt: skip
-    belief = [b.fv1, b.fv2, b.alpha1, b.fw1, b.fw2, b.alpha2]
+    numbers = [r.mass, r.inertia, r.wheel_radius, r.half_axle]
+    numbers += [f.fv1, f.fv2, f.alpha1, f.fw1, f.fw2, f.alpha2]
+    numbers += [b.fv1, b.fv2, b.alpha1, b.fw1, b.fw2, b.alpha2]
     return Model(
-        *map(float, numbers), coulomb, bool(o.dynamic_scaling),
-        *map(float, belief),
+        *map(float, numbers),
         kind, float(kx), float(kc), *map(float, target),
         *map(float, gains), *map(float, excitation), fric_comp,
-        fd, float(2.0 * np.pi * o.cutoff_hz) if fd else 0.0,
-        tanh_u, tanh_u or (coulomb and not fd),
+        tanh_u, tanh_u or observer_of(spec).uses_hat_tanh(spec),
     )  # fmt: skip
 
 
-def initial_state(spec: Spec) -> np.ndarray:
-    """s(0); with ``dynamic_scaling: false`` r_v is held at 1 from the start.
-
-    finite-difference starts its filter at the first measurement, q(0) = (z_m(0), θ_m(0)),
-    so the derivative estimate starts at 0. The spec has no noise draws, so q is set to the
-    true pose here and :class:`~diffobs.core.sim.simulate.Simulation` adds noise row 0.
-    """
+def plant_initial(spec: Spec) -> tuple[float, ...]:
+    """The plant's x, y, θ, v, ω at t = 0."""
     i = spec.initial
-    if spec.observer.kind == "finite-difference":
-        return np.array([i.x, i.y, i.theta, i.v, i.omega, i.x, i.y, i.theta, 1.0])
-    r_v = i.r_v if spec.observer.dynamic_scaling else 1.0
-    return np.array([i.x, i.y, i.theta, i.v, i.omega, i.v_I, i.omega_I, i.theta_hat, r_v])
+    return (float(i.x), float(i.y), float(i.theta), float(i.v), float(i.omega))
+
+
+def initial_state(spec: Spec, noise0: np.ndarray) -> tuple[float, ...]:
+    """s(0): the plant's, then the observer's from the spec and the first measurement, the
+    initial pose plus the noise row ``noise0`` of t = 0."""
+    plant = plant_initial(spec)
+    first = tuple(float(plant[k] + noise0[k]) for k in range(3))
+    return plant + tuple(observer_of(spec).start(spec, first))

@@ -12,7 +12,8 @@ from ..signals import N_COLUMNS
 from ..spec.model import Spec
 from . import kernel as compiled
 from .noise import NoiseSource
-from .params import THH, VI, WI, initial_state, model_of
+from .observers import observer_of
+from .params import initial_state, model_of
 from .timing import Timing, timing
 
 BLOCK_TICKS = 1000  # at most this many rows per block
@@ -24,8 +25,9 @@ class Simulation:
     """Iterate to get ``(first_tick, rows)`` blocks; afterwards ``status`` says how it ended.
 
     ``rows`` is a view of a buffer reused by the next block: consume it before advancing.
-    ``buffer`` (``(block_ticks, N_COLUMNS)``, made at the first block if not given) may be
-    changed between blocks: runs that advance in turn (a Monte Carlo's) then share a few.
+    ``buffer`` (``(block_ticks, N_COLUMNS)`` of finite values, zeros made at the first block
+    if not given: the columns the observer does not fill keep what it holds) may be changed
+    between blocks: runs that advance in turn (a Monte Carlo's) then share a few.
     ``kernel`` is the module whose ``run_ticks`` integrates (the compiled
     :mod:`diffobs.core.sim.kernel` unless given: the tests pass a plain-Python build).
     ``status`` is ``ok``, ``diverged`` (a state went non-finite or past the kernel's bound)
@@ -39,12 +41,11 @@ class Simulation:
     buffer: np.ndarray | None = None
     status: str = "pending"
     ticks_done: int = 0
-    state: np.ndarray = field(init=False)
+    state: tuple[float, ...] | None = field(init=False, default=None)
     grid: Timing = field(init=False)
 
     def __post_init__(self) -> None:
         self.grid = timing(self.spec)
-        self.state = initial_state(self.spec)
         if self.block_ticks is None:  # BLOCK_TICKS rows, fewer if a tick is many steps
             per_tick = self.grid.steps_per_tick
             self.block_ticks = max(1, min(BLOCK_TICKS, BLOCK_STEPS // per_tick))
@@ -61,10 +62,11 @@ class Simulation:
         n_ticks, n_steps, dt_ns = g.n_ticks, g.n_steps, g.dt_ns
         steps_per_tick, steps_per_draw = g.steps_per_tick, g.steps_per_draw
         q = model_of(self.spec)
+        p = observer_of(self.spec).params(self.spec)
+        steps_per_update = update_steps(self.spec, g)
         noise = NoiseSource(self.spec.noise, self.spec.seed)
         if self.buffer is None:
-            self.buffer = np.empty((self.block_ticks, N_COLUMNS))
-        start_filter = self.spec.observer.kind == "finite-difference"
+            self.buffer = np.zeros((self.block_ticks, N_COLUMNS))
         self.status = "running"
         while self.ticks_done < n_ticks:
             if self.should_stop():
@@ -75,24 +77,13 @@ class Simulation:
             k_end = min(k0 + n * steps_per_tick, n_steps)
             j0 = k0 // steps_per_draw
             draws = noise.window(j0, k_end // steps_per_draw)
-            if k0 == 0 and start_filter:
-                # The filter starts at the first measurement, q(0) = (z_m(0), θ_m(0)), so the
-                # derivative estimate starts at 0; initial_state set q to the true pose.
-                self.state[[VI, WI, THH]] += draws[0]
+            if self.state is None:  # the observer starts from the first measurement
+                self.state = initial_state(self.spec, draws[0])
             buffer = self.buffer  # read per block: the caller may have swapped it
-            done = run_ticks(
-                self.state,
-                k0,
-                n,
-                steps_per_tick,
-                n_steps,
-                dt_ns,
-                q,
-                draws,
-                steps_per_draw,
-                j0,
-                buffer,
-            )
+            done, self.state = run_ticks(
+                self.state, k0, n, steps_per_tick, n_steps, dt_ns, q, p, draws,
+                steps_per_draw, j0, steps_per_update, buffer,
+            )  # fmt: skip
             first = self.ticks_done
             self.ticks_done += done
             if done:
@@ -103,12 +94,24 @@ class Simulation:
         self.status = "ok"
 
 
+def update_steps(spec: Spec, grid: Timing) -> int:
+    """Steps between a filter's corrections: every noise draw, or ``update_hz`` of the
+    observer's spec when the run has no noise (``spec.load.check_timing`` makes it whole);
+    1 (unused) for an observer that does not correct."""
+    observer = observer_of(spec)
+    if not observer.is_filter:
+        return 1
+    if spec.noise.kind != "none":
+        return grid.steps_per_draw
+    return round(1.0 / (grid.dt * observer.update_hz(spec)))
+
+
 def simulate_arrays(spec: Spec, kernel: ModuleType | None = None) -> np.ndarray:
     """The whole run as one (n_ticks, N_COLUMNS) array; for tests and short runs.
 
     A diverged run gives the rows it logged."""
     sim = Simulation(spec, kernel=kernel)
-    rows = np.empty((sim.grid.n_ticks, N_COLUMNS))
+    rows = np.zeros((sim.grid.n_ticks, N_COLUMNS))
     for first, block in sim:  # one copy per block, into place
         rows[first : first + len(block)] = block
     return rows if sim.ticks_done == len(rows) else rows[: sim.ticks_done].copy()

@@ -17,7 +17,7 @@ from pydantic import ValidationError
 
 from ..errors import SpecError
 from .messages import kind_of, origin_of, spec_error
-from .model import EXPERIMENT_KEYS, Spec
+from .model import DEFAULT_OBSERVER, EXPERIMENT_KEYS, PlantInitial, Spec, kind_keys, observer_of
 from .yaml_source import load_yaml, parse_scalar
 
 _MAX_SPEC_BYTES = 1 << 20  # a spec is a page of YAML; a megabyte is certainly something else
@@ -35,6 +35,7 @@ class LoadedSpec:
     text: str
     overrides: tuple[str, ...] = ()
     sources: tuple[tuple[str, str], ...] = ()  # (file name, text) of every file, extends first
+    notes: tuple[str, ...] = ()  # what the spec gives and the run does not use
 
 
 @dataclass
@@ -58,13 +59,26 @@ def load_spec(path: str | Path, overrides: Sequence[str] = ()) -> LoadedSpec:
                 key,
                 "describes several runs; load it with load_experiment (diffobs run does)",
             )
+    spec = validate(document.data, document.origins, str(document.path))
     return LoadedSpec(
-        spec=validate(document.data, document.origins, str(document.path)),
+        spec=spec,
         path=document.path,
         text=document.text,
         overrides=tuple(overrides),
         sources=tuple(document.sources),
+        notes=unused_notes(spec, document.data),
     )
+
+
+def unused_notes(spec: Spec, data: dict) -> tuple[str, ...]:
+    """One note naming the keys of ``initial`` that another observer starts from and this
+    spec's does not (a spec switched between observers keeps them; they are not errors)."""
+    own = set(PlantInitial.model_fields) | set(observer_of(spec).initial)
+    given = data.get("initial") if isinstance(data.get("initial"), dict) else {}
+    unused = [f"initial.{key}" for key in given if key not in own]
+    if not unused:
+        return ()
+    return (f"{', '.join(unused)}: not used by the {spec.observer.kind} observer",)
 
 
 def read_document(path: str | Path, overrides: Sequence[str] = (), _depth: int = 0) -> Document:
@@ -90,6 +104,7 @@ def read_document(path: str | Path, overrides: Sequence[str] = (), _depth: int =
         sources = base.sources + sources
     for item in overrides:
         key, value = parse_override(item)
+        switch_kind(data, key, value)
         set_dotted(data, key, value, where=f"--set {item}")
         origins = _override_origin(origins, tuple(key.split(".")), f"--set {item}")
     return Document(path, text, data, origins, sources)
@@ -177,27 +192,49 @@ def patched(data: dict, key: str, value: Any, where: str) -> dict:
     return out
 
 
-# Mappings that are tagged unions: a patch naming another ``kind`` replaces them whole.
-_TAGGED = {("noise",), ("controller",)}
+# Mappings that are tagged unions on ``kind``.
+_TAGGED = {("noise",), ("controller",), ("observer",)}
+
+
+def switch_kind(data: dict, key: str, value: Any) -> None:
+    """``--set observer.kind=…`` (or ``noise.kind``, ``controller.kind``) naming another kind
+    keeps only the keys of that mapping that the new kind accepts (:func:`for_kind`); later
+    ``--set`` add the new kind's own keys."""
+    parts = tuple(key.split("."))
+    if len(parts) == 2 and parts[1] == "kind" and parts[:1] in _TAGGED:
+        current = data.get(parts[0])
+        if isinstance(current, dict) and _kind(current, parts[:1]) != value:
+            data[parts[0]] = for_kind(current, parts[:1], value)
+
+
+def for_kind(mapping: dict, path: tuple, kind: Any) -> dict:
+    """The keys of the tagged ``mapping`` at ``path`` that a member of kind ``kind`` accepts
+    (all of them if there is no such kind: validation then names it)."""
+    accepted = kind_keys(path[0], kind)
+    if accepted is None:
+        return dict(mapping)
+    return {k: v for k, v in mapping.items() if k in accepted}
+
+
+def _kind(mapping: dict, path: tuple) -> Any:
+    """The ``kind`` of a tagged mapping; an observer that names none is the paper's."""
+    return mapping.get("kind", DEFAULT_OBSERVER if path == ("observer",) else None)
 
 
 def deep_merge(base: dict, patch: dict, _path: tuple = ()) -> dict:
     """A copy of ``base`` with ``patch`` laid over it (mappings merge, anything else replaces).
 
-    ``noise`` and ``controller`` are tagged unions: a patch that names a different ``kind``
-    replaces them instead of merging, so ``noise: {kind: none}`` over a Gaussian noise drops
-    its ``std`` and rates.
+    ``noise``, ``controller`` and ``observer`` are tagged unions: a patch that names a
+    different ``kind`` first drops the keys that kind does not accept, so ``noise: {kind:
+    none}`` over a Gaussian noise drops its ``std`` and rates, and ``observer: {kind:
+    finite-difference, cutoff_hz: 20}`` over the paper's observer drops its gains.
     """
     out = copy.deepcopy(base)
     for key, value in patch.items():
         other, path = out.get(key), (*_path, key)
-        switches = (
-            path in _TAGGED
-            and isinstance(value, dict)
-            and isinstance(other, dict)
-            and value.get("kind", other.get("kind")) != other.get("kind")
-        )
-        if isinstance(value, dict) and isinstance(other, dict) and not switches:
+        if isinstance(value, dict) and isinstance(other, dict):
+            if path in _TAGGED and value.get("kind", _kind(other, path)) != _kind(other, path):
+                other = for_kind(other, path, value["kind"])
             out[key] = deep_merge(other, value, path)
         else:
             out[key] = copy.deepcopy(value)

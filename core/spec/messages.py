@@ -15,7 +15,7 @@ from typing import Any
 from pydantic import BaseModel, ValidationError
 
 from ..errors import SpecError
-from .model import EXPERIMENT_KEYS, Spec
+from .model import DEFAULT_OBSERVER, EXPERIMENT_KEYS, OBSERVERS, Spec, union_members
 
 
 def spec_error(exc: ValidationError, data: Any, origins: dict, filename: str) -> SpecError:
@@ -28,6 +28,8 @@ def spec_error(exc: ValidationError, data: Any, origins: dict, filename: str) ->
     errors = meant or errors
     first = errors[0]
     path = _data_path(first["loc"], data)
+    if first["type"] == "observer_initial":  # the key the observer needs, under initial
+        path = (*path, first["ctx"]["key"])
     if first["type"] in ("union_tag_invalid", "union_tag_not_found") and isinstance(
         _at(data, path), dict
     ):
@@ -63,8 +65,9 @@ _TAGS = {"gaussian", "uniform", "none", "sin", "Friction"}
 
 
 def _is_tag(part: str) -> bool:
-    """Pydantic's names for union members ('position-feedback', "literal['plant']")."""
-    return part in _TAGS or "-" in part or "[" in part
+    """Pydantic's names for union members ('position-feedback', "literal['plant']", an
+    observer's kind)."""
+    return part in _TAGS or part in OBSERVERS or "-" in part or "[" in part
 
 
 def _reason(error: dict, path: tuple, data: Any) -> str:
@@ -121,7 +124,7 @@ def _reason(error: dict, path: tuple, data: Any) -> str:
         return (
             f"{_show(given)} must match {error['ctx']['pattern']} (lower-case letters, digits, -)"
         )
-    if kind in ("missing_cutoff", "check_kind", "check_window"):
+    if kind in ("check_kind", "check_window", "observer_initial"):
         return error["msg"]
     if kind == "value_error":
         return str(error["ctx"].get("error", error["msg"]))
@@ -138,15 +141,12 @@ def _accepted_keys(path: tuple, data: Any) -> list[str]:
         fields = [m.model_fields[part] for m in models if part in m.model_fields]
         if not fields:
             return []
-        models = _models_in(fields[0].annotation)
+        models = union_members(fields[0].annotation)
         node = node.get(part) if isinstance(node, dict) else None
     if len(models) > 1 and isinstance(node, dict):
+        kind = node.get("kind", DEFAULT_OBSERVER if path == ("observer",) else None)
         chosen = (
-            [
-                m
-                for m in models
-                if node.get("kind") in typing.get_args(m.model_fields["kind"].annotation)
-            ]
+            [m for m in models if kind in typing.get_args(m.model_fields["kind"].annotation)]
             if all("kind" in m.model_fields for m in models)
             else []
         )
@@ -161,7 +161,7 @@ def _kinds_at(path: tuple) -> list[str]:
         fields = [m.model_fields[part] for m in models if part in m.model_fields]
         if not fields:
             return []
-        models = _models_in(fields[0].annotation)
+        models = union_members(fields[0].annotation)
     return [
         repr(kind)
         for m in models
@@ -177,12 +177,6 @@ def _at(data: Any, path: tuple) -> Any:
         except (KeyError, IndexError, TypeError):
             return None
     return data
-
-
-def _models_in(annotation: Any) -> list[type[BaseModel]]:
-    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
-        return [annotation]
-    return [m for arg in typing.get_args(annotation) for m in _models_in(arg)]
 
 
 def origin_of(origins: dict, path: tuple, filename: str) -> str:

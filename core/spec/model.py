@@ -7,52 +7,32 @@ the field constraints; the timing rules that involve several keys by ``spec.load
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+import typing
+from typing import Annotated, Any, Literal, Union
 
 from pydantic import (
-    BaseModel,
-    BeforeValidator,
-    ConfigDict,
+    Discriminator,
     Field,
-    WithJsonSchema,
+    Tag,
+    ValidationInfo,
+    create_model,
     field_validator,
     model_validator,
 )
+from pydantic.fields import FieldInfo
 from pydantic_core import PydanticCustomError
 
 from ..signals import CHANNELS
-from .angles import parse_angle
+from ..sim.observers import DEFAULT_KIND, OBSERVERS, on_register, observer_of
+from .fields import Angle, Friction, Model, ObserverSpec
+from .fields import num as _num
+
+__all__ = ["Angle", "Friction", "Model", "ObserverSpec", "Spec"]
+
+DEFAULT_OBSERVER = DEFAULT_KIND
 
 # Keys of an experiment file that describe several runs rather than one (docs/spec.md).
 EXPERIMENT_KEYS = ("extends", "variants", "sweep", "monte_carlo")
-
-
-class Model(BaseModel):
-    """Frozen, strict, no unknown keys, no NaN or infinity."""
-
-    model_config = ConfigDict(frozen=True, extra="forbid", strict=True, allow_inf_nan=False)
-
-
-def _angle(value: object) -> object:
-    return parse_angle(value) if isinstance(value, str) else value
-
-
-Angle = Annotated[
-    float,
-    BeforeValidator(_angle),
-    WithJsonSchema(
-        {
-            "anyOf": [
-                {"type": "number"},
-                {"type": "string", "description": "arithmetic on numbers and pi, e.g. -pi/6"},
-            ]
-        }
-    ),
-]
-
-
-def _num(description: str, **bounds: float) -> object:
-    return Field(description=description, **bounds)
 
 
 class Integrator(Model):
@@ -71,50 +51,18 @@ class Robot(Model):
     half_axle: float = _num("R, distance from the centre to each wheel [m]", gt=0)
 
 
-class Friction(Model):
-    fv1: float = _num("viscous coefficient of the linear motion [1/s]", ge=0)
-    fv2: float = _num("Coulomb coefficient of the linear motion [m/s²]", ge=0)
-    alpha1: float = _num("α1, tanh sharpness of the linear Coulomb term [s/m]", gt=0)
-    fw1: float = _num("fω1, viscous coefficient of the rotation [1/s]", ge=0)
-    fw2: float = _num("fω2, Coulomb coefficient of the rotation [rad/s²]", ge=0)
-    alpha2: float = _num("α2, tanh sharpness of the rotational Coulomb term [s/rad]", gt=0)
+def _observer_kind(value: Any) -> str | None:
+    """The union member of an observer mapping: its ``kind``, the paper's if it names none."""
+    if isinstance(value, dict):
+        return value.get("kind", DEFAULT_KIND)
+    return getattr(value, "kind", None)
 
 
-def _belief(value: object) -> object:
-    if value != "plant" and not isinstance(value, dict):
-        raise ValueError(
-            f"{value!r} is not accepted; expected 'plant' or a mapping of "
-            "fv1, fv2, alpha1, fw1, fw2, alpha2"
-        )
-    return value
-
-
-class Observer(Model):
-    kind: Literal["immersion-invariance", "finite-difference"] = Field(
-        "immersion-invariance",
-        description="the paper's observer (Proposition 1), or the baseline that differentiates "
-        "the noisy z_m, θ_m through a first-order low-pass of cut-off `cutoff_hz`",
-    )
-    cutoff_hz: float | None = Field(
-        None, gt=0, description="finite-difference only: low-pass cut-off of the derivative [Hz]"
-    )
-    a1: float = _num("a1, proportional gain of ω̂ = ω_I + a1·θ_m (eq. 11) [1/s]", gt=0)
-    a3: float = _num("a3, proportional gain of v̂ = v_I + a3·z_mᵀφ(θ̂) (eq. 11) [1/s]", gt=0)
-    lambda5: float = _num("λ5 of k_a (eq. 12), the paper's 'λ' [1/s]", gt=0)
-    coulomb: bool = Field(True, description="false: drop the tanh terms from the observer only")
-    dynamic_scaling: bool = Field(True, description="false: hold r_v = 1 (no eq. 22)")
-    friction: Annotated[Literal["plant"] | Friction, BeforeValidator(_belief)] = Field(
-        "plant",
-        description="the observer's friction belief: 'plant' (Assumption 1) or its own values",
-    )
-
-    @model_validator(mode="after")
-    def _cutoff(self) -> Observer:
-        if self.kind == "finite-difference" and self.cutoff_hz is None:
-            raise PydanticCustomError(
-                "missing_cutoff", "finite-difference needs cutoff_hz, the low-pass cut-off [Hz]"
-            )
-        return self
+def observer_type() -> Any:
+    """The spec's ``observer``: the discriminated union of the registered observers' spec
+    models (core/sim/observers/), on ``kind``."""
+    members = tuple(Annotated[o.spec, Tag(k)] for k, o in OBSERVERS.items())
+    return Annotated[Union[members], Discriminator(_observer_kind)]  # noqa: UP007
 
 
 class PositionFeedback(Model):
@@ -201,16 +149,34 @@ class NoNoise(Model):
 Noise = Annotated[GaussianNoise | UniformNoise | NoNoise, Field(discriminator="kind")]
 
 
-class Initial(Model):
+class PlantInitial(Model):
     x: float = _num("x(0) [m]")
     y: float = _num("y(0) [m]")
     theta: Angle = _num("θ(0) [rad]")
     v: float = _num("v(0) [m/s]")
     omega: float = _num("ω(0) [rad/s]")
-    v_I: float = _num("v_I(0), observer integral state [m/s]")
-    omega_I: float = _num("ω_I(0), observer integral state [rad/s]")
-    theta_hat: Angle = _num("θ̂(0) [rad]")
-    r_v: float = _num("r_v(0), dynamic scaling; eq. 22 needs r_v(0) > 1 [1]", gt=1)
+
+
+def initial_type() -> type[Model]:
+    """The spec's ``initial``: the plant's five, then the keys each registered observer
+    starts from, each optional here (the spec's observer requires its own,
+    :meth:`Spec._observer_initial`)."""
+    fields: dict[str, Any] = {}
+    users: dict[str, list[str]] = {}
+    for observer in OBSERVERS.values():
+        for key, (kind, info) in observer.initial.items():
+            users.setdefault(key, []).append(observer.kind)
+            fields.setdefault(key, (kind, info))
+    for key, (kind, info) in fields.items():
+        needed = f"; required by the {' and '.join(users[key])} observer"
+        description = (info.description or key) + needed
+        optional = FieldInfo.merge_field_infos(info, default=None, description=description)
+        fields[key] = (kind | None, optional)
+    return create_model("Initial", __base__=PlantInitial, **fields)
+
+
+Initial = initial_type()
+Observer = observer_type()
 
 
 # observer_error -> /observer/error: how a check names a channel (docs/design.md §Checks).
@@ -316,7 +282,56 @@ class Spec(Model):
     initial: Initial
     checks: tuple[Check, ...] = Field((), strict=False, description="claims checked after the run")
 
+    @field_validator("initial")
+    @classmethod
+    def _observer_initial(cls, initial: Model, info: ValidationInfo) -> Model:
+        """The keys of ``initial`` that the spec's observer starts from are required."""
+        observer = info.data.get("observer")
+        if observer is None:  # the observer itself is wrong: that error is reported
+            return initial
+        for key in OBSERVERS[observer.kind].initial:
+            if getattr(initial, key, None) is None:
+                raise PydanticCustomError(
+                    "observer_initial",
+                    "required key is missing: the {kind} observer starts from it",
+                    {"kind": observer.kind, "key": key},
+                )
+        return initial
+
     @property
     def observer_friction(self) -> Friction:
-        """The friction the observer (and the controller's compensation) believes in."""
-        return self.friction if self.observer.friction == "plant" else self.observer.friction
+        """The friction the observer (and the controller's compensation) believes in: its
+        ``friction``, the plant's if it has none or says ``plant``."""
+        belief = getattr(self.observer, "friction", "plant")
+        return self.friction if belief == "plant" else belief
+
+
+def kind_keys(key: str, kind: Any) -> set[str] | None:
+    """The keys that the member of kind ``kind`` of the tagged union ``Spec.<key>``
+    accepts (``observer``, ``controller``, ``noise``); None if no member has that kind."""
+    annotation = Spec.model_fields[key].annotation
+    for member in union_members(annotation):
+        literal = member.model_fields["kind"].annotation
+        if kind in getattr(literal, "__args__", ()):
+            return set(member.model_fields)
+    return None
+
+
+def union_members(annotation: Any) -> list[type[Model]]:
+    """The models an annotation names: itself, or the members of a (tagged) union."""
+    if isinstance(annotation, type) and issubclass(annotation, Model):
+        return [annotation]
+    return [m for arg in typing.get_args(annotation) for m in union_members(arg)]
+
+
+def _rebuild() -> None:
+    """Assemble ``observer`` and ``initial`` again from the registry (a new observer)."""
+    global Initial, Observer
+    Initial, Observer = initial_type(), observer_type()
+    fields = Spec.__pydantic_fields__
+    fields["observer"] = FieldInfo.from_annotation(Observer)
+    fields["initial"] = FieldInfo.from_annotation(Initial)
+    Spec.model_rebuild(force=True)
+
+
+on_register(_rebuild)

@@ -44,6 +44,7 @@ if shutil.which("cc") is None:
     )
 
 sys.path.insert(0, str(ROOT))  # the repository's benchmarks/ folder
+from benchmarks.c_reference import N_COLUMNS as C_COLUMNS  # noqa: E402
 from benchmarks.c_reference import (  # noqa: E402
     batch_of,
     draws_needed,
@@ -53,10 +54,8 @@ from benchmarks.c_reference import (  # noqa: E402
     simulate_many,
 )
 
-try:  # the noise module's path is moving; only its class is used
-    from diffobs.core.sim.noise import NoiseSource
-except ImportError:  # pragma: no cover - the older layout
-    from diffobs.core.noise import NoiseSource
+from diffobs.core.sim.noise import NoiseSource  # noqa: E402
+from diffobs.core.sim.observers import observer_of  # noqa: E402
 
 TOLERANCE = 1e-10  # of each column's size; derived in the module docstring
 PAPER_NOISE = "noise={kind: gaussian, std: 0.01, rate_hz: 1000, targets: [x, y, theta]}"
@@ -96,11 +95,14 @@ def _noise(spec: Spec) -> np.ndarray:
     return NoiseSource(spec.noise, spec.seed).window(0, draws_needed(timing(spec)) - 1)
 
 
-def _worst(c_rows: np.ndarray, kernel_rows: np.ndarray) -> dict[str, float]:
-    """Per column: max |C − kernel| over the run, over the column's size max(1, max |kernel|)."""
+def _worst(spec: Spec, c_rows: np.ndarray, kernel_rows: np.ndarray) -> dict[str, float]:
+    """Per column the C logs and the spec's observer fills: max |C − kernel| over the run,
+    over the column's size max(1, max |kernel|)."""
+    kernel_rows = kernel_rows[:, :C_COLUMNS]
     size = np.maximum(1.0, np.max(np.abs(kernel_rows), axis=0))
     errors = np.max(np.abs(c_rows - kernel_rows), axis=0) / size
-    return dict(zip(COLUMNS, errors.tolist(), strict=True))
+    absent = observer_of(spec).absent
+    return {c: e for c, e in zip(COLUMNS, errors.tolist(), strict=False) if c not in absent}
 
 
 @pytest.mark.parametrize("name", list(CASES))
@@ -109,12 +111,13 @@ def test_every_column_matches_the_kernel(name: str) -> None:
     noise = _noise(spec)
     kernel_rows = simulate_arrays(spec)
     c_rows = simulate(spec, noise)
-    assert c_rows.shape == kernel_rows.shape == (timing(spec).n_ticks, len(COLUMNS))
+    assert c_rows.shape == (timing(spec).n_ticks, C_COLUMNS)
+    assert kernel_rows.shape == (timing(spec).n_ticks, len(COLUMNS))
     # Time and the held noise are computed identically: bit for bit.
     for column in ("t", "noise_x", "noise_y", "noise_theta"):
         j = COLUMNS.index(column)
         assert np.array_equal(c_rows[:, j], kernel_rows[:, j]), column
-    errors = _worst(c_rows, kernel_rows)
+    errors = _worst(spec, c_rows, kernel_rows)
     worst = max(errors, key=errors.__getitem__)
     assert errors[worst] <= TOLERANCE, f"{worst}: {errors[worst]:.3g} > {TOLERANCE:g}; {errors}"
 
@@ -126,7 +129,7 @@ def test_tolerance_has_teeth() -> None:
     kernel_rows = simulate_arrays(spec)
     observer = spec.observer.model_copy(update={"a3": spec.observer.a3 * (1.0 + 1e-7)})
     c_rows = simulate(spec.model_copy(update={"observer": observer}), noise)
-    errors = _worst(c_rows, kernel_rows)
+    errors = _worst(spec, c_rows, kernel_rows)
     assert errors["v_hat"] > 100 * TOLERANCE, errors["v_hat"]
 
 
@@ -141,7 +144,7 @@ def test_a_diverging_run_stops_at_the_kernels_tick() -> None:
     kernel_rows = simulate_arrays(spec)
     c_rows = simulate(spec, _noise(spec))
     assert len(kernel_rows) < timing(spec).n_ticks  # it did diverge
-    assert c_rows.shape == kernel_rows.shape
+    assert c_rows.shape == kernel_rows[:, :C_COLUMNS].shape
     assert np.array_equal(c_rows[:, 0], kernel_rows[:, 0])
 
 
@@ -168,7 +171,7 @@ def test_many_runs_on_threads_match_single_runs() -> None:
     kept = simulate_many(specs, None, noises, threads=2)
     assert kept.rows is not None
     for rows, single in zip(kept.rows, alone, strict=True):
-        assert np.array_equal(rows, single)
+        assert np.array_equal(rows, single)  # the C against itself
     dropped = batch_of(specs, None, noises, keep_rows=False, block_ticks=64).run(threads=2)
     assert dropped.rows is None
     assert np.array_equal(dropped.done, kept.done)
@@ -187,7 +190,7 @@ def test_params_given_directly_need_a_grid() -> None:
         [params_of(spec)], [initial_of(spec)], [noise], threads=1, grid=timing(spec)
     )
     assert result.rows is not None
-    assert np.array_equal(result.rows[0], simulate(spec, noise))
+    assert np.array_equal(result.rows[0], simulate(spec, noise))  # the C against itself
 
 
 def test_too_few_noise_rows_are_refused() -> None:

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 import diffobs.core.signals as signals
+from diffobs.core.sim.observers import OBSERVERS
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -133,13 +134,19 @@ def test_mcap_md_channels_are_the_contract():
     assert _channel_rows("Channels") == expected
 
 
-def test_mcap_md_names_the_finite_difference_fields():
+@pytest.mark.parametrize("kind", sorted(OBSERVERS))
+def test_mcap_md_names_each_observers_fields(kind):
+    """docs/mcap.md lists, for each observer that leaves fields out, what its channels carry."""
     text = " ".join((DOCS / "mcap.md").read_text(encoding="utf-8").split())
+    absent = OBSERVERS[kind].absent
+    phrases = []
     for topic in signals.CHANNELS:
-        fields = [f for f, _ in signals.channel_fields(topic, "finite-difference")]
+        fields = [f for f, _ in signals.channel_fields(topic, absent)]
         if len(fields) < len(signals.CHANNELS[topic]):
-            phrase = f"`{topic}` is " + ", ".join(f"`{f}`" for f in fields)
-            assert phrase in text, phrase
+            phrases.append(f"`{topic}` is " + ", ".join(f"`{f}`" for f in fields))
+    if phrases:
+        phrase = f"`{kind}`: " + "; ".join(phrases)
+        assert phrase in text, phrase
 
 
 def test_readme_is_short():

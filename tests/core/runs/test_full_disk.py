@@ -13,7 +13,7 @@ from click.testing import CliRunner
 from diffobs.cli.main import main
 from diffobs.core import load_experiment, load_spec, run_experiment, run_spec
 from diffobs.core.errors import WriteError
-from diffobs.core.runs import run as run_module
+from diffobs.core.runs import frame as frame_module
 
 
 class _Full:
@@ -42,8 +42,8 @@ class _Full:
 def disk(monkeypatch):
     """Room for ``disk[0]`` bytes of runs' files; the test sets it."""
     budget = [10**12]
-    original = run_module.open_exclusive
-    monkeypatch.setattr(run_module, "open_exclusive", lambda *a: _Full(original(*a), budget))
+    original = frame_module.open_exclusive
+    monkeypatch.setattr(frame_module, "open_exclusive", lambda *a: _Full(original(*a), budget))
     return budget
 
 
@@ -133,7 +133,7 @@ def test_a_read_only_folder_fails_in_one_line(tmp_path, monkeypatch, paper_open_
             raise OSError(code, os.strerror(code), str(path))
         return real_open(path, *args, **kwargs)
 
-    monkeypatch.setattr(run_module.os, "open", refusing)
+    monkeypatch.setattr(frame_module.os, "open", refusing)
     out = tmp_path / "ro" / "a.mcap"
     result = CliRunner().invoke(main, ["run", str(paper_open_loop_path), "-o", str(out)])
     assert result.exit_code == 1, result.output

@@ -95,5 +95,5 @@ def test_filter_starts_at_the_first_measurement(paper_open_loop_path):
     assert first[COL["noise_x"]] != 0.0  # the paper's noise is really there
     assert first[COL["v_hat"]] == 0.0
     assert first[COL["omega_hat"]] == 0.0
-    assert first[COL["theta_hat"]] == first[COL["theta_m"]]  # q_θ sits in the θ̂ slot
-    assert first[COL["r_v"]] == 1.0
+    assert first[COL["theta_est"]] == first[COL["theta_m"]]  # the 3D view draws q_θ
+    assert first[COL["r_v"]] == 0.0  # not the baseline's: the column keeps the buffer's zero

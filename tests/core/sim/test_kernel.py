@@ -14,7 +14,9 @@ from plain_build import compiled, plain
 def test_plain_build_is_really_plain_python():
     """Each compiled function of the simulation's modules is a numba dispatcher in the package
     and a plain Python function in the plain build, from the same file."""
-    for module in ("kernel", "plant", "observer", "finite_difference", "controller", "rk4"):
+    modules = ("kernel", "plant", "controller", "offline")  # rk4, observers.calls: overloads
+    observers = [f"observers.{kind}" for kind in ("immersion_invariance", "finite_difference")]
+    for module in (*modules, *observers):
         fast, slow = compiled(module), plain(module)
         assert slow.__file__ == fast.__file__
         names = [name for name, value in vars(fast).items() if hasattr(value, "py_func")]

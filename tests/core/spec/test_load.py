@@ -146,8 +146,7 @@ BAD_SPECS = {
     "unknown-nested-key": bad(
         edit("  a3: 9", "  a3: 9\n  a4: 9" + MARK),
         "observer.a4",
-        "unknown key; accepted here: kind, cutoff_hz, a1, a3, lambda5, coulomb, "
-        "dynamic_scaling, friction",
+        "unknown key; accepted here: kind, a1, a3, lambda5, coulomb, dynamic_scaling, friction",
     ),
     "unknown-deep-key": bad(
         edit("    y: 3", "    y: 3\n    z: 3" + MARK),
@@ -326,7 +325,7 @@ BAD_SPECS = {
     "set-unknown-nested-key": bad(
         BASE,
         "observer.bogus",
-        "accepted here: kind, cutoff_hz, a1, a3, lambda5",
+        "accepted here: kind, a1, a3, lambda5",
         sets=["observer.bogus=1"],
     ),
     "set-without-equals": bad(BASE, None, "expected KEY=VALUE", sets=["noise.std"]),

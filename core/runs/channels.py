@@ -1,0 +1,73 @@
+"""Which channels a run writes, and which of its signals its summary covers: one owner for a
+simulated run, a Monte Carlo's kept runs and an estimate over a recording (docs/mcap.md).
+
+A run writes every channel of the contract (``signals.CHANNELS``), ``/regulation/error``
+only when its controller has a target, each without the fields its observer does not fill
+(its declaration's ``absent``). An estimate has no simulated plant: it writes the
+measurement (without noise fields: a recording's noise is not known), the estimate and the
+control, and, with a truth, ``/robot/state`` and ``/observer/error`` at the ticks the truth
+covers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..signals import CHANNELS, ERROR_SIGNALS, REGULATION_SIGNALS, TARGET_TOPICS, channel_fields
+from ..sim.observers import observer_of
+from ..spec.model import Spec
+
+Fields = tuple[tuple[str, str], ...]  # (field, column) pairs
+
+NOISE_FIELDS = frozenset({"noise_x", "noise_y", "noise_theta"})
+ESTIMATE_TOPICS = ("/robot/measurement", "/observer/estimate", "/control")
+TRUTH_TOPICS = ("/robot/state", "/observer/error")
+
+
+@dataclass(frozen=True)
+class Layout:
+    """The contract channels of one output file, their fields, and the topics written only
+    at the ticks a recording's truth covers."""
+
+    channels: tuple[tuple[str, Fields], ...]
+    covered_only: frozenset[str] = frozenset()
+
+    @property
+    def topics(self) -> list[str]:
+        return [topic for topic, _ in self.channels]
+
+
+def has_target(spec: Spec) -> bool:
+    return spec.controller.kind != "position-feedback"
+
+
+def run_layout(spec: Spec) -> Layout:
+    """The channels a simulated run of ``spec`` writes."""
+    absent = observer_of(spec).absent
+    topics = [t for t in CHANNELS if has_target(spec) or t not in TARGET_TOPICS]
+    return Layout(tuple((t, channel_fields(t, absent)) for t in topics))
+
+
+def estimate_layout(spec: Spec, has_truth: bool) -> Layout:
+    """The channels an estimate with ``spec``'s observer writes over a recording."""
+    absent = observer_of(spec).absent
+    channels = [(t, channel_fields(t, absent | NOISE_FIELDS)) for t in ESTIMATE_TOPICS]
+    if has_truth:
+        channels += [(t, channel_fields(t, absent)) for t in TRUTH_TOPICS]
+    return Layout(tuple(channels), frozenset(TRUTH_TOPICS) if has_truth else frozenset())
+
+
+def topics_of(spec: Spec) -> list[str]:
+    """The contract channels a run of ``spec`` writes."""
+    return run_layout(spec).topics
+
+
+def summary_signals(layout: Layout | Spec) -> tuple[str, ...]:
+    """The error signals whose metrics a file of ``layout`` (or a run of a spec) summarises:
+    the observer's errors and the regulation errors, those of its channels."""
+    if isinstance(layout, Spec):
+        layout = run_layout(layout)
+    channels = dict(layout.channels)
+    logged = {field for field, _ in channels.get("/observer/error", ())}
+    regulation = REGULATION_SIGNALS if "/regulation/error" in channels else ()
+    return tuple(s for s in ERROR_SIGNALS if s in logged) + regulation

@@ -1,0 +1,78 @@
+"""What a run's summary (``diffobs.summary``) is made of, fed its blocks of rows: the metrics
+of its error signals and its checks (docs/design.md §Checks).
+
+A check is judged when the file has its signal. One on a field the observer does not fill,
+or on a channel the file does not have (an estimate's plant), is *not judged*: listed with
+the reason, neither passed nor failed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..sim.observers import observer_of
+from ..spec.model import Spec
+from .channels import Layout, run_layout, summary_signals
+from .checks import CheckEvaluator, CheckResult
+from .metrics import RunningStats
+
+
+class RunTally:
+    """The metrics and checks of one run of ``spec`` (its ``variant``, which picks the
+    checks), written as the channels of ``layout`` (by default a simulated run's);
+    ``missing`` says why a channel the layout lacks is not there. ``label`` is the variant
+    the summary names (an estimate's is ``estimate``)."""
+
+    def __init__(
+        self,
+        spec: Spec,
+        variant: str = "base",
+        layout: Layout | None = None,
+        *,
+        label: str | None = None,
+        missing: str = "the controller has no target",
+    ) -> None:
+        layout = layout or run_layout(spec)
+        self.spec, self.variant, self.label = spec, variant, label or variant
+        self._stats = RunningStats(summary_signals(layout))
+        logged = {topic: {field for field, _ in fields} for topic, fields in layout.channels}
+        kind = observer_of(spec).kind
+        judged, self.not_judged = [], []
+        for check in spec.checks:
+            if check.variants is not None and variant not in check.variants:
+                continue
+            fields = logged.get(check.topic)
+            if fields is not None and check.field in fields:
+                judged.append(check)
+                continue
+            if check.field in observer_of(spec).absent:
+                reason = f"{check.signal} is not logged by the {kind} observer"
+            else:
+                reason = f"{check.topic} is not written: {missing}"
+            self.not_judged.append({"name": check.label, "signal": check.signal, "reason": reason})
+        self._evaluator = CheckEvaluator(tuple(judged), variant)
+
+    def add(self, rows: np.ndarray) -> None:
+        self._stats.add(rows)
+        self._evaluator.add(rows)
+
+    def of_simulation(self, sim) -> tuple[list[CheckResult], dict]:
+        """:meth:`summary` of a simulated run, once ``sim`` (a ``Simulation``) ended."""
+        return self.summary(sim.status, sim.t_reached, sim.ticks_done, sim.spec.duration)
+
+    def summary(
+        self, status: str, t_end: float, ticks: int, duration: float
+    ) -> tuple[list[CheckResult], dict]:
+        """The checks' results and the run's summary, once it ended with ``status`` at
+        ``t_end`` [s] after ``ticks`` rows, of ``duration`` [s] planned."""
+        results = self._evaluator.results(complete=status == "ok")
+        return results, {
+            "status": status,
+            "variant": self.label,
+            "t_end": t_end,
+            "duration": duration,
+            "ticks": ticks,
+            "metrics": self._stats.result(),
+            "checks": [r.as_dict() for r in results],
+            "not_judged": list(self.not_judged),
+        }

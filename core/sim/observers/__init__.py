@@ -1,0 +1,68 @@
+"""The observers, one module each, and their registry (docs/design.md §Observers).
+
+Each module declares an :class:`~.base.Observer`; one line below registers it. The spec's
+``observer`` is the discriminated union of the registered observers' spec models, and the
+kernel, the offline integrator, the writers and the readers of a run consult the
+declaration of ``spec.observer.kind`` (:func:`observer_of`) and nothing else.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from . import finite_difference, immersion_invariance
+from .base import OPTIONAL_FIELDS, Observer
+
+__all__ = ["DEFAULT_KIND", "OBSERVERS", "OPTIONAL_FIELDS", "Observer", "observer_of"]
+
+OBSERVERS: dict[str, Observer] = {}
+DEFAULT_KIND = "immersion-invariance"  # a spec's observer that names no kind is the paper's
+_BY_PARAMS: dict[type, Observer] = {}
+_BY_PARAMS_NAME: dict[str, Observer] = {}
+_listeners: list[Callable[[], None]] = []
+
+
+def register(observer: Observer) -> None:
+    """Add ``observer`` to the registry: specs may name its kind from now on."""
+    known = OBSERVERS.get(observer.kind)
+    if known is not None and known is not observer:
+        raise ValueError(f"an observer of kind {observer.kind!r} is registered already")
+    name = observer.params_type.__name__
+    if _BY_PARAMS_NAME.get(name, observer) is not observer:
+        raise ValueError(f"observer {observer.kind!r}: another observer's parameters are {name}")
+    for other in OBSERVERS.values():
+        for key in observer.initial.keys() & other.initial.keys():
+            if observer.initial[key][0] is not other.initial[key][0]:
+                raise ValueError(
+                    f"observer {observer.kind!r}: initial.{key} is {other.kind!r}'s, of "
+                    "another type"
+                )
+    OBSERVERS[observer.kind] = observer
+    _BY_PARAMS[observer.params_type] = observer
+    _BY_PARAMS_NAME[name] = observer
+    for listener in _listeners:
+        listener()
+
+
+def on_register(listener: Callable[[], None]) -> None:
+    """Call ``listener()`` after every later :func:`register` (the spec rebuilds its union)."""
+    _listeners.append(listener)
+
+
+def observer_of(spec: Any) -> Observer:
+    """The declaration of ``spec``'s observer."""
+    return OBSERVERS[spec.observer.kind]
+
+
+def by_params(params: type) -> Observer:
+    """The observer whose parameters are of class ``params`` (by name, so that a second
+    build of these modules, such as the tests' plain-Python one, finds its own)."""
+    observer = _BY_PARAMS.get(params) or _BY_PARAMS_NAME.get(params.__name__)
+    if observer is None:
+        raise KeyError(f"no registered observer has parameters of class {params.__name__}")
+    return observer
+
+
+register(immersion_invariance.OBSERVER)
+register(finite_difference.OBSERVER)

@@ -1,0 +1,113 @@
+"""What an observer's module declares, in one place (docs/design.md §Observers).
+
+An observer sees the measurements z_m = (x_m, y_m), θ_m and the input u, and keeps states of
+its own: a tuple of floats that the run's RK4 integrates together with the plant's five.
+Its module declares an :class:`Observer`: its spec model, its states and where their initial
+values come from, the output fields it fills, its parameters and its compiled functions. The
+kernel (``core/sim/kernel.py``), the offline integrator (``core/sim/offline.py``) and
+everything that writes or reads a run ask this declaration, and nothing else, about an
+observer; ``core/sim/observers/__init__.py`` registers it with one line.
+
+The compiled functions take the observer's parameters ``p`` first (a namedtuple of the
+observer's own class: numba specialises every caller per observer by that type, so there is
+no dispatch per step), then its state tuple ``o``:
+
+- ``prepare(p, o) -> aux``: what a stage computes once from ``o`` and shares between
+  ``estimate``, ``rates`` and ``log`` (cos θ̂, sin θ̂; ``()`` if nothing);
+- ``estimate(p, o, aux, m) -> (v̂, ω̂)``, with m = (x_m, y_m, θ_m, cos θ_m, sin θ_m);
+- ``rates(p, o, aux, m, v̂, ω̂, tv, tw, u1, u2) -> ȯ``, a tuple as long as ``o``; tv, tw =
+  tanh(α̂1·v̂), tanh(α̂2·ω̂) of the friction belief when ``uses_hat_tanh`` says so, else 0;
+- ``log(p, o, aux, m, v̂, ω̂, truth, row)``: writes the observer's ``fields`` and the
+  estimated pose (``x_est``, ``y_est``, ``theta_est``, which the kernel first sets to the
+  measured pose) into the log row; ``truth`` = (x, y, θ, v, ω);
+- ``update(p, o, m) -> (o, ok)``, only for a filter that corrects at measurement instants:
+  the corrected state (``ok`` false if the correction failed, which ends the run diverged).
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from ...signals import CHANNELS, COMMON_ESTIMATE_FIELDS
+from ...spec.fields import ObserverSpec
+
+# Fields some observers fill and others do not: those of the observer's channels beyond
+# the estimate v̂, ω̂ and its errors, which every observer has. An observer's absent fields
+# (logged as absent, never as NaN) are these less its own.
+OBSERVER_TOPICS = tuple(t for t in CHANNELS if t.startswith("/observer/"))
+OPTIONAL_FIELDS = frozenset(
+    f for t in OBSERVER_TOPICS for f, _ in CHANNELS[t] if f not in COMMON_ESTIMATE_FIELDS
+)
+
+Measured = tuple[float, float, float]  # x_m, y_m, θ_m
+
+
+def _never(spec: Any) -> bool:
+    return False
+
+
+def _no_branch(spec: Any) -> float | None:
+    return None
+
+
+@dataclass(frozen=True)
+class Observer:
+    """An observer's declaration (see the module's docstring for the compiled functions).
+
+    ``initial`` maps the keys of the spec's ``initial`` that the observer starts from to
+    their pydantic ``(type, Field)``; ``start(spec, first)`` gives its initial state from the
+    spec and the first measurement. ``heading_near(spec)`` is the heading near which an
+    estimate puts a recording's θ_m on its 2π branch (None: the first sample's branch), for
+    an observer whose output sees the branch. ``update_hz(spec)`` is how often a filter
+    corrects when the run has no noise draws (with noise: at every draw).
+    """
+
+    kind: str
+    spec: type[ObserverSpec]
+    states: tuple[str, ...]
+    fields: frozenset[str]
+    params_type: type
+    params: Callable[[Any], tuple]
+    start: Callable[[Any, Measured], tuple[float, ...]]
+    prepare: Callable
+    estimate: Callable
+    rates: Callable
+    log: Callable
+    update: Callable | None = None
+    update_hz: Callable[[Any], float] | None = None
+    initial: dict[str, tuple[type, Any]] = field(default_factory=dict)
+    uses_hat_tanh: Callable[[Any], bool] = _never
+    heading_near: Callable[[Any], float | None] = _no_branch
+    summary: str = ""  # one line for reports and `diffobs examples`
+
+    def __post_init__(self) -> None:
+        unknown = self.fields - OPTIONAL_FIELDS
+        if unknown:
+            raise ValueError(
+                f"observer {self.kind!r} declares fields no channel has: {sorted(unknown)}; "
+                f"the optional fields are {sorted(OPTIONAL_FIELDS)}"
+            )
+        if (self.update is None) != (self.update_hz is None):
+            raise ValueError(f"observer {self.kind!r}: a filter declares update and update_hz")
+        module = sys.modules.get(self.params_type.__module__)
+        if getattr(module, self.params_type.__qualname__, None) is not self.params_type:
+            raise ValueError(
+                f"observer {self.kind!r}: its parameters' class {self.params_type.__qualname__} "
+                f"must be {self.params_type.__module__}.{self.params_type.__qualname__}, so "
+                "that numba's cache finds it again (name the namedtuple as its variable)"
+            )
+        kind = self.spec.model_fields["kind"].annotation.__args__
+        if kind != (self.kind,):
+            raise ValueError(f"observer {self.kind!r}: its spec's kind is Literal{list(kind)}")
+
+    @property
+    def absent(self) -> frozenset[str]:
+        """The output fields this observer does not fill: a run of it does not log them."""
+        return OPTIONAL_FIELDS - self.fields
+
+    @property
+    def is_filter(self) -> bool:
+        return self.update is not None
