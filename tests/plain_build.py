@@ -1,5 +1,5 @@
 """The simulation's plain-Python build: core/sim's modules executed a second time, as a package
-of their own, with a ``_jit`` whose decorators return the function itself.
+of their own, with a ``numba_jit`` whose decorators return the function itself.
 
 The compiled and the plain build come from one source and keep each other honest
 (tests/core/sim/test_kernel.py); the plain one also lets a test call a compiled function's
@@ -29,7 +29,7 @@ def _identity(function):
 
 
 def _keep(*args):
-    """A decorator factory of _jit's (unrolled, by_type) that leaves the function as it is."""
+    """A decorator factory of numba_jit's (unrolled, by_type) that leaves the function as it is."""
     return _identity
 
 
@@ -40,14 +40,14 @@ def _install() -> None:
     root.__path__ = [str(sim_dir.parent)]
     sim = types.ModuleType(f"{PACKAGE}.sim")
     sim.__path__ = [str(sim_dir)]
-    jit = types.ModuleType(f"{PACKAGE}.sim._jit")
+    jit = types.ModuleType(f"{PACKAGE}.sim.numba_jit")
     jit.jit = jit.jit_inline = _identity
     jit.unrolled = jit.by_type = _keep
     sys.modules.update(
         {
             PACKAGE: root,
             f"{PACKAGE}.sim": sim,
-            f"{PACKAGE}.sim._jit": jit,
+            f"{PACKAGE}.sim.numba_jit": jit,
             f"{PACKAGE}.signals": diffobs.core.signals,
             f"{PACKAGE}.spec": diffobs.core.spec,
             f"{PACKAGE}.spec.fields": diffobs.core.spec.fields,

@@ -126,7 +126,7 @@ def test_one_import_direction(importer, imported):
 
 
 def test_the_jit_plumbing_imports_no_domain_module():
-    assert GRAPH["diffobs.core.sim._jit"] == set()
+    assert GRAPH["diffobs.core.sim.numba_jit"] == set()
 
 
 def test_no_process_wide_import_hooks():
@@ -163,3 +163,29 @@ def test_reports_and_cli_use_the_one_public_surface():
         if target.startswith("diffobs.core.")
     ]
     assert not inside, inside
+
+
+def test_no_module_imports_another_packages_private_name():
+    """A name with a leading underscore is its module's own: no other module imports it; a
+    module with one is its package's own: no other package (folder) imports it."""
+    wrong = []
+    for name, path in MODULES.items():
+        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        for node in ast.walk(ast.parse(path.read_text("utf-8"))):
+            if not isinstance(node, ast.ImportFrom) or not (node.level or node.module):
+                continue
+            here = package.split(".")
+            base = node.module or ""
+            if node.level:
+                stem = here[: len(here) - node.level + 1]
+                base = ".".join([*stem, base]) if base else ".".join(stem)
+            private = [a.name for a in node.names if _private(a.name)]
+            last = base.split(".")[-1]
+            owner = base.rpartition(".")[0] if _private(last) else base
+            if private or _private(last) and owner != package:
+                wrong.append(f"{path.relative_to(REPO)}:{node.lineno}: {base} {private}")
+    assert not wrong, "\n".join(wrong)
+
+
+def _private(name: str) -> bool:
+    return name.startswith("_") and not name.startswith("__")

@@ -9,7 +9,7 @@ import click
 
 from ._common import override_option, resolve_spec_path
 from ._compile import warm_up
-from .run import _progress_bar, _StopOnSignal, _summary_line, exit_as_result
+from .run import StopOnSignal, exit_as_result, progress_bar, summary_line
 
 
 def _joints(ctx, param, value: str | None) -> tuple[str, str] | None:
@@ -116,8 +116,8 @@ def estimate(
         click.echo(f"note: not used from {loaded.path.name}: {unused}", err=True)
         for note in loaded.notes:
             click.echo(f"note: {note}", err=True)
-    stop = _StopOnSignal()
-    with stop, _progress_bar(not quiet and sys.stderr.isatty(), loaded.spec.name) as progress:
+    stop = StopOnSignal()
+    with stop, progress_bar(not quiet and sys.stderr.isatty(), loaded.spec.name) as progress:
         warm_up(loaded.spec, announce=not quiet, estimate=True)
         result = run_estimate(
             plan,
@@ -130,5 +130,5 @@ def estimate(
         not_judged = result.summary.get("not_judged", [])
         for check in not_judged:
             click.echo(f"note: not judged: {check['name']}: {check['reason']}", err=True)
-        click.echo(_summary_line(result))
+        click.echo(summary_line(result))
     exit_as_result(result, stop, loaded.spec.name, "the observer")

@@ -98,10 +98,13 @@ def run(
             "(variants, a sweep or a Monte Carlo)"
         )
     loaded = experiment.runs[0].loaded
+    if not quiet:
+        for note in loaded.notes:
+            click.echo(f"note: {note}", err=True)
     out = output or out_dir / f"{loaded.spec.name}.mcap"
-    stop = _StopOnSignal()
+    stop = StopOnSignal()
     show_progress = not quiet and sys.stderr.isatty()
-    with stop, _progress_bar(show_progress, loaded.spec.name) as progress:
+    with stop, progress_bar(show_progress, loaded.spec.name) as progress:
         result = run_spec(
             loaded,
             out,
@@ -111,11 +114,11 @@ def run(
             command=["diffobs", *sys.argv[1:]],
         )
     if not quiet:
-        click.echo(_summary_line(result))
+        click.echo(summary_line(result))
     exit_as_result(result, stop, loaded.spec.name, loaded.spec.name)
 
 
-def exit_as_result(result, stop: _StopOnSignal, name: str, what: str) -> None:
+def exit_as_result(result, stop: StopOnSignal, name: str, what: str) -> None:
     """Exit as a single run (or estimate) ended: 130 / 143 if stopped, else its exit code,
     having named ``what`` diverged and each failed check of ``name``."""
     if result.status == "interrupted":
@@ -134,8 +137,11 @@ def exit_as_result(result, stop: _StopOnSignal, name: str, what: str) -> None:
 def _run_many(experiment, out_dir: Path, quiet: bool, target=None) -> None:
     from diffobs.core import run_experiment, run_monte_carlo, run_on_cluster
 
-    bar = _progress_bar(not quiet and sys.stderr.isatty(), experiment.name)
+    bar = progress_bar(not quiet and sys.stderr.isatty(), experiment.name)
     monte_carlo = experiment.monte_carlo is not None
+    if not quiet:
+        for note in dict.fromkeys(n for run in experiment.runs for n in run.loaded.notes):
+            click.echo(f"note: {note}", err=True)
 
     live = not quiet and not bar.enabled  # not on a terminal: failures as they happen
 
@@ -151,7 +157,7 @@ def _run_many(experiment, out_dir: Path, quiet: bool, target=None) -> None:
     def start() -> None:
         warm_up(spec, monte_carlo, announce=not quiet)
 
-    stop = _StopOnSignal()
+    stop = StopOnSignal()
     with stop, bar:
         if target is not None:
             if not quiet:
@@ -240,7 +246,7 @@ def _say_failed(check: dict, run: str) -> None:
     click.echo(f"check failed: {check['name']} in {run}: {check['detail']}", err=True)
 
 
-def _summary_line(result) -> str:
+def summary_line(result) -> str:
     metrics = result.summary["metrics"]
     parts = [f"{result.status}: t = {result.t_reached:g} s"]
     if metrics:
@@ -252,7 +258,7 @@ def _summary_line(result) -> str:
     return ", ".join(parts) + f" -> {result.path}"
 
 
-class _StopOnSignal:
+class StopOnSignal:
     """Turns SIGINT/SIGTERM into a stop request the simulation sees between blocks."""
 
     def __init__(self) -> None:
@@ -275,7 +281,7 @@ class _StopOnSignal:
             signal.signal(signum, handler)
 
 
-class _progress_bar:
+class progress_bar:
     """A click progress bar on a terminal; a no-op callback otherwise."""
 
     def __init__(self, enabled: bool, label: str) -> None:

@@ -24,7 +24,8 @@ def validate(spec: Path, overrides: tuple[str, ...]) -> None:
     click.echo(
         f"ok: {s.name}: {s.duration:g} s, {g.n_steps} RK4 steps of {g.dt:g} s, "
         f"{g.n_ticks} log ticks on {len(topics_of(s))} channels, "
-        f"controller {s.controller.kind}, noise {s.noise.kind}, {len(s.checks)} checks"
+        f"observer {s.observer.kind}, controller {s.controller.kind}, noise {s.noise.kind}, "
+        f"{len(s.checks)} checks"
     )
     if experiment.monte_carlo is not None:
         mc = experiment.monte_carlo
@@ -34,3 +35,6 @@ def validate(spec: Path, overrides: tuple[str, ...]) -> None:
         )
     elif not experiment.is_single:
         click.echo(f"  {len(experiment.runs)} runs: " + ", ".join(r.stem for r in experiment.runs))
+    notes = dict.fromkeys(note for run in experiment.runs for note in run.loaded.notes)
+    for note in notes:
+        click.echo(f"note: {note}", err=True)

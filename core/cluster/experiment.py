@@ -31,9 +31,9 @@ from pathlib import Path
 
 from ..errors import DiffobsError
 from ..runs.batch import BatchResult, Report, index_row, not_run_row, write_index
-from ..runs.folder_lock import folder_lock
-from ..runs.montecarlo import _StatisticsFile, slab_length
 from ..runs.channels import summary_signals
+from ..runs.folder_lock import folder_lock
+from ..runs.montecarlo import StatisticsFile, slab_length
 from ..sim.timing import timing
 from ..spec.experiment import Experiment
 from . import tasks
@@ -217,7 +217,7 @@ class _Job:
         grid = timing(experiment.base.spec)
         kept: dict[int, dict] = {}
         path = self.folder / f"{experiment.name}-mc.mcap"
-        stats_file = _StatisticsFile(path, experiment, signals, grid.tick_ns, self.command)
+        stats_file = StatisticsFile(path, experiment, signals, grid.tick_ns, self.command)
         chunks = self.chunks(list(range(len(self.runs))))
         length = slab_length(grid.n_ticks, len(signals), len(self.runs))
         metas: dict[int, dict] = {}

@@ -21,7 +21,7 @@ import numpy as np
 from mcap.opcode import Opcode
 
 from .read import RareRecords
-from .scan import _PARSED, _RECORD, MCAP_MAGIC, Corrupt, _parse, chunk_records
+from .scan import MCAP_MAGIC, PARSED, RECORD, Corrupt, chunk_records, parse_record
 
 _INDEX = struct.Struct("<HI")  # a MessageIndex's channel id and the byte length of its entries
 _HEAD = 1 + 8 + 2 + 4 + 8 + 8  # a Message record's opcode, length, channel, sequence, times
@@ -93,10 +93,10 @@ def open_indexed(path: str | Path) -> IndexedFile | None:
     found = IndexedFile(data)
     pos, size = len(MCAP_MAGIC), len(data)
     while pos < size:
-        if pos + _RECORD.size > size:
+        if pos + RECORD.size > size:
             return None
-        opcode, length = _RECORD.unpack_from(data, pos)
-        body, end = pos + _RECORD.size, pos + _RECORD.size + length
+        opcode, length = RECORD.unpack_from(data, pos)
+        body, end = pos + RECORD.size, pos + RECORD.size + length
         if end > size:
             return None
         if opcode == Opcode.CHUNK:
@@ -111,8 +111,8 @@ def open_indexed(path: str | Path) -> IndexedFile | None:
             found.chunks[-1][2][channel_id] = entries.reshape(-1, 2)
         elif opcode == Opcode.MESSAGE:
             return None  # a message outside chunks: no index covers it
-        elif opcode in _PARSED:
-            found.keep(_parse(opcode, data[body:end]))
+        elif opcode in PARSED:
+            found.keep(parse_record(opcode, data[body:end]))
             if opcode == Opcode.FOOTER:
                 break
         pos = end

@@ -29,10 +29,10 @@ from mcap.opcode import Opcode
 from mcap.records import Attachment, Channel, DataEnd, Footer, Header, Metadata, Schema
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
-_RECORD = struct.Struct("<BQ")  # opcode, record length
+RECORD = struct.Struct("<BQ")  # opcode, record length
 _MESSAGE = struct.Struct("<HIQQ")  # channel_id, sequence, log_time, publish_time
 _CHUNK = struct.Struct("<QQQI")  # message start and end time, uncompressed size and CRC
-_PARSED = {
+PARSED = {
     Opcode.HEADER: Header,
     Opcode.FOOTER: Footer,
     Opcode.SCHEMA: Schema,
@@ -86,10 +86,10 @@ def scan(path: Path, on_record: Callable[[object], None], into: Scan) -> Scan:
         raise ValueError("no MCAP magic at the start")
     pos = len(MCAP_MAGIC)
     while pos < size:
-        if pos + _RECORD.size > size:
+        if pos + RECORD.size > size:
             raise Truncated(pos, size)
-        opcode, length = _RECORD.unpack_from(data, pos)
-        body = pos + _RECORD.size
+        opcode, length = RECORD.unpack_from(data, pos)
+        body = pos + RECORD.size
         end = body + length
         if end > size:
             raise Truncated(pos, size)
@@ -104,8 +104,8 @@ def scan(path: Path, on_record: Callable[[object], None], into: Scan) -> Scan:
             into.last_time = max(into.last_time, log_time)
             if into.ordered is not None:
                 into.ordered.append((channel_id, sequence, log_time, publish_time, message))
-        elif opcode in _PARSED:
-            on_record(_parse(opcode, data[body:end]))
+        elif opcode in PARSED:
+            on_record(parse_record(opcode, data[body:end]))
             if opcode == Opcode.FOOTER:
                 into.complete = True
                 return into
@@ -113,8 +113,8 @@ def scan(path: Path, on_record: Callable[[object], None], into: Scan) -> Scan:
     return into
 
 
-def _parse(opcode: int, body: bytes):
-    return _PARSED[opcode].read(ReadDataStream(io.BytesIO(body)))
+def parse_record(opcode: int, body: bytes):
+    return PARSED[opcode].read(ReadDataStream(io.BytesIO(body)))
 
 
 def chunk_records(data: bytes, body: int, end: int) -> bytes:
@@ -168,7 +168,7 @@ def _read_chunk(data: bytes, body: int, end: int, on_record, into: Scan) -> None
     end_time = _CHUNK.unpack_from(data, body)[1]
     records = chunk_records(data, body, end)
     store, times = into.messages, into.times
-    header, fields = _RECORD.size, _RECORD.size + _MESSAGE.size
+    header, fields = RECORD.size, RECORD.size + _MESSAGE.size
     unpack = _CHANNEL_OF.unpack_from
     pos, size, count = 0, len(records), 0
     while pos < size:
@@ -188,8 +188,8 @@ def _read_chunk(data: bytes, body: int, end: int, on_record, into: Scan) -> None
                 into.ordered.append(
                     (*_MESSAGE.unpack_from(records, pos + header), records[pos + fields : stop])
                 )
-        elif opcode in _PARSED:
-            on_record(_parse(opcode, records[pos + header : stop]))
+        elif opcode in PARSED:
+            on_record(parse_record(opcode, records[pos + header : stop]))
         pos = stop
     if count:
         into.last_time = max(into.last_time, end_time)  # the chunk's latest log_time

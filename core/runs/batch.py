@@ -23,9 +23,9 @@ from pathlib import Path
 
 import orjson
 
+from ..errors import WriteError
 from ..spec.experiment import Experiment, PlannedRun
 from .folder_lock import folder_lock
-from ..errors import WriteError
 from .run import run_spec
 from .warm_up import warm_up
 

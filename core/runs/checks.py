@@ -18,9 +18,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from .fit import fit_exponential
 from ..signals import CHANNELS, COL
 from ..spec.model import Check
+from .fit import fit_exponential
 
 T = COL["t"]
 WINDOWED = ("max_abs", "max_abs_at_least", "rate_at_least")

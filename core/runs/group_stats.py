@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..sim._jit import jit
+from ..sim.numba_jit import jit
 
 
 def group_statistics(values: np.ndarray, q) -> dict[str, np.ndarray]:

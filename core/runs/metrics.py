@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from ..sim._jit import jit
 from ..signals import COL
+from ..sim.numba_jit import jit
 
 
 class RunningStats:
@@ -73,4 +73,3 @@ def _accumulate_rows(rows, cols, t_col, first, initial, final, sum_sq, peak, t_p
         if at >= 0:
             peak[j] = best
             t_peak[j] = rows[at, t_col]
-

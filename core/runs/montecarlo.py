@@ -27,23 +27,22 @@ from pathlib import Path
 
 import numpy as np
 
-from . import group_stats
-from .batch import BatchResult, Report, index_row, not_run_row, workers_for, write_index
 from ..errors import DiffobsError, SpecError, WriteError
-from ..spec.experiment import Experiment
-from .group_stats import gather_groups, group_statistics
-from ..record.json_rows import encode_rows, template
-from ..record.writer import FastRunWriter
 from ..record.contract import ChannelDef
+from ..record.json_rows import encode_rows, template
 from ..record.provenance import created_ns, provenance, version
-from .folder_lock import folder_lock
+from ..record.writer import FastRunWriter
+from ..signals import REGULATION_SIGNALS, UNITS
+from ..sim.timing import timing
+from ..spec.experiment import Experiment
+from .batch import BatchResult, Report, index_row, not_run_row, workers_for, write_index
 from .channels import summary_signals
+from .folder_lock import folder_lock
+from .group_stats import gather_groups, group_statistics
 from .record import spec_record, summary_record
 from .run import run_spec
-from ..signals import REGULATION_SIGNALS, UNITS
 from .slabs import SlabRunner
 from .warm_up import warm_up
-from ..sim.timing import timing
 
 STATS = ("mean", "std", "p05", "p50", "p95", "max_abs")
 SLAB_BYTES = 128 * 2**20  # one slab array, every run's signals over its ticks; two alternate
@@ -88,7 +87,6 @@ def run_monte_carlo(
     index lists how every run ended. ``slab_ticks`` overrides the slab length (tests).
     ``on_start()`` is called once the output folder is this command's (:func:`folder_lock`).
     """
-    mc = experiment.monte_carlo
     runs = list(experiment.runs)
     folder = Path(out_dir) / experiment.name
     grids = {timing(r.loaded.spec) for r in runs}
@@ -150,7 +148,7 @@ def _run_locked(
     def on_slab(array: np.ndarray, lo: int, hi: int, first: int):
         return slab_messages(array, lo, hi, first, signals, grid.tick_ns)
 
-    stats_file = _StatisticsFile(
+    stats_file = StatisticsFile(
         folder / f"{experiment.name}-mc.mcap", experiment, signals, grid.tick_ns, command
     )
     # The runs' objects live until the end: the collector's passes over them would be
@@ -246,7 +244,7 @@ def stats_messages(stats: dict[str, np.ndarray], start: int, signals, tick_ns: i
     return times, dense
 
 
-class _StatisticsFile:
+class StatisticsFile:
     """``<name>-mc.mcap``, written as ``.part`` slab by slab, renamed when the runs are whole."""
 
     def __init__(self, path: Path, experiment: Experiment, signals, tick_ns: int, command):

@@ -61,12 +61,13 @@ class RunRecord:
     ) -> None:
         created = created_ns()
         self._tick_ns, self._covered, self._noun = tick_ns, covered, noun
-        self._every = [ContractEncoder(t, f) for t, f in layout.channels if t not in layout.covered_only]  # fmt: skip
-        self._sparse = [ContractEncoder(t, f) for t, f in layout.channels if t in layout.covered_only]  # fmt: skip
+        encoders = [ContractEncoder(t, f) for t, f in layout.channels]
+        self._every = [e for e in encoders if e.topic not in layout.covered_only]
+        self._sparse = [e for e in encoders if e.topic in layout.covered_only]
         self._tf = TfEncoder(tick_ns, n_ticks)
         self._scene = PathsAndScene(tick_ns, n_ticks, target)
-        encoders = self._every + self._sparse
-        channels = [e.channel() for e in encoders] + foxglove_channels(target is not None)
+        channels = [e.channel() for e in self._every + self._sparse]
+        channels += foxglove_channels(target is not None)
         self.writer = writer = FastRunWriter(stream, channels, version("diffobs"))
         for name, text in loaded.sources or ((loaded.path.name, loaded.text),):
             writer.add_attachment(name, "application/yaml", text.encode(), created)
@@ -87,7 +88,8 @@ class RunRecord:
                 kept = np.flatnonzero(covered)
                 for encoder in self._sparse:
                     messages = encoder.encode(rows[kept])
-                    sparse += [(int(i), encoder.topic, m) for i, m in zip(kept, messages, strict=True)]  # fmt: skip
+                    pairs = zip(kept, messages, strict=True)
+                    sparse += [(int(i), encoder.topic, m) for i, m in pairs]
         self.writer.write_ticks(times, dense, sparse)
 
     def finish(self, results: list[CheckResult], summary: dict) -> None:

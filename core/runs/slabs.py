@@ -31,11 +31,11 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from ..signals import COL, N_COLUMNS
+from ..sim.simulate import Simulation
 from ..spec.experiment import PlannedRun
 from .group_stats import scatter_runs
 from .tally import RunTally
-from ..signals import COL, N_COLUMNS
-from ..sim.simulate import Simulation
 
 GROUP = 8  # runs advanced, then copied into the slab, together
 PIECE_TICKS = 128  # ticks per statistics task: small, so the threads end a slab together
@@ -79,8 +79,9 @@ class SlabRunner:
         self._rows = [np.zeros((GROUP, length, N_COLUMNS)) for _ in range(threads)]
         blocks = -(-length // 8)  # the layout of group_stats.scatter_runs
         self._arrays = [np.empty((len(signals), blocks, n, 8)) for _ in range(2)]
-        # The first touch of the second array (page faults, pages zeroed) on a thread of its own, while this one loads the kernel and the others write
-        # slab 0 into the first (numpy's fill releases the GIL); slab 1 waits for it.
+        # The first touch of the second array (page faults, pages zeroed) on a thread of its
+        # own, while this one loads the kernel and the others write slab 0 into the first
+        # (numpy's fill releases the GIL); slab 1 waits for it.
         self._second_ready = threading.Event()
         self._touch = threading.Thread(target=self._touch_second, daemon=True)
         self._touch.start()

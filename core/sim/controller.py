@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 
-from ._jit import jit
+from .numba_jit import jit
 from .params import POSITION_FEEDBACK, STATE_FEEDBACK, V, W
 
 

@@ -30,7 +30,7 @@ import math
 
 from ..signals import ROW
 from . import controller, plant, rk4
-from ._jit import jit, jit_inline
+from .numba_jit import jit, jit_inline
 from .observers import calls as observer
 from .params import N_PLANT, TH
 

@@ -19,8 +19,8 @@ import math
 
 from ..signals import ROW
 from . import controller, rk4
-from ._jit import jit, jit_inline
 from .kernel import DIVERGENCE_BOUND
+from .numba_jit import jit, jit_inline
 from .observers import calls as observer
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from ._jit import jit
+from .numba_jit import jit
 from .params import TH, X, Y
 
 

@@ -5,14 +5,14 @@
 
 A state is a tuple of floats whose length depends on the observer (the plant's five and the
 observer's own); compiled code gets each operation written out for that length
-(:func:`~._jit.unrolled`). The stages themselves are evaluated by
+(:func:`~.numba_jit.unrolled`). The stages themselves are evaluated by
 :func:`diffobs.core.sim.kernel.rk4_from`, which shares work between them;
 tests/core/sim/test_rk4.py checks the order on known solutions.
 """
 
 from __future__ import annotations
 
-from ._jit import unrolled
+from .numba_jit import unrolled
 
 
 def _axpy_source(n: int) -> str:

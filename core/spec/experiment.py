@@ -21,7 +21,7 @@ from pydantic import Field, ValidationError, model_validator
 from pydantic_core import PydanticCustomError
 
 from ..errors import SpecError
-from .load import LoadedSpec, deep_merge, patched, read_document, validate
+from .load import LoadedSpec, deep_merge, patched, read_document, unused_notes, validate
 from .model import Model
 
 BASE = "base"
@@ -126,10 +126,10 @@ def load_experiment(path: str | Path, overrides: Sequence[str] = ()) -> Experime
     plan = {key: data.pop(key) for key in ("variants", "sweep", "monte_carlo") if key in data}
     base_spec = validate(data, origins, filename)
 
-    def loaded(spec) -> LoadedSpec:
-        return LoadedSpec(
-            spec, document.path, document.text, tuple(overrides), tuple(document.sources)
-        )
+    def loaded(spec, run_data: dict) -> LoadedSpec:
+        notes = unused_notes(spec, run_data)
+        sources = tuple(document.sources)
+        return LoadedSpec(spec, document.path, document.text, tuple(overrides), sources, notes)
 
     variants = _variants(plan.get("variants"), origins, filename)
     sweep = _sweep(plan.get("sweep"), origins, filename)
@@ -157,8 +157,9 @@ def load_experiment(path: str | Path, overrides: Sequence[str] = ()) -> Experime
                     run_origins[tuple(key.split("."))] = where
                 point = tuple(zip(keys, values, strict=True))
                 spec = _validate_as(run_data, run_origins, filename, variant, point)
-                runs.append(PlannedRun(variant, loaded(spec), point, index=len(runs)))
-    return Experiment(loaded(base_spec), variants, sweep, monte_carlo, tuple(runs))
+                run = PlannedRun(variant, loaded(spec, run_data), point, index=len(runs))
+                runs.append(run)
+    return Experiment(loaded(base_spec, data), variants, sweep, monte_carlo, tuple(runs))
 
 
 def _prefixed(origins: dict[tuple, str], prefix: tuple) -> dict[tuple, str]:
@@ -258,5 +259,5 @@ def _monte_carlo_runs(
             run_data = patched(run_data, key, value, where)
             run_origins[tuple(key.split("."))] = where
         spec = _validate_as(run_data, run_origins, filename, f"mc-{i:04d}", ())
-        runs.append(PlannedRun(f"mc-{i:04d}", loaded(spec), (), draws, index=i))
+        runs.append(PlannedRun(f"mc-{i:04d}", loaded(spec, run_data), (), draws, index=i))
     return runs

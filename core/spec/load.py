@@ -104,9 +104,11 @@ def read_document(path: str | Path, overrides: Sequence[str] = (), _depth: int =
         sources = base.sources + sources
     for item in overrides:
         key, value = parse_override(item)
-        switch_kind(data, key, value)
+        path = tuple(key.split("."))
+        if switch_kind(data, key, value):  # what the mapping lacks is the --set's doing
+            origins = _override_origin(origins, path[:1], f"--set {item}")
         set_dotted(data, key, value, where=f"--set {item}")
-        origins = _override_origin(origins, tuple(key.split(".")), f"--set {item}")
+        origins = _override_origin(origins, path, f"--set {item}")
     return Document(path, text, data, origins, sources)
 
 
@@ -196,15 +198,17 @@ def patched(data: dict, key: str, value: Any, where: str) -> dict:
 _TAGGED = {("noise",), ("controller",), ("observer",)}
 
 
-def switch_kind(data: dict, key: str, value: Any) -> None:
+def switch_kind(data: dict, key: str, value: Any) -> bool:
     """``--set observer.kind=…`` (or ``noise.kind``, ``controller.kind``) naming another kind
     keeps only the keys of that mapping that the new kind accepts (:func:`for_kind`); later
-    ``--set`` add the new kind's own keys."""
+    ``--set`` add the new kind's own keys. True if it switched."""
     parts = tuple(key.split("."))
     if len(parts) == 2 and parts[1] == "kind" and parts[:1] in _TAGGED:
         current = data.get(parts[0])
         if isinstance(current, dict) and _kind(current, parts[:1]) != value:
             data[parts[0]] = for_kind(current, parts[:1], value)
+            return True
+    return False
 
 
 def for_kind(mapping: dict, path: tuple, kind: Any) -> dict:

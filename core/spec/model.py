@@ -23,11 +23,11 @@ from pydantic.fields import FieldInfo
 from pydantic_core import PydanticCustomError
 
 from ..signals import CHANNELS
-from ..sim.observers import DEFAULT_KIND, OBSERVERS, on_register, observer_of
+from ..sim.observers import DEFAULT_KIND, OBSERVERS, observer_of, on_register
 from .fields import Angle, Friction, Model, ObserverSpec
 from .fields import num as _num
 
-__all__ = ["Angle", "Friction", "Model", "ObserverSpec", "Spec"]
+__all__ = ["OBSERVERS", "Angle", "Friction", "Model", "ObserverSpec", "Spec", "observer_of"]
 
 DEFAULT_OBSERVER = DEFAULT_KIND
 

@@ -44,6 +44,9 @@ if shutil.which("cc") is None:
     )
 
 sys.path.insert(0, str(ROOT))  # the repository's benchmarks/ folder
+from diffobs.core.sim.noise import NoiseSource  # noqa: E402
+from diffobs.core.sim.observers import observer_of  # noqa: E402
+
 from benchmarks.c_reference import N_COLUMNS as C_COLUMNS  # noqa: E402
 from benchmarks.c_reference import (  # noqa: E402
     batch_of,
@@ -53,9 +56,6 @@ from benchmarks.c_reference import (  # noqa: E402
     simulate,
     simulate_many,
 )
-
-from diffobs.core.sim.noise import NoiseSource  # noqa: E402
-from diffobs.core.sim.observers import observer_of  # noqa: E402
 
 TOLERANCE = 1e-10  # of each column's size; derived in the module docstring
 PAPER_NOISE = "noise={kind: gaussian, std: 0.01, rate_hz: 1000, targets: [x, y, theta]}"

@@ -10,8 +10,8 @@ import sys
 from pathlib import Path
 
 import diffobs.core.signals as signals
-from diffobs.core.sim.observers import OBSERVERS
 import pytest
+from diffobs.core.sim.observers import OBSERVERS
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs"

@@ -2,14 +2,14 @@
 
 Each function here takes the observer's parameters ``p`` first and calls the function of
 that name which the observer of ``p``'s class declares (:mod:`.base`). Compiled, the choice
-is made when the caller is compiled (:func:`~.._jit.by_type`): numba specialises the kernel
+is made when the caller is compiled (:func:`~..numba_jit.by_type`): numba specialises the kernel
 per observer, so there is no dispatch per step. In Python (the tests' plain build) the same
 choice is made per call.
 """
 
 from __future__ import annotations
 
-from .._jit import by_type, jit
+from ..numba_jit import by_type, jit
 from . import by_params
 
 

@@ -17,7 +17,7 @@ from pydantic import Field
 
 from ...signals import ROW
 from ...spec.fields import ObserverSpec
-from .._jit import jit
+from ..numba_jit import jit
 from .base import Observer
 
 KIND = "finite-difference"
@@ -33,7 +33,8 @@ class FiniteDifferenceSpec(ObserverSpec):
     cutoff_hz: float = Field(gt=0, description="low-pass cut-off of the derivative [Hz]")
 
 
-FiniteDifferenceParams = namedtuple("FiniteDifferenceParams", ("w_c",))  # ω_c = 2π·cutoff_hz [rad/s]
+# ω_c = 2π·cutoff_hz [rad/s]
+FiniteDifferenceParams = namedtuple("FiniteDifferenceParams", ("w_c",))
 
 
 def params(spec) -> FiniteDifferenceParams:

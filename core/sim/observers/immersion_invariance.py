@@ -31,7 +31,7 @@ from pydantic import Field
 
 from ...signals import ROW
 from ...spec.fields import Angle, FrictionBelief, ObserverSpec, belief_field, num
-from .._jit import jit
+from ..numba_jit import jit
 from .base import Observer
 
 KIND = "immersion-invariance"
@@ -151,9 +151,7 @@ OBSERVER = Observer(
         "theta_hat": (Angle, num("θ̂(0), the I&I observer's heading [rad]")),
         "r_v": (float, num("r_v(0), dynamic scaling; eq. 22 needs r_v(0) > 1 [1]", gt=1)),
     },
-    fields=frozenset(
-        {"theta_hat", "r_v", "v_I", "omega_I", "theta_bar", "r_v_bar", "z_v", "H_z"}
-    ),
+    fields=frozenset({"theta_hat", "r_v", "v_I", "omega_I", "theta_bar", "r_v_bar", "z_v", "H_z"}),
     params_type=ImmersionInvarianceParams,
     params=params,
     start=start,

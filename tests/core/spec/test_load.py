@@ -323,10 +323,7 @@ BAD_SPECS = {
         BASE, "bogus", f"unknown key; accepted here: {TOP_KEYS}", sets=["bogus=1"]
     ),
     "set-unknown-nested-key": bad(
-        BASE,
-        "observer.bogus",
-        "accepted here: kind, a1, a3, lambda5",
-        sets=["observer.bogus=1"],
+        BASE, "observer.bogus", "accepted here: kind, a1, a3, lambda5", sets=["observer.bogus=1"]
     ),
     "set-without-equals": bad(BASE, None, "expected KEY=VALUE", sets=["noise.std"]),
     "set-into-non-mapping": bad(
@@ -336,6 +333,30 @@ BAD_SPECS = {
         BASE, "noise.std", "expected a number, got 'abc'", sets=["noise.std=abc"]
     ),
     "set-out-of-range": bad(BASE, "duration", "must be > 0", sets=["duration=0"]),
+    # --- observers: a kind of the registry, its own keys and initial keys
+    "observer-unknown-kind": bad(
+        edit("  a1: 7", "  kind: kalman" + MARK + "\n  a1: 7"),
+        "observer.kind",
+        "unknown kind 'kalman'; accepted: 'immersion-invariance', 'finite-difference'",
+    ),
+    "observer-key-of-another-kind": bad(
+        BASE,
+        "observer.a1",
+        "unknown key; accepted here: kind, cutoff_hz",
+        sets=["observer={kind: finite-difference, cutoff_hz: 20, a1: 7}"],
+    ),
+    "finite-difference-without-cutoff": bad(
+        BASE,
+        "observer.cutoff_hz",
+        "required key is missing",
+        sets=["observer.kind=finite-difference"],
+    ),
+    "observer-initial-key-missing": bad(
+        edit("  r_v: 3\n", ""),
+        "initial.r_v",
+        "required key is missing: the immersion-invariance observer starts from it",
+        line=BASE.splitlines().index("initial:") + 1,  # the mapping that lacks it
+    ),
 }
 
 
@@ -512,3 +533,43 @@ def test_schema_numeric_leaves_carry_a_unit(model: str) -> None:
     for key, prop in numeric.items():
         description = prop.get("description", "")
         assert re.search(r"\[[^\]]+\]", description), f"{model}.{key}: no [unit] in {description!r}"
+
+
+def test_set_switches_the_observer_keeping_only_its_keys(paper_open_loop_path: Path) -> None:
+    """--set observer.kind names another kind: the paper's gains go, cutoff_hz comes; the
+    paper's initial keys stay in the spec and are one note, not an error."""
+    loaded = load_spec(
+        paper_open_loop_path, ["observer.kind=finite-difference", "observer.cutoff_hz=20"]
+    )
+    assert loaded.spec.observer.model_dump() == {"kind": "finite-difference", "cutoff_hz": 20.0}
+    assert loaded.notes == (
+        "initial.v_I, initial.omega_I, initial.theta_hat, initial.r_v: not used by the "
+        "finite-difference observer",
+    )
+    back = load_spec(
+        paper_open_loop_path,
+        ["observer.kind=finite-difference", "observer.cutoff_hz=20",
+         "observer.kind=immersion-invariance", "observer.a1=7", "observer.a3=9",
+         "observer.lambda5=4"],
+    )  # fmt: skip
+    assert back.spec.observer == load_spec(paper_open_loop_path).spec.observer
+    assert back.notes == ()
+
+
+def test_a_patch_naming_the_default_kind_merges(paper_open_loop_path: Path, tmp_path: Path):
+    """The shipped observer names no kind: a patch that names the paper's kind is the same
+    kind, and merges."""
+    spec = tmp_path / "s.yaml"
+    spec.write_text(
+        f"extends: {paper_open_loop_path}\nobserver: {{kind: immersion-invariance, a1: 5}}\n",
+        encoding="utf-8",
+    )
+    observer = load_spec(spec).spec.observer
+    assert (observer.kind, observer.a1, observer.a3) == ("immersion-invariance", 5.0, 9.0)
+
+
+def test_set_switches_the_controller_keeping_its_target(paper_closed_loop_path: Path) -> None:
+    """output-feedback and state-feedback share their keys: switching keeps them."""
+    spec = load_spec(paper_closed_loop_path, ["controller.kind=state-feedback"]).spec
+    assert spec.controller.kind == "state-feedback"
+    assert spec.controller.target.x == 4.0
