@@ -139,9 +139,6 @@ def _run_many(experiment, out_dir: Path, quiet: bool, target=None) -> None:
 
     bar = progress_bar(not quiet and sys.stderr.isatty(), experiment.name)
     monte_carlo = experiment.monte_carlo is not None
-    if not quiet:
-        for note in dict.fromkeys(n for run in experiment.runs for n in run.loaded.notes):
-            click.echo(f"note: {note}", err=True)
 
     live = not quiet and not bar.enabled  # not on a terminal: failures as they happen
 

@@ -9,12 +9,13 @@ the data by one ``bytes.join``; each channel's message index is kept as numpy ar
 schemas, channels, metadata, attachments, indexes, statistics, footer) go through
 ``mcap.records``.
 
-The layout is mcap's ``Writer(compression=ZSTD)`` with its defaults, decision for decision, so
-the file is byte for byte the one :class:`RunWriter` writes: a chunk ends right after the message
-that takes its uncompressed size past 1 MiB; schemas and channels open the first chunk and are
-repeated in the summary; metadata and attachments are written to the data section when they are
-added (before the chunk being built); zstd at level 3 (``zstandard.compress``'s default); CRCs
-of chunks and summary, no data-section CRC (0, as mcap's default ``enable_data_crcs=False``).
+The layout is mcap's ``Writer(compression=ZSTD)`` with its defaults, decision for decision,
+so the file is byte for byte the one :class:`~.contract.RunWriter` writes: a chunk ends
+right after the message that takes its uncompressed size past 1 MiB; schemas and channels
+open the first chunk and are repeated in the summary; metadata and attachments are written
+to the data section when they are added (before the chunk being built); zstd at level 3
+(``zstandard.compress``'s default); CRCs of chunks and summary, no data-section CRC (0, as
+mcap's default ``enable_data_crcs=False``).
 
 A finished chunk is compressed (and its CRC taken) on a background thread while the next is
 built; zstandard and zlib release the GIL. At most one chunk is in flight, and it is written to

@@ -25,8 +25,9 @@ def folder_lock(folder: Path) -> Iterator[None]:
     """Hold ``folder``'s experiment lock (the folder made if need be) for the ``with`` block.
 
     Raises :class:`InputFileError` (exit 2) naming the folder and the holder's process id
-    if another process holds it, or if the folder cannot be made; :class:`WriteError`
-    (exit 1) if the file system refuses to write there.
+    if another process holds it, or if the folder cannot be made;
+    :class:`~diffobs.core.errors.WriteError` (exit 1) if the file system refuses to write
+    there.
     """
     try:
         folder.mkdir(parents=True, exist_ok=True)

@@ -1,5 +1,5 @@
 """The frame of every run file: written to ``OUT.mcap.part`` under a lock, renamed to
-``OUT.mcap`` when whole, a failed write mapped to one error (docs/design.md §Runs).
+``OUT.mcap`` when whole, a failed write mapped to one error (docs/design.md §Run files).
 
 ``diffobs run``, a Monte Carlo's kept runs and ``diffobs estimate`` all write through
 :func:`run_file`. What goes between the opening and the rename (the records, a status of

@@ -2,10 +2,10 @@
 
 The runs (drawn by ``experiment.load_experiment``: each with its own values of the varied
 keys and its own noise seed) advance together a slab of ticks at a time on one thread per
-core (:mod:`~diffobs.core.slabs`); after each slab the threads compute the statistics of
+core (:mod:`~.slabs`); after each slab the threads compute the statistics of
 its ticks and this module writes them to ``<name>-mc.mcap``: per tick and per error signal
 the mean, the (population) std, the 5th, 50th and 95th percentiles (numpy's linear
-interpolation, bit for bit, by :func:`~diffobs.core.group_stats.group_statistics`) and
+interpolation, bit for bit, by :func:`~.group_stats.group_statistics`) and
 max |·| over the runs, on ``/mc/<topic>``. The memory is two slab arrays of about
 ``SLAB_BYTES`` each, whatever the duration.
 
@@ -205,7 +205,7 @@ def _write_slab(stats_file, k: int, parts: list, progress: Progress | None, n_sl
 
 def statistics(values: np.ndarray) -> dict[str, np.ndarray]:
     """Per tick and signal, over the runs (the last axis of ``values``, (ticks, signals, runs)):
-    the six ``STATS``, each equal to numpy's (:mod:`~diffobs.core.group_stats`)."""
+    the six ``STATS``, each equal to numpy's (:mod:`~.group_stats`)."""
     ticks, n_signals, n_runs = values.shape
     stats = group_statistics(values.reshape(-1, n_runs), [5, 50, 95])
     p05, p50, p95 = stats.pop("percentiles").reshape(3, ticks, n_signals)
@@ -215,7 +215,7 @@ def statistics(values: np.ndarray) -> dict[str, np.ndarray]:
 
 def slab_messages(array: np.ndarray, lo: int, hi: int, first: int, signals, tick_ns: int):
     """The ``/mc/<topic>`` messages of ticks ``first + lo … first + hi − 1``, from columns
-    ``lo … hi − 1`` of a slab array (:func:`~diffobs.core.group_stats.scatter_runs`); in a
+    ``lo … hi − 1`` of a slab array (:func:`~.group_stats.scatter_runs`); in a
     worker thread."""
     n_signals, _, n_runs, _ = array.shape
     scratch = np.empty((GATHER_TICKS, n_signals, n_runs))

@@ -5,7 +5,7 @@ one. For slab k (ticks a … b − 1) a thread advances each run of its group by
 :class:`Simulation` has ``block_ticks`` = the slab length, so block k is slab k), feeds the
 rows to the run's :class:`RunTally`, then copies the group's error signals together into a
 slab array (signals, ticks / 8, runs, 8: the layout of
-:func:`~diffobs.core.group_stats.scatter_runs`). Then it waits at a barrier until every run
+:func:`~.group_stats.scatter_runs`). Then it waits at a barrier until every run
 is through the slab, and takes pieces of the slab's ticks to ``on_slab``, which computes
 their statistics (a tick's N values are all in the array by then). Two arrays alternate: a
 thread may start slab k + 1 while another still reads slab k, and none can write slab k + 2

@@ -9,11 +9,17 @@ the GIL (``nogil``), so a Monte Carlo's threads run in parallel.
 needs: steps_per_draw ≥ 1, the robot's R > 0 (spec), e^{2|x|} + 1 > 1, and r_v ≥ 1 in
 z_v = v̄/r_v (eq. 22 from r_v(0) > 1, or held at 1). ``boundscheck`` is off, numba's default.
 
-numba checks a cached function against its own file only, but the kernel's compiled code
-holds the observers', the plant's and the controller's functions too: the cache of a
-function of this folder (core/sim/, at any depth) is checked against every file of it
-(:func:`_folder_stamp`), so editing an observer recompiles the kernel instead of loading
-stale code.
+Two rules for the on-disk cache of the functions made here (:class:`_PackageCache`):
+
+- numba checks a cached function against its own file only, but the kernel's compiled code
+  holds the observers', the plant's and the controller's functions too: the cache of a
+  function of this folder (core/sim/, at any depth) is checked against every file of it
+  (:func:`_folder_stamp`), so editing an observer recompiles the kernel instead of loading
+  stale code;
+- the cache holds only code for the package's own types: a specialisation for an observer
+  registered from elsewhere (a test's, a notebook's) is compiled in memory, for its
+  process, and never written, since another process could not read its parameters' class
+  back (and an index it cannot read is treated as empty, not as an error).
 
 Two decorators make one Python function serve compiled callers of any specialisation:
 :func:`unrolled` (a tuple operation written out for the tuple's length) and
@@ -25,6 +31,7 @@ from __future__ import annotations
 
 import inspect
 import os
+import pickle
 from collections.abc import Callable
 from functools import cache
 from pathlib import Path
@@ -37,13 +44,59 @@ _FOLDER = Path(__file__).resolve().parent
 
 _OPTIONS = {"cache": True, "nogil": True, "boundscheck": False, "error_model": "numpy"}
 _INLINE_OPTIONS = {"nogil": True, "boundscheck": False, "error_model": "numpy"}
+_PACKAGE = __name__.rpartition(".")[0].rpartition(".")[0]  # diffobs.core
 
-jit = njit(**_OPTIONS)
-"""Compile a function with diffobs's options (see the module's docstring)."""
 
-jit_inline = njit(**_OPTIONS, inline="always")
-"""As :data:`jit`, and inlined by numba into its callers: for the stages of a step, which
-pass the whole parameter tuple (LLVM alone does not inline them)."""
+def jit(function: Callable) -> Callable:
+    """Compile a function with diffobs's options (see the module's docstring)."""
+    return _cached(njit(**_OPTIONS)(function))
+
+
+def jit_inline(function: Callable) -> Callable:
+    """As :func:`jit`, and inlined by numba into its callers: for the stages of a step, which
+    pass the whole parameter tuple (LLVM alone does not inline them)."""
+    return _cached(njit(**_OPTIONS, inline="always")(function))
+
+
+_UNREADABLE = (ImportError, AttributeError, pickle.UnpicklingError, EOFError)
+
+
+class _PackageCache(caching.FunctionCache):
+    """numba's cache of one function, for the package's own types only."""
+
+    def save_overload(self, sig, data):
+        if _foreign(sig):
+            return
+        try:
+            super().save_overload(sig, data)
+        except _UNREADABLE:  # an index another version wrote: start it anew
+            Path(self._cache_file._index_path).unlink(missing_ok=True)
+            super().save_overload(sig, data)
+
+    def load_overload(self, sig, target_context):
+        if _foreign(sig):
+            return None
+        try:
+            return super().load_overload(sig, target_context)
+        except _UNREADABLE:
+            return None  # an index another version wrote: compile, and write it anew
+
+
+def _cached(dispatcher):
+    dispatcher._cache = _PackageCache(dispatcher.py_func)
+    return dispatcher
+
+
+def _foreign(sig) -> bool:
+    """The signature holds a class from outside the package (an observer's parameters)."""
+    stack = list(sig)
+    while stack:
+        kind = stack.pop()
+        cls = getattr(kind, "instance_class", None)
+        if cls is not None and not cls.__module__.startswith(_PACKAGE):
+            return True
+        stack.extend(getattr(kind, "types", None) or ())
+    return False
 
 
 def unrolled(source: Callable[[int], str]):

@@ -6,7 +6,7 @@ u = M⁻¹·B·τ change only at their own sample instants, as they do for an ob
 the robot. Between the output's log ticks the observer's states are integrated with the
 spec's RK4 step, each step ending early at any sample instant that falls inside it, so that
 every step sees constant inputs and keeps RK4's fourth order against the exact solution of
-the held-input system (tests/core/sim/test_offline.py). A filter corrects its state at every
+the held-input system (tests/core/estimate/test_irregular.py). A filter corrects its state at every
 pose sample after the first (which it starts from).
 
 Times are whole nanoseconds from the estimate's origin. The state is the observer's own

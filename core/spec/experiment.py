@@ -4,7 +4,7 @@ docs/design.md §Experiments: ``variants`` are patches over the base spec (which
 as ``base``);
 ``sweep`` is a grid over dotted keys, crossed with the variants; ``monte_carlo`` draws N runs
 of the base spec (it does not combine with variants or a sweep). Every planned run is a fully
-validated :class:`Spec`; a bad patch or sweep value is reported at its own line.
+validated :class:`~.model.Spec`; a bad patch or sweep value is reported at its own line.
 """
 
 from __future__ import annotations

@@ -104,11 +104,11 @@ def read_document(path: str | Path, overrides: Sequence[str] = (), _depth: int =
         sources = base.sources + sources
     for item in overrides:
         key, value = parse_override(item)
-        path = tuple(key.split("."))
+        keys = tuple(key.split("."))
         if switch_kind(data, key, value):  # what the mapping lacks is the --set's doing
-            origins = _override_origin(origins, path[:1], f"--set {item}")
+            origins = _override_origin(origins, keys[:1], f"--set {item}")
         set_dotted(data, key, value, where=f"--set {item}")
-        origins = _override_origin(origins, path, f"--set {item}")
+        origins = _override_origin(origins, keys, f"--set {item}")
     return Document(path, text, data, origins, sources)
 
 

@@ -11,7 +11,11 @@ from reference import reference_solution
 # Issue 2's bound for dt = 1e-4; the RK4 truncation error there is ~1e-9 (measured), the
 # reference's own error ~1e-10, so 1e-7 leaves room without hiding a wrong equation.
 BOUND = 1e-7
-COMPARED = ("x", "y", "theta", "v", "omega", "v_bar", "omega_bar", "theta_bar", "r_v_bar")
+COMPARED = (
+    "x", "y", "theta", "v", "omega", "v_bar", "omega_bar", "theta_bar", "r_v_bar",
+    "v_hat", "omega_hat", "theta_hat", "r_v", "v_I", "omega_I", "z_v", "H_z",  # eqs. 6-12, 22, 25
+    "u1", "u2", "tau1", "tau2",  # section IV-A, eqs. 29-30; eq. 2
+)  # fmt: skip
 
 
 def _compare(spec_path, overrides):

@@ -102,6 +102,20 @@ def test_every_command_takes_the_toy(toy, tmp_path, paper_open_loop_path):
     assert json.loads((tmp_path / "layout.json").read_text(encoding="utf-8"))
 
 
+def test_the_package_cache_keeps_no_foreign_observer(toy, tmp_path, paper_open_loop_path):
+    """The toy's kernel is compiled in memory only: no index of the package's numba cache
+    names its module, which another process could not import (core/sim/numba_jit.py)."""
+    from diffobs.core.sim import kernel, offline
+
+    rows = simulate_arrays(load_spec(paper_open_loop_path, [*TOY, "duration=0.1"]).spec)
+    assert len(rows) == 101
+    functions = (kernel.run_ticks, offline.observe_ticks)
+    folders = {Path(function.stats.cache_path) for function in functions}
+    indexes = [p for folder in folders for p in folder.parent.rglob("*.nbi")]
+    assert indexes, folders
+    assert not [p for p in indexes if b"toy_observer" in p.read_bytes()]
+
+
 def test_a_second_observer_of_a_kind_is_refused(toy):
     other = toy_observer.OBSERVER.__class__(**{**vars(toy_observer.OBSERVER)})
     with pytest.raises(ValueError, match="registered already"):
