@@ -20,6 +20,7 @@ COLUMNS: tuple[str, ...] = (
     "v_bar", "omega_bar", "theta_bar", "r_v_bar", "z_v", "H_z",
     "u1", "u2", "tau1", "tau2",
     "x_err", "y_err", "theta_err",
+    "x_hat", "y_hat", "sigma_v", "sigma_omega", "nis", "nees",
     "x_est", "y_est", "theta_est",
 )  # fmt: skip
 N_COLUMNS = len(COLUMNS)
@@ -35,10 +36,14 @@ CHANNELS: dict[str, tuple[tuple[str, str], ...]] = {
         ("noise_x", "noise_x"), ("noise_y", "noise_y"), ("noise_theta", "noise_theta"),
     ),
     "/observer/estimate": tuple(
-        (f, f) for f in ("t", "v_hat", "omega_hat", "theta_hat", "r_v", "v_I", "omega_I")
+        (f, f)
+        for f in (
+            "t", "v_hat", "omega_hat", "theta_hat", "r_v", "v_I", "omega_I",
+            "x_hat", "y_hat", "sigma_v", "sigma_omega", "nis",
+        )
     ),
     "/observer/error": tuple(
-        (f, f) for f in ("t", "v_bar", "omega_bar", "theta_bar", "r_v_bar", "z_v", "H_z")
+        (f, f) for f in ("t", "v_bar", "omega_bar", "theta_bar", "r_v_bar", "z_v", "H_z", "nees")
     ),
     "/control": tuple((f, f) for f in ("t", "u1", "u2", "tau1", "tau2")),
     "/regulation/error": tuple((f, f) for f in ("t", "x_err", "y_err", "theta_err")),
@@ -52,6 +57,8 @@ UNITS = {
     "omega_I": "rad/s", "v_bar": "m/s", "omega_bar": "rad/s", "theta_bar": "rad",
     "r_v_bar": "1", "z_v": "m/s", "H_z": "1", "u1": "m/s²", "u2": "rad/s²",
     "tau1": "N·m", "tau2": "N·m", "x_err": "m", "y_err": "m", "theta_err": "rad",
+    "x_hat": "m", "y_hat": "m", "sigma_v": "m/s", "sigma_omega": "rad/s", "nis": "1",
+    "nees": "1",
 }  # fmt: skip
 
 # What every observer logs: the estimate v̂, ω̂ and its errors. Each observer declares which
@@ -65,5 +72,5 @@ def channel_fields(topic: str, absent: frozenset[str] = frozenset()) -> tuple[tu
 
 
 # The error signals whose final / peak / RMS go into diffobs.summary.
-ERROR_SIGNALS = ("v_bar", "omega_bar", "theta_bar", "r_v_bar", "z_v", "H_z")
+ERROR_SIGNALS = ("v_bar", "omega_bar", "theta_bar", "r_v_bar", "z_v", "H_z", "nees")
 REGULATION_SIGNALS = ("x_err", "y_err", "theta_err")

@@ -72,8 +72,8 @@ The runs of one file share its `seed`, so they see the same noise n(t). Runs go 
 
 Each entry of `checks:` names a signal as `topic_without_leading_slash.field` (`/` as `_`:
 `observer_error.v_bar`, `regulation_error.x_err`, `robot_state.v`) and has exactly one kind:
-`max_abs`, `max_abs_at_least`, `rate_at_least`, `bounded` or `final_below`
-([design.md](design.md) §Checks).
+`max_abs`, `max_abs_at_least`, `rate_at_least`, `bounded`, `final_below`, `rms_below`,
+`rms_at_least`, `mean_below` or `mean_at_least` ([design.md](design.md) §Checks).
 `variants: [...]` limits a check to those variants' runs.
 
 ## --set

@@ -137,7 +137,8 @@ def run_estimate(
     at = np.zeros(2, dtype=np.int64)
     status, done = "ok", 0
     layout = estimate_layout(spec, inputs.truth is not None)
-    tally = RunTally(spec, layout=layout, label="estimate", missing=MISSING)
+    duration = (inputs.n_ticks - 1) * inputs.tick_ns / 1e9
+    tally = RunTally(spec, layout=layout, label="estimate", missing=MISSING, duration=duration)
     per_block = max(1, min(BLOCK_TICKS, BLOCK_STEPS * g.dt_ns // inputs.tick_ns))
     buffer = np.zeros((min(per_block, inputs.n_ticks), N_COLUMNS))
     with run_file(out) as stream:
@@ -173,7 +174,6 @@ def run_estimate(
                 status = "diverged"
                 break
         t_reached = max(done - 1, 0) * inputs.tick_ns / 1e9
-        duration = (inputs.n_ticks - 1) * inputs.tick_ns / 1e9
         results, summary = tally.summary(status, t_reached, done, duration)
         record.finish(results, summary)
     return RunResult(path=Path(out), status=status, t_reached=t_reached, summary=summary)

@@ -272,11 +272,14 @@ def write_index(
     _atomic_write(folder / "index.csv", index_csv(rows))
 
 
+METRICS = ("final", "peak", "rms", "late_rms")  # index.csv's columns of each signal
+
+
 def index_csv(rows: Sequence[dict]) -> str:
     keys = list(dict.fromkeys(k for row in rows for k in row["overrides"]))
     signals = list(dict.fromkeys(s for row in rows for s in row["metrics"]))
     header = ["file", "variant", *keys, "status", "t_end"]
-    header += [f"{s}_{m}" for s in signals for m in ("final", "peak", "rms")]
+    header += [f"{s}_{m}" for s in signals for m in METRICS]
     header += ["checks_passed", "checks_failed"]
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
@@ -292,9 +295,9 @@ def index_csv(rows: Sequence[dict]) -> str:
                 row["status"],
                 repr(row["t_end"]),
                 *(
-                    repr(metrics[s][m]) if s in metrics else ""
+                    repr(metrics[s][m]) if metrics.get(s, {}).get(m) is not None else ""
                     for s in signals
-                    for m in ("final", "peak", "rms")
+                    for m in METRICS
                 ),
                 f"{len(row['checks']) - len(failed)}/{len(row['checks'])}",
                 "; ".join(failed),

@@ -23,7 +23,11 @@ from ..spec.model import Check
 from .fit import fit_exponential
 
 T = COL["t"]
-WINDOWED = ("max_abs", "max_abs_at_least", "rate_at_least")
+WINDOWED = (
+    "max_abs", "max_abs_at_least", "rate_at_least",
+    "rms_below", "rms_at_least", "mean_below", "mean_at_least",
+)  # fmt: skip
+AT_LEAST = ("max_abs_at_least", "rms_at_least", "mean_at_least")
 MIN_FIT_SAMPLES = 10  # fit_exponential's least number of positive samples
 
 
@@ -99,6 +103,8 @@ class _Tracker:
         self.last = math.nan  # |s| of the window's latest sample
         self.t_bad: float | None = None  # first time |s| was not finite
         self.samples: list[tuple[np.ndarray, np.ndarray]] = []  # rate_at_least only
+        self.total = 0.0  # Σ s over the window (mean_*)
+        self.total_sq = 0.0  # Σ s² over the window (rms_*)
 
     def add(self, t: np.ndarray, rows: np.ndarray) -> None:
         if self.check.kind == "final_below":
@@ -108,7 +114,8 @@ class _Tracker:
             i1 = int(np.searchsorted(t, self.hi, side="right"))
         if i0 >= i1:
             return
-        magnitude = np.abs(rows[i0:i1, self.col])
+        values = rows[i0:i1, self.col]
+        magnitude = np.abs(values)
         self.count += len(magnitude)
         self.last = float(magnitude[-1])
         finite = np.isfinite(magnitude)
@@ -117,6 +124,8 @@ class _Tracker:
                 self.t_bad = float(t[i0:i1][~finite][0])
             return
         self.peak = max(self.peak, float(magnitude.max()))
+        self.total += float(values.sum())
+        self.total_sq += float(np.dot(values, values))
         if self.check.kind == "rate_at_least":
             self.samples.append((t[i0:i1].copy(), magnitude))
 
@@ -150,15 +159,20 @@ class _Tracker:
             text = f"|{signal}| at the last row, t = {t_end:g} s, = {value:.4g}"
             text += f" {'≤' if passed else '>'} {threshold:g}"
         else:
-            value = self.peak
-            if c.kind == "max_abs_at_least":
+            if c.kind.startswith("rms"):
+                value, what = math.sqrt(self.total_sq / self.count), f"RMS of {signal}"
+            elif c.kind.startswith("mean"):
+                value, what = self.total / self.count, f"mean of {signal}"
+            else:
+                value, what = self.peak, f"max |{signal}|"
+            if c.kind in AT_LEAST:
                 passed = value >= threshold
                 relation = "≥" if passed else "<"
             else:
                 passed = value <= threshold
                 relation = "≤" if passed else ">"
             where = f"the run [{t_first:g}, {t_end:g}] s" if c.kind == "bounded" else window
-            text = f"max |{signal}| over {where} = {value:.4g} {relation} {threshold:g}"
+            text = f"{what} over {where} = {value:.4g} {relation} {threshold:g}"
         if not covered:
             passed = False
             if math.isinf(self.hi):

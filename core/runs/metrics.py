@@ -1,4 +1,6 @@
-"""Streaming statistics of the logged signals for ``diffobs.summary``: final, peak |·|, RMS."""
+"""Streaming statistics of the logged signals for ``diffobs.summary``: final, peak |·|, RMS,
+and the RMS of the run's second half (``late_rms``: past the transient, the error an
+observer keeps)."""
 
 from __future__ import annotations
 
@@ -13,8 +15,11 @@ from ..sim.numba_jit import jit
 class RunningStats:
     """Accumulates initial, final, peak |·| and RMS of some columns over blocks of rows."""
 
-    def __init__(self, names: tuple[str, ...]) -> None:
+    def __init__(self, names: tuple[str, ...], late_from: float = 0.0) -> None:
         self.names = names
+        self.late_from = late_from  # the second half starts here [s]
+        self._late_count = 0
+        self._late_sum_sq = np.zeros(len(names))
         self._cols = np.array([COL[n] for n in names], dtype=np.int64)
         self._count = 0
         self._sum_sq = np.zeros(len(names))
@@ -31,12 +36,17 @@ class RunningStats:
             self._initial, self._final, self._sum_sq, self._peak, self._t_peak,
         )  # fmt: skip
         self._count += len(rows)
+        late = rows[np.searchsorted(rows[:, COL["t"]], self.late_from) :][:, self._cols]
+        self._late_count += len(late)
+        self._late_sum_sq += np.einsum("ij,ij->j", late, late)
 
     def result(self) -> dict[str, dict[str, float]]:
-        """{signal: {initial, final, peak, t_peak, rms}}; empty when nothing was added."""
+        """{signal: {initial, final, peak, t_peak, rms, late_rms}}; empty when nothing was
+        added; ``late_rms`` None for a run that stopped before its second half."""
         if self._count == 0:
             return {}
         rms = np.sqrt(self._sum_sq / self._count)
+        late = np.sqrt(self._late_sum_sq / max(self._late_count, 1))
         return {
             name: {
                 "initial": float(self._initial[i]),
@@ -44,6 +54,7 @@ class RunningStats:
                 "peak": float(self._peak[i]),
                 "t_peak": float(self._t_peak[i]),
                 "rms": float(rms[i]),
+                "late_rms": float(late[i]) if self._late_count else None,
             }
             for i, name in enumerate(self.names)
         }

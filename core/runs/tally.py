@@ -21,7 +21,8 @@ class RunTally:
     """The metrics and checks of one run of ``spec`` (its ``variant``, which picks the
     checks), written as the channels of ``layout`` (by default a simulated run's);
     ``missing`` says why a channel the layout lacks is not there. ``label`` is the variant
-    the summary names (an estimate's is ``estimate``)."""
+    the summary names (an estimate's is ``estimate``); ``duration`` the run's (the spec's
+    unless given), whose second half gives the metrics' ``late_rms``."""
 
     def __init__(
         self,
@@ -31,10 +32,12 @@ class RunTally:
         *,
         label: str | None = None,
         missing: str = "the controller has no target",
+        duration: float | None = None,
     ) -> None:
         layout = layout or run_layout(spec)
         self.spec, self.variant, self.label = spec, variant, label or variant
-        self._stats = RunningStats(summary_signals(layout))
+        duration = spec.duration if duration is None else duration
+        self._stats = RunningStats(summary_signals(layout), late_from=duration / 2)
         logged = {topic: {field for field, _ in fields} for topic, fields in layout.channels}
         kind = observer_of(spec).kind
         judged, self.not_judged = [], []

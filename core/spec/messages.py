@@ -30,6 +30,8 @@ def spec_error(exc: ValidationError, data: Any, origins: dict, filename: str) ->
     path = _data_path(first["loc"], data)
     if first["type"] == "observer_initial":  # the key the observer needs, under initial
         path = (*path, first["ctx"]["key"])
+    if first["type"] == "observer_spec":  # a spec the observer cannot run, at its key
+        path = tuple(first["ctx"]["key"].split("."))
     if first["type"] in ("union_tag_invalid", "union_tag_not_found") and isinstance(
         _at(data, path), dict
     ):
@@ -124,7 +126,7 @@ def _reason(error: dict, path: tuple, data: Any) -> str:
         return (
             f"{_show(given)} must match {error['ctx']['pattern']} (lower-case letters, digits, -)"
         )
-    if kind in ("check_kind", "check_window", "observer_initial"):
+    if kind in ("check_kind", "check_window", "observer_initial", "observer_spec"):
         return error["msg"]
     if kind == "value_error":
         return str(error["ctx"].get("error", error["msg"]))

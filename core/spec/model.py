@@ -181,7 +181,10 @@ Observer = observer_type()
 
 # observer_error -> /observer/error: how a check names a channel (docs/design.md §Checks).
 SIGNAL_TOPICS = {topic.strip("/").replace("/", "_"): topic for topic in CHANNELS}
-CHECK_KINDS = ("max_abs", "max_abs_at_least", "rate_at_least", "bounded", "final_below")
+CHECK_KINDS = (
+    "max_abs", "max_abs_at_least", "rate_at_least", "bounded", "final_below",
+    "rms_below", "rms_at_least", "mean_below", "mean_at_least",
+)  # fmt: skip
 
 
 class Check(Model):
@@ -190,7 +193,9 @@ class Check(Model):
     max_abs: max |s| over [after, before] ≤ value; max_abs_at_least: that max ≥ value (an
     effect must be visible); rate_at_least: the fitted exponential decay rate of |s| over
     [after, before] ≥ value [1/s]; bounded: max |s| over the whole run ≤ value;
-    final_below: |s(T)| ≤ value.
+    final_below: |s(T)| ≤ value; rms_below, rms_at_least: the RMS of s over [after, before]
+    ≤ or ≥ value; mean_below, mean_at_least: the mean of s over [after, before] ≤ or ≥
+    value (a filter's NEES against its χ² band).
     """
 
     signal: str = Field(
@@ -210,6 +215,14 @@ class Check(Model):
     )
     bounded: float | None = Field(None, ge=0, description="bound on max |s| over the whole run")
     final_below: float | None = Field(None, ge=0, description="bound on |s| at the end")
+    rms_below: float | None = Field(None, ge=0, description="bound on the RMS of s in the window")
+    rms_at_least: float | None = Field(
+        None, ge=0, description="the RMS of s in the window must reach this"
+    )
+    mean_below: float | None = Field(None, description="bound on the mean of s in the window")
+    mean_at_least: float | None = Field(
+        None, description="the mean of s in the window must reach this"
+    )
     variants: tuple[str, ...] | None = Field(
         None, strict=False, description="only for these variants (default: every run)"
     )
@@ -261,7 +274,7 @@ class Check(Model):
             return self.name
         window = f" over [{self.after:g}, {'T' if self.before is None else f'{self.before:g}'}] s"
         return f"{self.signal} {self.kind} {self.threshold:g}" + (
-            window if self.kind in ("max_abs", "max_abs_at_least", "rate_at_least") else ""
+            window if self.kind not in ("bounded", "final_below") else ""
         )
 
 
@@ -297,6 +310,14 @@ class Spec(Model):
                     {"kind": observer.kind, "key": key},
                 )
         return initial
+
+    @model_validator(mode="after")
+    def _observer_can_run(self) -> Spec:
+        problem = OBSERVERS[self.observer.kind].check(self)
+        if problem is not None:
+            key, reason = problem
+            raise PydanticCustomError("observer_spec", "{reason}", {"key": key, "reason": reason})
+        return self
 
     @property
     def observer_friction(self) -> Friction:

@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from . import finite_difference, immersion_invariance
+from . import ekf, finite_difference, immersion_invariance, kinematic_ekf
 from .base import OPTIONAL_FIELDS, Observer
 
 __all__ = ["DEFAULT_KIND", "OBSERVERS", "OPTIONAL_FIELDS", "Observer", "observer_of"]
@@ -66,3 +66,5 @@ def by_params(params: type) -> Observer:
 
 register(immersion_invariance.OBSERVER)
 register(finite_difference.OBSERVER)
+register(ekf.OBSERVER)
+register(kinematic_ekf.OBSERVER)

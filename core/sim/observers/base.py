@@ -53,6 +53,10 @@ def _no_branch(spec: Any) -> float | None:
     return None
 
 
+def _fine(spec: Any) -> tuple[str, str] | None:
+    return None
+
+
 @dataclass(frozen=True)
 class Observer:
     """An observer's declaration (see the module's docstring for the compiled functions).
@@ -62,7 +66,9 @@ class Observer:
     spec and the first measurement. ``heading_near(spec)`` is the heading near which an
     estimate puts a recording's θ_m on its 2π branch (None: the first sample's branch), for
     an observer whose output sees the branch. ``update_hz(spec)`` is how often a filter
-    corrects when the run has no noise draws (with noise: at every draw).
+    corrects when the run has no noise draws (with noise: at every draw). ``check(spec)``
+    names what makes a valid spec unrunnable for this observer, as (dotted key, reason), or
+    None; the spec's validation reports it at that key.
     """
 
     kind: str
@@ -81,6 +87,7 @@ class Observer:
     initial: dict[str, tuple[type, Any]] = field(default_factory=dict)
     uses_hat_tanh: Callable[[Any], bool] = _never
     heading_near: Callable[[Any], float | None] = _no_branch
+    check: Callable[[Any], tuple[str, str] | None] = _fine
     summary: str = ""  # one line for reports and `diffobs examples`
 
     def __post_init__(self) -> None:

@@ -7,8 +7,12 @@ import json
 import numpy as np
 import pytest
 from diffobs.core import CHANNELS, COL, load_spec, run_spec, simulate_arrays
-from diffobs.core.signals import ERROR_SIGNALS
+from diffobs.core.signals import ERROR_SIGNALS, channel_fields
+from diffobs.core.sim.observers import OBSERVERS
 from mcap.reader import make_reader
+
+# The paper's observer's fields: the contract's, less those only the Kalman filters have.
+PAPER = OBSERVERS["immersion-invariance"].absent
 
 
 def _read(path):
@@ -47,7 +51,7 @@ def test_every_channel_and_field_round_trips(runs, name):
     assert {counts[t] for t in expected} == {2 * 500 + 1}  # duration·rate + 1
     assert counts["/tf"] == 2 * (2 * 100 + 1)  # true and estimated pose at 100 Hz (TF_RATE_HZ)
     for topic in expected:
-        fields = CHANNELS[topic]
+        fields = channel_fields(topic, PAPER)
         decoded = [json.loads(m.data) for t, _, m in messages if t == topic]
         assert [list(d) for d in decoded[:1]] == [[f for f, _ in fields]]
         for field, column in fields:
@@ -71,7 +75,7 @@ def test_schemas_are_jsonschema_objects(runs):
         body = json.loads(schema.data)
         assert body["type"] == "object"
         assert all(p["type"] == "number" for p in body["properties"].values())
-        assert body["required"] == [f for f, _ in CHANNELS[channel.topic]]
+        assert body["required"] == [f for f, _ in channel_fields(channel.topic, PAPER)]
 
 
 def test_log_time_never_decreases(runs):
@@ -91,11 +95,13 @@ def test_metadata_and_attachment(runs):
     summary = json.loads(metadata["diffobs.summary"]["json"])
     assert summary["status"] == metadata["diffobs.summary"]["status"] == "ok"
     assert summary["t_end"] == 2.0
-    for name in ERROR_SIGNALS:
+    late = rows[:, COL["t"]] >= 1.0  # the second half of the 2 s run
+    for name in (s for s in ERROR_SIGNALS if s not in PAPER):
         column = rows[:, COL[name]]
         m = summary["metrics"][name]
         assert m["final"] == column[-1] and m["peak"] == np.abs(column).max()
         assert m["rms"] == pytest.approx(np.sqrt(np.mean(column**2)), rel=1e-12)
+        assert m["late_rms"] == pytest.approx(np.sqrt(np.mean(column[late] ** 2)), rel=1e-12)
     (attachment,) = attachments
     assert attachment.name == "paper_open_loop.yaml"
     assert attachment.data.decode() == loaded.text

@@ -1,0 +1,126 @@
+"""An extended Kalman filter on the paper's own model: what a control engineer with eqs.
+(3)-(4) writes by hand, with the torques as input and the pose as measurement.
+
+Continuous-discrete (:mod:`.continuous_discrete`, docs/design.md §Kalman filters): the mean
+follows eqs. (3)-(4) with the observer's friction belief (``friction``: ``plant`` or its own
+values, as the paper's observer's, so the friction ablations apply to both),
+
+    X̂̇ = cos θ̂·v̂,  Ŷ̇ = sin θ̂·v̂,  θ̂̇ = ω̂,
+    v̂̇ = u1 − f̂v1·v̂ − f̂v2·tanh(α̂1·v̂),  ω̂̇ = u2 − f̂ω1·ω̂ − f̂ω2·tanh(α̂2·ω̂),
+
+with u from the torques as for the plant, and F's friction entries
+−f̂v1 − f̂v2·α̂1·sech²(α̂1·v̂), −f̂ω1 − f̂ω2·α̂2·sech²(α̂2·ω̂). The covariance follows
+Ṗ = F·P + P·Fᵀ + Q_c, Q_c = diag(0, 0, 0, q_v, q_ω); the pose corrects both at every
+measurement instant.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+from typing import Literal
+
+from pydantic import Field
+
+from ...spec.fields import FrictionBelief, belief_field
+from ..numba_jit import jit
+from .base import Observer
+from .continuous_discrete import (
+    FIELDS,
+    STATES,
+    FilterSpec,
+    ProcessNoise,
+    check,
+    correct,
+    covariance_rate,
+    estimate,
+    measurement_covariance,
+    measurement_sigma,
+    prepare,
+)
+from .continuous_discrete import log as filter_log
+from .continuous_discrete import start as filter_start
+
+KIND = "ekf"
+# Chosen (docs/design.md §Kalman filters): the model is exact up to what the friction
+# belief gets wrong, so the random input on the accelerations is small.
+PROCESS_NOISE = ProcessNoise(v=0.01, omega=0.01)
+
+
+class EkfSpec(FilterSpec):
+    """The extended Kalman filter on the paper's model (eqs. 3-4) and its friction belief."""
+
+    kind: Literal["ekf"] = Field(description="an EKF on eqs. (3)-(4), the torques as input")
+    friction: FrictionBelief = belief_field()
+    process_noise: ProcessNoise = Field(
+        PROCESS_NOISE, description="Q_c = diag(0, 0, 0, q_v, q_ω), chosen"
+    )
+
+
+EkfParams = namedtuple(
+    "EkfParams",
+    (
+        "fv1", "fv2", "alpha1", "fw1", "fw2", "alpha2",  # the friction belief
+        "q_v", "q_w", "r_xx", "r_xy", "r_xt", "r_yy", "r_yt", "r_tt",  # Q_c, R
+    ),
+)  # fmt: skip
+
+
+def params(spec) -> EkfParams:
+    b, q = spec.observer_friction, spec.observer.process_noise
+    r = measurement_covariance(*measurement_sigma(spec))
+    friction = (b.fv1, b.fv2, b.alpha1, b.fw1, b.fw2, b.alpha2)
+    return EkfParams(*map(float, friction), float(q.v), float(q.omega), *r)
+
+
+def start(spec, first) -> tuple[float, ...]:
+    o = spec.observer
+    std = o.initial_std
+    return filter_start(
+        first, o.initial_estimate.v, o.initial_estimate.omega,
+        (std.x, std.y, std.theta, std.v, std.omega),
+    )  # fmt: skip
+
+
+@jit
+def rates(p, o, aux, m, v_hat, w_hat, tv_hat, tw_hat, u1, u2):
+    """ẋ̂ = f(x̂, u) and Ṗ; tv_hat, tw_hat = tanh(α̂1·v̂), tanh(α̂2·ω̂), whose derivative
+    α̂·(1 − tanh²) gives F's friction entries."""
+    c, s = aux
+    v, w = o[3], o[4]
+    dv = u1 - p.fv1 * v - p.fv2 * tv_hat
+    dw = u2 - p.fw1 * w - p.fw2 * tw_hat
+    e = -p.fv1 - p.fv2 * p.alpha1 * (1.0 - tv_hat * tv_hat)
+    g = -p.fw1 - p.fw2 * p.alpha2 * (1.0 - tw_hat * tw_hat)
+    d_cov = covariance_rate(o, aux, e, g, p.q_v, p.q_w)
+    return (c * v, s * v, w, dv, dw) + d_cov + (0.0,)
+
+
+@jit
+def update(p, o, m):
+    r = (p.r_xx, p.r_xy, p.r_xt, p.r_yy, p.r_yt, p.r_tt)
+    return correct(o, m, r)
+
+
+@jit
+def log(p, o, aux, m, v_hat, w_hat, truth, row):
+    filter_log(o, v_hat, w_hat, truth, row)
+
+
+OBSERVER = Observer(
+    kind=KIND,
+    spec=EkfSpec,
+    summary="an extended Kalman filter on the paper's model, torques in, pose measured",
+    states=STATES,
+    fields=FIELDS,
+    params_type=EkfParams,
+    params=params,
+    start=start,
+    prepare=prepare,
+    estimate=estimate,
+    rates=rates,
+    log=log,
+    update=update,
+    update_hz=lambda spec: spec.observer.update_hz,
+    uses_hat_tanh=lambda spec: True,
+    check=check,
+)

@@ -1,0 +1,111 @@
+"""The kinematic extended Kalman filter: robot_localization's EKF (the ROS default) for a
+planar differential-drive robot, whose velocity is a random walk: no mass, friction or
+torque.
+
+Continuous-discrete (:mod:`.continuous_discrete`, docs/design.md §Kalman filters):
+
+    X̂̇ = cos θ̂·v̂,  Ŷ̇ = sin θ̂·v̂,  θ̂̇ = ω̂,  v̂̇ = 0,  ω̂̇ = 0,
+
+Ṗ = F·P + P·Fᵀ + Q_c with Q_c = diag(0, 0, 0, q_v, q_ω), which alone lets the velocities
+change; the pose corrects them at every measurement instant. The input u is not used.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+from typing import Literal
+
+from pydantic import Field
+
+from ..numba_jit import jit
+from .base import Observer
+from .continuous_discrete import (
+    FIELDS,
+    STATES,
+    FilterSpec,
+    ProcessNoise,
+    check,
+    correct,
+    covariance_rate,
+    estimate,
+    measurement_covariance,
+    measurement_sigma,
+    prepare,
+)
+from .continuous_discrete import log as filter_log
+from .continuous_discrete import start as filter_start
+
+KIND = "kinematic-ekf"
+# Chosen (docs/design.md §Kalman filters): the random walk must carry the robot's real
+# accelerations, about 1 m/s² and 1 rad/s² over a second in the paper's runs.
+PROCESS_NOISE = ProcessNoise(v=1.0, omega=1.0)
+
+
+class KinematicEkfSpec(FilterSpec):
+    """The constant-velocity EKF (robot_localization's model for a planar robot)."""
+
+    kind: Literal["kinematic-ekf"] = Field(
+        description="an EKF whose velocities are a random walk (no model, no torques)"
+    )
+    process_noise: ProcessNoise = Field(
+        PROCESS_NOISE, description="Q_c = diag(0, 0, 0, q_v, q_ω), chosen"
+    )
+
+
+KinematicEkfParams = namedtuple(
+    "KinematicEkfParams", ("q_v", "q_w", "r_xx", "r_xy", "r_xt", "r_yy", "r_yt", "r_tt")
+)
+
+
+def params(spec) -> KinematicEkfParams:
+    q = spec.observer.process_noise
+    r = measurement_covariance(*measurement_sigma(spec))
+    return KinematicEkfParams(float(q.v), float(q.omega), *r)
+
+
+def start(spec, first) -> tuple[float, ...]:
+    o = spec.observer
+    std = o.initial_std
+    return filter_start(
+        first, o.initial_estimate.v, o.initial_estimate.omega,
+        (std.x, std.y, std.theta, std.v, std.omega),
+    )  # fmt: skip
+
+
+@jit
+def rates(p, o, aux, m, v_hat, w_hat, tv_hat, tw_hat, u1, u2):
+    """ẋ̂ = (cos θ̂·v̂, sin θ̂·v̂, ω̂, 0, 0) and Ṗ."""
+    c, s = aux
+    v, w = o[3], o[4]
+    d_cov = covariance_rate(o, aux, 0.0, 0.0, p.q_v, p.q_w)
+    return (c * v, s * v, w, 0.0, 0.0) + d_cov + (0.0,)
+
+
+@jit
+def update(p, o, m):
+    r = (p.r_xx, p.r_xy, p.r_xt, p.r_yy, p.r_yt, p.r_tt)
+    return correct(o, m, r)
+
+
+@jit
+def log(p, o, aux, m, v_hat, w_hat, truth, row):
+    filter_log(o, v_hat, w_hat, truth, row)
+
+
+OBSERVER = Observer(
+    kind=KIND,
+    spec=KinematicEkfSpec,
+    summary="the kinematic (constant-velocity) EKF, robot_localization's model",
+    states=STATES,
+    fields=FIELDS,
+    params_type=KinematicEkfParams,
+    params=params,
+    start=start,
+    prepare=prepare,
+    estimate=estimate,
+    rates=rates,
+    log=log,
+    update=update,
+    update_hz=lambda spec: spec.observer.update_hz,
+    check=check,
+)
