@@ -27,12 +27,23 @@ reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/, checked
 	@rm -rf $(PAPER); mkdir -p $(PAPER); status=0; \
 	for spec in paper_open_loop paper_closed_loop; do \
 	  $(BIN)/diffobs run experiments/$$spec.yaml --out-dir $(PAPER) || status=1; done; \
-	for spec in paper_noise_free ablations noise_sweep; do \
+	for spec in paper_noise_free ablations noise_sweep estimators estimators_mc; do \
 	  $(BIN)/diffobs run experiments/$$spec.yaml --out-dir $(PAPER) -q || status=1; done; \
+	for kind in ekf kinematic-ekf finite-difference; do \
+	  $(BIN)/diffobs run experiments/estimators_mc.yaml --out-dir $(PAPER) -q \
+	    --set name=estimators-mc-$$kind --set "observer={kind: $$kind}" \
+	    $$([ $$kind = finite-difference ] && echo --set observer.cutoff_hz=5) || status=1; done; \
 	for run in $(PAPER)/*.mcap $(PAPER)/*/*.mcap; do \
 	  $(BIN)/diffobs report $$run || status=1; done; \
 	$(BIN)/diffobs report $(PAPER)/ablations/*.mcap -o $(PAPER)/ablations.html || status=1; \
 	$(BIN)/diffobs report $(PAPER)/paper-noise-free/*.mcap -o $(PAPER)/no-coulomb.html || status=1; \
+	E=$(PAPER)/estimators; \
+	$(BIN)/diffobs report $$E/base.mcap $$E/ekf.mcap $$E/kinematic-ekf.mcap \
+	  $$E/finite-difference.mcap -o $(PAPER)/estimators.html || status=1; \
+	$(BIN)/diffobs report $$E/ii-independent.mcap $$E/ekf-independent.mcap \
+	  $$E/kinematic-ekf-independent.mcap $$E/finite-difference-independent.mcap \
+	  -o $(PAPER)/estimators-independent.html || status=1; \
+	$(BIN)/diffobs report $(PAPER)/estimators-mc*/*-mc.mcap -o $(PAPER)/estimators-mc.html || status=1; \
 	echo; echo "== the paper's claims"; \
 	$(BIN)/diffobs checks $(PAPER) || status=1; \
 	exit $$status

@@ -25,7 +25,17 @@ from pathlib import Path
 if __package__ in (None, ""):  # run as a file: import the package from the repository root
     sys.path[0] = str(Path(__file__).resolve().parents[1])
 
-from benchmarks import cluster, estimate, kernel, long_run, monte_carlo, pipeline, report, startup  # noqa: E402
+from benchmarks import (  # noqa: E402
+    cluster,
+    estimate,
+    kernel,
+    long_run,
+    monte_carlo,
+    observers,
+    pipeline,
+    report,
+    startup,
+)
 from benchmarks.machine import lines, machine  # noqa: E402
 from benchmarks.targets import Failure, Target, table  # noqa: E402
 
@@ -43,6 +53,7 @@ TARGETS: list[tuple[str, float, Measurement]] = [
     ("diffobs --help / import click", startup.LIMIT, lambda tmp, quick: startup.measure(quick)),
     ("estimate of a log / run of it", estimate.LIMIT, estimate.measure),
     ("Monte Carlo on a local Dask cluster / threads", cluster.LIMIT, cluster.measure),
+    ("run with the EKF / with the paper's observer", observers.LIMIT, observers.measure),
 ]
 
 

@@ -54,6 +54,8 @@ _EXPORTS = {
     "cluster_target": "cluster.connect",
     "run_on_cluster": "cluster.experiment",
     "check_mcap_file": "record.read",
+    "DEFAULT_OBSERVER": "spec.model",
+    "observer_colours": "sim.observers",
 }
 
 __all__ = sorted([*_EXPORTS, "Timing", "timing"])

@@ -15,8 +15,11 @@ from diffobs.core import fit_exponential
 from matplotlib.figure import Figure
 
 from .decimate import minmax_decimate
+from .run_styles import RunStyle, run_styles
 from .runfile import RunFile
 from .style import COLUMN_WIDTH, COLUMNS_PX, PANEL_HEIGHT, RUN_COLOURS
+
+LEGEND_ROW = 0.14  # in: a row of a figure's legend below its axes
 
 # (topic, field, mathtext label, unit) of every plotted signal.
 Signal = tuple[str, str, str, str]
@@ -44,9 +47,31 @@ def new_figure(panels: int) -> tuple[Figure, list]:
     return fig, list(axes)
 
 
-def _plot(ax, t, y, label, colour, style="-") -> None:
+def _plot(ax, t, y, label, colour, style="-", run: RunStyle | None = None) -> None:
+    """One line, min/max decimated; a comparison's run style sets its weight and order."""
     td, yd = minmax_decimate(np.asarray(t), np.asarray(y), COLUMNS_PX)
-    ax.plot(td, yd, style, color=colour, label=label)
+    weight = {} if run is None else {"linewidth": run.width, "zorder": run.zorder}
+    ax.plot(td, yd, style, color=colour, label=label, **weight)
+
+
+def _legend(fig: Figure, axes: Sequence, runs: Sequence[RunFile], where: str = "best") -> None:
+    """One run: a legend in the axes. A comparison: one legend for the figure, below its
+    axes and outside them (the figure grows by its rows), each label once."""
+    if len(runs) < 2:
+        for ax in axes:
+            if len(ax.get_legend_handles_labels()[0]) > 1:
+                ax.legend(loc=where)
+        return
+    entries: dict[str, object] = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            entries.setdefault(label, handle)
+    if not entries:
+        return
+    columns = 2 if max(len(label) for label in entries) < 28 else 1
+    rows = -(-len(entries) // columns)
+    fig.set_figheight(fig.get_figheight() + LEGEND_ROW * rows + 0.1)
+    fig.legend(list(entries.values()), list(entries), loc="outside lower center", ncols=columns)
 
 
 def _time_panels(
@@ -56,22 +81,29 @@ def _time_panels(
 
     def build(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
         fig, axes = new_figure(len(panels))
-        line_styles = ("-", "--", ":", "-.")
+        styles = run_styles(runs)
+        drawn = []
         for ax, signals in zip(axes, panels, strict=True):
             for s, (topic, field, label, _unit) in enumerate(signals):
                 for r, (run, name) in enumerate(zip(runs, names, strict=True)):
                     if not run.has(topic, field):
                         continue  # e.g. the finite-difference baseline has no θ̄, r̄_v
                     data = run.signals(topic)
-                    colour = RUN_COLOURS[(r if len(runs) > 1 else s) % len(RUN_COLOURS)]
-                    style = line_styles[s % len(line_styles)] if len(runs) > 1 else "-"
-                    tag = f"{label} {name}" if len(runs) > 1 else label
-                    _plot(ax, data["t"], data[field], tag, colour, style)
+                    if len(runs) > 1:
+                        style = styles[r]
+                        tag = f"{label} {name}" if len(signals) > 1 else name
+                        _plot(ax, data["t"], data[field], tag, style.colour, style.dashes, style)
+                    else:
+                        _plot(ax, data["t"], data[field], label, RUN_COLOURS[s % len(RUN_COLOURS)])
             units = {unit for *_, unit in signals}
             labels = ", ".join(label for _, _, label, _ in signals)
             ax.set_ylabel(f"{labels} [{units.pop()}]" if len(units) == 1 else labels)
-            if len(signals) > 1 or len(runs) > 1:
-                ax.legend(loc="best", ncol=2 if len(signals) * len(runs) > 2 else 1)
+            if ax.lines:
+                drawn.append(ax)
+        for ax in axes:
+            if ax not in drawn:
+                fig.delaxes(ax)  # no run has this panel's signals
+        _legend(fig, drawn, runs)
         return fig
 
     return build
@@ -80,6 +112,7 @@ def _time_panels(
 def _noise(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
     """Fig. 1: n(t), one line per distinct noise signal (a shared noise is one line)."""
     fig, (ax,) = new_figure(1)
+    styles = run_styles(runs)
     for r, (run, name) in enumerate(zip(runs, names, strict=True)):
         data = run.signals(MEAS)
         shown: list[np.ndarray] = []
@@ -90,12 +123,15 @@ def _noise(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
             if not y.any() or any(np.array_equal(y, other) for other in shown):
                 continue
             shown.append(y)
-            colour = RUN_COLOURS[(r if len(runs) > 1 else s) % len(RUN_COLOURS)]
+            colour = styles[r].colour if len(runs) > 1 else RUN_COLOURS[s % len(RUN_COLOURS)]
             tag = "$n(t)$" if _all_shared(data) else f"$n_{{{label}}}(t)$"
-            _plot(ax, data["t"], y, f"{tag} {name}" if len(runs) > 1 else tag, colour)
+            run_style = styles[r] if len(runs) > 1 else None
+            _plot(
+                ax, data["t"], y, f"{tag} {name}" if len(runs) > 1 else tag, colour, "-", run_style
+            )
     ax.set_ylabel("$n(t)$ [m, rad]")
     if ax.get_legend_handles_labels()[0]:
-        ax.legend(loc="upper right")
+        _legend(fig, [ax], runs, "upper right")
     else:
         ax.text(
             0.5,
@@ -117,9 +153,10 @@ def _path(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
     """The path in the plane: true, measured (faint) and the target pose when there is one."""
     fig = Figure(figsize=(COLUMN_WIDTH, COLUMN_WIDTH * 0.8), layout="constrained")
     ax = fig.add_subplot()
+    styles = run_styles(runs)
     for r, (run, name) in enumerate(zip(runs, names, strict=True)):
         state = run.signals("/robot/state")
-        colour = RUN_COLOURS[r % len(RUN_COLOURS)]
+        colour = styles[r].colour
         step = max(1, len(state["x"]) // (4 * COLUMNS_PX))
         ax.plot(
             state["x"][::step],
@@ -144,7 +181,7 @@ def _path(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
     ax.set_xlabel("$x$ [m]")
     ax.set_ylabel("$y$ [m]")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.legend(loc="best")
+    _legend(fig, [ax], runs)
     return fig
 
 
@@ -152,6 +189,7 @@ def _log_errors(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
     """|v̄|, |ω̄| on a log axis with the fitted bound m·e^{−ρt}·‖ē(0)‖ of eq. (13)."""
     fig, (ax,) = new_figure(1)
     fig.set_figheight(PANEL_HEIGHT * 1.6)
+    styles = run_styles(runs)
     for r, (run, name) in enumerate(zip(runs, names, strict=True)):
         data = run.signals(ERR)
         t = data["t"]
@@ -159,7 +197,7 @@ def _log_errors(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
         for s, (field, label) in enumerate(
             (("v_bar", r"$|\bar v|$"), ("omega_bar", r"$|\bar\omega|$"))
         ):
-            colour = RUN_COLOURS[(r if len(runs) > 1 else s) % len(RUN_COLOURS)]
+            colour = styles[r].colour if len(runs) > 1 else RUN_COLOURS[s % len(RUN_COLOURS)]
             magnitude = np.abs(data[field])
             positive = magnitude > 0
             _plot(
@@ -169,6 +207,7 @@ def _log_errors(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
                 label + suffix,
                 colour,
                 "-" if s == 0 else "--",
+                styles[r] if len(runs) > 1 else None,
             )
         norm = np.hypot(data["v_bar"], data["omega_bar"])
         fit = fit_exponential(t, norm)
@@ -184,28 +223,31 @@ def _log_errors(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
             )
     ax.set_yscale("log")
     ax.set_ylabel("velocity error")
-    ax.legend(loc="upper right")
+    _legend(fig, [ax], runs, "upper right")
     return fig
 
 
 def _lyapunov(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
     fig, (ax,) = new_figure(1)
+    styles = run_styles(runs)
     for r, (run, name) in enumerate(zip(runs, names, strict=True)):
         if not run.has(ERR, "H_z"):
             continue
         data = run.signals(ERR)
         positive = data["H_z"] > 0
+        style = styles[r] if len(runs) > 1 else None
         _plot(
             ax,
             data["t"][positive],
             data["H_z"][positive],
             name if len(runs) > 1 else "$H_z$",
-            RUN_COLOURS[r % len(RUN_COLOURS)],
+            styles[r].colour if len(runs) > 1 else RUN_COLOURS[0],
+            style.dashes if style else "-",
+            style,
         )
     ax.set_yscale("log")
     ax.set_ylabel("$H_z$")
-    if len(runs) > 1:
-        ax.legend(loc="upper right")
+    _legend(fig, [ax], runs, "upper right")
     return fig
 
 

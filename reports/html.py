@@ -17,9 +17,11 @@ import yaml
 from jinja2 import Environment, PackageLoader, select_autoescape
 
 from .describe import monte_carlo_plan
+from .estimators import estimator_rows, spread_rows
 from .figure_set import figures_for
 from .metrics import SignalMetrics, is_monte_carlo, mc_final_stats, run_metrics, velocity_error_fit
 from .notes import PAPER_SLIPS, chosen_values
+from .run_styles import observer_kind
 from .runfile import RunFile, run_label
 from .style import PAPER_RC
 
@@ -118,6 +120,7 @@ def render_report(
         {
             "run": run,
             "label": run_label(run, runs).replace(r"\$", "$"),
+            "observer": observer_kind(run),
             "metrics": m,
             "fit": velocity_error_fit(run),
             "spec_yaml": yaml.safe_dump(run.spec, sort_keys=False, allow_unicode=True),
@@ -130,7 +133,14 @@ def render_report(
         for run, m in zip(runs, metrics, strict=True)
     ]
     measured = [e for e in entries if e["metrics"]]  # an MC file has no single-run metrics
+    labels = [e["label"] for e in entries]
+    singles = [(r, label) for r, label in zip(runs, labels, strict=True) if not is_monte_carlo(r)]
+    several = [(r, label) for r, label in zip(runs, labels, strict=True) if is_monte_carlo(r)]
     context = {
+        "estimators": estimator_rows(*zip(*singles, strict=True))
+        if len(runs) > 1 and singles
+        else [],
+        "spread": spread_rows(*zip(*several, strict=True)) if several else [],
         "runs": entries,
         "metric_runs": measured,
         "figures": figures,

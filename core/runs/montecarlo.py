@@ -278,6 +278,7 @@ class StatisticsFile:
             "t_end": (self._ticks - 1) * self.tick_ns / 1e9,
             "metrics": {},
             "checks": [],
+            "spread": spread(rows),
         }
         writer.add_metadata("diffobs.summary", summary_record(summary))
         writer.add_metadata("diffobs.mc", {"draws": json.dumps([r["overrides"] for r in rows])})
@@ -291,6 +292,24 @@ class StatisticsFile:
         with contextlib.suppress(OSError):
             self._stream.close()
         self.part.unlink(missing_ok=True)
+
+
+def spread(rows: list[dict]) -> dict[str, dict[str, dict[str, float]]]:
+    """Over the runs, the mean, std, p05 and p95 of each signal's ``late_rms`` and ``peak``
+    (the runs' own metrics, as the index lists them)."""
+    out: dict[str, dict[str, dict[str, float]]] = {}
+    signals = dict.fromkeys(name for row in rows for name in row.get("metrics", {}))
+    for name in signals:
+        for metric in ("late_rms", "peak"):
+            values = [row["metrics"][name][metric] for row in rows if name in row["metrics"]]
+            values = np.array([v for v in values if v is not None], dtype=float)
+            if len(values):
+                p05, p95 = np.percentile(values, [5, 95])
+                out.setdefault(name, {})[metric] = {
+                    "mean": float(values.mean()), "std": float(values.std()),
+                    "p05": float(p05), "p95": float(p95), "runs": len(values),
+                }  # fmt: skip
+    return out
 
 
 def _channels(signals, n_runs: int) -> list[ChannelDef]:

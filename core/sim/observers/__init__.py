@@ -55,6 +55,11 @@ def observer_of(spec: Any) -> Observer:
     return OBSERVERS[spec.observer.kind]
 
 
+def observer_colours() -> dict[str, str]:
+    """The colour each registered observer declares, by kind (for comparison pages)."""
+    return {kind: o.colour for kind, o in OBSERVERS.items() if o.colour}
+
+
 def by_params(params: type) -> Observer:
     """The observer whose parameters are of class ``params`` (by name, so that a second
     build of these modules, such as the tests' plain-Python one, finds its own)."""

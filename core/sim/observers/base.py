@@ -89,6 +89,7 @@ class Observer:
     heading_near: Callable[[Any], float | None] = _no_branch
     check: Callable[[Any], tuple[str, str] | None] = _fine
     summary: str = ""  # one line for reports and `diffobs examples`
+    colour: str | None = None  # how comparison pages draw it (None: the palette's next)
 
     def __post_init__(self) -> None:
         unknown = self.fields - OPTIONAL_FIELDS

@@ -108,6 +108,7 @@ def log(p, o, aux, m, v_hat, w_hat, truth, row):
 
 OBSERVER = Observer(
     kind=KIND,
+    colour="#D55E00",  # Okabe-Ito
     spec=EkfSpec,
     summary="an extended Kalman filter on the paper's model, torques in, pose measured",
     states=STATES,

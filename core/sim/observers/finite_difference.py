@@ -74,6 +74,7 @@ def log(p, o, aux, m, v_hat, w_hat, truth, row):
 
 OBSERVER = Observer(
     kind=KIND,
+    colour="#7F7F7F",  # Okabe-Ito
     spec=FiniteDifferenceSpec,
     summary="finite differences of the measured pose through a first-order low-pass",
     states=("q_x", "q_y", "q_theta"),

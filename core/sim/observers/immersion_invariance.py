@@ -142,6 +142,7 @@ def log(p, o, aux, m, v_hat, w_hat, truth, row):
 
 OBSERVER = Observer(
     kind=KIND,
+    colour="#0072B2",  # Okabe-Ito
     spec=ImmersionInvarianceSpec,
     summary="the paper's immersion-and-invariance observer (Proposition 1)",
     states=("v_I", "omega_I", "theta_hat", "r_v"),

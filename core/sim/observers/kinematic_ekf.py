@@ -36,9 +36,9 @@ from .continuous_discrete import log as filter_log
 from .continuous_discrete import start as filter_start
 
 KIND = "kinematic-ekf"
-# Chosen (docs/design.md §Kalman filters): the random walk must carry the robot's real
-# accelerations, about 1 m/s² and 1 rad/s² over a second in the paper's runs.
-PROCESS_NOISE = ProcessNoise(v=1.0, omega=1.0)
+# Chosen (docs/design.md §Kalman filters): as the EKF's; experiments/estimators.yaml sweeps
+# it from 1e-4 to 100, trading the noise it passes for the lag it keeps under acceleration.
+PROCESS_NOISE = ProcessNoise(v=0.01, omega=0.01)
 
 
 class KinematicEkfSpec(FilterSpec):
@@ -94,6 +94,7 @@ def log(p, o, aux, m, v_hat, w_hat, truth, row):
 
 OBSERVER = Observer(
     kind=KIND,
+    colour="#009E73",  # Okabe-Ito
     spec=KinematicEkfSpec,
     summary="the kinematic (constant-velocity) EKF, robot_localization's model",
     states=STATES,
