@@ -146,3 +146,55 @@ def test_noise_free_updates_at_update_hz(paper_open_loop_path):
     nis = rows[:, COL["nis"]]
     changes = np.flatnonzero(np.diff(nis) != 0.0) + 1
     assert list(changes) == list(range(10, 101, 10)), changes
+
+
+def test_uniform_noise_takes_its_standard_deviation(paper_open_loop_path):
+    """`auto` with uniform noise: σ = half_width/√3, the uniform law's standard deviation."""
+    from diffobs.core.sim.observers import OBSERVERS
+
+    spec = _spec(
+        paper_open_loop_path, "ekf",
+        "noise={kind: uniform, half_width: 0.03, rate_hz: 1000, shared: false}", "duration=2",
+    )  # fmt: skip
+    p = OBSERVERS["ekf"].params(spec)
+    assert (p.r_xx, p.r_yy, p.r_tt) == pytest.approx((0.03**2 / 3,) * 3, rel=1e-15)
+    assert (p.r_xy, p.r_xt, p.r_yt) == (0.0, 0.0, 0.0)
+    rows = simulate_arrays(spec)
+    late = rows[:, COL["t"]] >= 1.0
+    assert np.sqrt(np.mean(rows[late, COL["v_bar"]] ** 2)) < 0.05
+
+
+def test_a_monte_carlo_of_1000_keeps_p_valid(paper_open_loop_path, tmp_path):
+    """1000 runs of 2 s, each with its own noise seed and a drawn heading: every correction
+    of every run found S positive definite and P positive semi-definite (a failed one ends
+    its run diverged, and the Monte Carlo writes no statistics)."""
+    from diffobs.core import load_experiment, run_monte_carlo
+
+    spec = tmp_path / "mc.yaml"
+    spec.write_text(
+        f"extends: {paper_open_loop_path}\nname: ekf-mc\nduration: 2\nchecks: []\n"
+        "integrator: {method: rk4, dt: 1.0e-3}\nnoise: {shared: false}\n"
+        "observer: {kind: ekf}\n"
+        "monte_carlo: {runs: 1000, keep: 0, vary: {initial.theta: {uniform: [0.3, 0.7]}}}\n",
+        encoding="utf-8",
+    )
+    result = run_monte_carlo(load_experiment(spec), tmp_path / "out")
+    assert [row["status"] for row in result.rows] == ["ok"] * 1000
+    assert result.statistics is not None and result.statistics.is_file()
+
+
+def test_the_filter_over_a_recording(paper_open_loop_path, tmp_path):
+    """diffobs estimate with the EKF over a run's own log (the pose corrects at every
+    sample): its late error is that of the filter running in the simulation, to the first
+    order in the sample interval the hold costs."""
+    from diffobs.core import Sources, plan_estimate, run_estimate, run_spec
+
+    sets = ["observer={kind: ekf}", "checks=[]", "duration=10", "noise.shared=false"]
+    log = run_spec(load_spec(paper_open_loop_path, sets), tmp_path / "run.mcap")
+    plan = plan_estimate(load_spec(paper_open_loop_path, sets), log.path, Sources())
+    estimate = run_estimate(plan, tmp_path / "estimate.mcap")
+    assert estimate.status == "ok"
+    run_rms = log.summary["metrics"]["v_bar"]["late_rms"]
+    est_rms = estimate.summary["metrics"]["v_bar"]["late_rms"]
+    assert 0.5 * run_rms < est_rms < 2.0 * run_rms, (run_rms, est_rms)
+    assert "nees" in estimate.summary["metrics"]
