@@ -141,14 +141,21 @@ def check(spec) -> tuple[str, str] | None:
     return None
 
 
-def start(first, v0: float, w0: float, std) -> tuple[float, ...]:
-    """x̂(0) = (x_m(0), y_m(0), θ_m(0), v0, ω0), P(0) = diag(std²), NIS 0."""
+def start(spec, first) -> tuple[float, ...]:
+    """x̂(0) = (x_m(0), y_m(0), θ_m(0), v̂(0), ω̂(0)) with the spec's ``initial_estimate``,
+    P(0) = diag(``initial_std``²), NIS 0."""
+    o = spec.observer
     x, y, th = (float(value) for value in first)
-    s = [float(value) ** 2 for value in std]
+    e, d = o.initial_estimate, o.initial_std
+    s = [float(value) ** 2 for value in (d.x, d.y, d.theta, d.v, d.omega)]
     return (
-        x, y, th, float(v0), float(w0),
+        x, y, th, float(e.v), float(e.omega),
         s[0], 0.0, 0.0, 0.0, 0.0, s[1], 0.0, 0.0, 0.0, s[2], 0.0, 0.0, s[3], 0.0, s[4], 0.0,
     )  # fmt: skip
+
+
+def update_hz(spec) -> float:
+    return spec.observer.update_hz
 
 
 def measurement_covariance(sigma, shared: bool) -> tuple[float, ...]:
@@ -324,7 +331,13 @@ def correct(o, m, r):
 
 
 @jit
-def log(o, v_hat, w_hat, truth, row):
+def update(p, o, m):
+    """The correction (:func:`correct`) with R from the filter's parameters ``r_*``."""
+    return correct(o, m, (p.r_xx, p.r_xy, p.r_xt, p.r_yy, p.r_yt, p.r_tt))
+
+
+@jit
+def log(p, o, aux, m, v_hat, w_hat, truth, row):
     """The filter's fields: x̂, ŷ, θ̂, σ_v, σ_ω, NIS; θ̄ = θ̂ − θ and the NEES of (v, ω),
     ēᵀ·P_vω⁻¹·ē with ē = (v̂ − v, ω̂ − ω); the 3D view draws (X̂, Ŷ, θ̂)."""
     p33, p34, p44 = o[17], o[18], o[19]

@@ -30,15 +30,16 @@ from .continuous_discrete import (
     FilterSpec,
     ProcessNoise,
     check,
-    correct,
     covariance_rate,
     estimate,
+    log,
     measurement_covariance,
     measurement_sigma,
     prepare,
+    start,
+    update,
+    update_hz,
 )
-from .continuous_discrete import log as filter_log
-from .continuous_discrete import start as filter_start
 
 KIND = "ekf"
 # Chosen (docs/design.md §Kalman filters): the model is exact up to what the friction
@@ -72,15 +73,6 @@ def params(spec) -> EkfParams:
     return EkfParams(*map(float, friction), float(q.v), float(q.omega), *r)
 
 
-def start(spec, first) -> tuple[float, ...]:
-    o = spec.observer
-    std = o.initial_std
-    return filter_start(
-        first, o.initial_estimate.v, o.initial_estimate.omega,
-        (std.x, std.y, std.theta, std.v, std.omega),
-    )  # fmt: skip
-
-
 @jit
 def rates(p, o, aux, m, v_hat, w_hat, tv_hat, tw_hat, u1, u2):
     """ẋ̂ = f(x̂, u) and Ṗ; tv_hat, tw_hat = tanh(α̂1·v̂), tanh(α̂2·ω̂), whose derivative
@@ -93,17 +85,6 @@ def rates(p, o, aux, m, v_hat, w_hat, tv_hat, tw_hat, u1, u2):
     g = -p.fw1 - p.fw2 * p.alpha2 * (1.0 - tw_hat * tw_hat)
     d_cov = covariance_rate(o, aux, e, g, p.q_v, p.q_w)
     return (c * v, s * v, w, dv, dw) + d_cov + (0.0,)
-
-
-@jit
-def update(p, o, m):
-    r = (p.r_xx, p.r_xy, p.r_xt, p.r_yy, p.r_yt, p.r_tt)
-    return correct(o, m, r)
-
-
-@jit
-def log(p, o, aux, m, v_hat, w_hat, truth, row):
-    filter_log(o, v_hat, w_hat, truth, row)
 
 
 OBSERVER = Observer(
@@ -121,7 +102,7 @@ OBSERVER = Observer(
     rates=rates,
     log=log,
     update=update,
-    update_hz=lambda spec: spec.observer.update_hz,
+    update_hz=update_hz,
     uses_hat_tanh=lambda spec: True,
     check=check,
 )

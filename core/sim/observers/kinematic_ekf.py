@@ -25,15 +25,16 @@ from .continuous_discrete import (
     FilterSpec,
     ProcessNoise,
     check,
-    correct,
     covariance_rate,
     estimate,
+    log,
     measurement_covariance,
     measurement_sigma,
     prepare,
+    start,
+    update,
+    update_hz,
 )
-from .continuous_discrete import log as filter_log
-from .continuous_discrete import start as filter_start
 
 KIND = "kinematic-ekf"
 # Chosen (docs/design.md §Kalman filters): as the EKF's; experiments/estimators.yaml sweeps
@@ -63,15 +64,6 @@ def params(spec) -> KinematicEkfParams:
     return KinematicEkfParams(float(q.v), float(q.omega), *r)
 
 
-def start(spec, first) -> tuple[float, ...]:
-    o = spec.observer
-    std = o.initial_std
-    return filter_start(
-        first, o.initial_estimate.v, o.initial_estimate.omega,
-        (std.x, std.y, std.theta, std.v, std.omega),
-    )  # fmt: skip
-
-
 @jit
 def rates(p, o, aux, m, v_hat, w_hat, tv_hat, tw_hat, u1, u2):
     """ẋ̂ = (cos θ̂·v̂, sin θ̂·v̂, ω̂, 0, 0) and Ṗ."""
@@ -79,17 +71,6 @@ def rates(p, o, aux, m, v_hat, w_hat, tv_hat, tw_hat, u1, u2):
     v, w = o[3], o[4]
     d_cov = covariance_rate(o, aux, 0.0, 0.0, p.q_v, p.q_w)
     return (c * v, s * v, w, 0.0, 0.0) + d_cov + (0.0,)
-
-
-@jit
-def update(p, o, m):
-    r = (p.r_xx, p.r_xy, p.r_xt, p.r_yy, p.r_yt, p.r_tt)
-    return correct(o, m, r)
-
-
-@jit
-def log(p, o, aux, m, v_hat, w_hat, truth, row):
-    filter_log(o, v_hat, w_hat, truth, row)
 
 
 OBSERVER = Observer(
@@ -107,6 +88,6 @@ OBSERVER = Observer(
     rates=rates,
     log=log,
     update=update,
-    update_hz=lambda spec: spec.observer.update_hz,
+    update_hz=update_hz,
     check=check,
 )
