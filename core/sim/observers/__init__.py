@@ -45,8 +45,19 @@ def register(observer: Observer) -> None:
         listener()
 
 
+def unregister(kind: str) -> None:
+    """Remove the observer of ``kind`` (a plug-in tried in one process, such as the tests'
+    toy, leaves the shipped registry as it found it)."""
+    observer = OBSERVERS.pop(kind)
+    _BY_PARAMS.pop(observer.params_type, None)
+    _BY_PARAMS_NAME.pop(observer.params_type.__name__, None)
+    for listener in _listeners:
+        listener()
+
+
 def on_register(listener: Callable[[], None]) -> None:
-    """Call ``listener()`` after every later :func:`register` (the spec rebuilds its union)."""
+    """Call ``listener()`` after every later :func:`register` or :func:`unregister` (the
+    spec rebuilds its union)."""
     _listeners.append(listener)
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import ast
 import json
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +15,7 @@ import toy_observer
 from click.testing import CliRunner
 from diffobs.cli.main import main
 from diffobs.core import COL, load_spec, simulate_arrays
-from diffobs.core.sim.observers import OBSERVERS, register
+from diffobs.core.sim.observers import OBSERVERS, register, unregister
 from mcap.reader import make_reader
 from reference import initial_state, reference_rhs
 from scipy.integrate import solve_ivp
@@ -24,9 +25,13 @@ TOY = ["observer={kind: toy-tracker, bandwidth_hz: 5}", "checks=[]"]
 
 
 @pytest.fixture(scope="module")
-def toy() -> str:
-    register(toy_observer.OBSERVER)  # once per process; registering again is a no-op
-    return toy_observer.KIND
+def toy() -> Iterator[str]:
+    """The toy, registered for this module's tests and removed after them, so that the
+    rest of the suite (the spec's generated reference among it) sees the shipped registry."""
+    register(toy_observer.OBSERVER)
+    yield toy_observer.KIND
+    unregister(toy_observer.KIND)
+    assert toy_observer.KIND not in OBSERVERS
 
 
 def _invoke(*args: str):
