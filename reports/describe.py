@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import json
+from datetime import UTC, datetime
 from pathlib import Path
 
-from diffobs.core import read_mcap
+from diffobs.core import InputFileError
+from diffobs.core.estimate.recording import open_recording
+from diffobs.core.estimate.sources import TRUTH_TYPES, default_topics
 
 from .runfile import RunFile
 
@@ -64,35 +67,95 @@ def describe_run(run: RunFile) -> str:
     return "\n".join(lines)
 
 
-def describe_mcap(path: Path) -> str:
-    """What any MCAP file holds, as ``mcap info`` tells it: its library and profile, the
-    message count and time range, each channel (topic, schema, encoding, messages), the
-    metadata records and the attachments."""
-    contents, note = read_mcap(Path(path), keep_order=True)
-    times = [log_time for _, _, log_time, _, _ in contents.ordered]
-    header = contents.header
-    lines = [
-        f"library:  {header.library if header else '?'}",
-        f"profile:  {header.profile if header else '?'}",
-        f"messages: {len(times)}",
-    ]
-    if times:
-        start, end = min(times), max(times)
-        lines.append(f"start:    {start / 1e9:.9f}   end: {end / 1e9:.9f}")
-        lines.append(f"duration: {(end - start) / 1e9:.9g} s")
-    lines.append(f"channels ({len(contents.channels)}):")
-    for channel_id, channel in sorted(contents.channels.items()):
-        schema = contents.schemas.get(channel.schema_id)
-        name = f"{schema.name} [{schema.encoding}]" if schema else "no schema"
-        count = len(contents.messages.get(channel_id, []))
-        lines.append(
-            f"  ({channel_id}) {channel.topic}  {count} msgs  {name}  [{channel.message_encoding}]"
-        )
-    lines.append(f"metadata: {', '.join(contents.metadata) or 'none'}")
-    lines.append(f"attachments: {', '.join(a.name for a in contents.attachments) or 'none'}")
-    if note:
-        lines.append(note)
+def describe_recording(path: Path) -> str:
+    """What any recording holds, as ``ros2 bag info`` tells it (its form, files, size,
+    storage, duration, start and end, each topic with its type, count, rate and encoding;
+    the MCAP header's library and profile, its metadata and attachments), and which topics
+    ``diffobs estimate`` would take for the pose, the torques and the truth, or why none
+    fits. Nothing is decoded: the counts come from the indexes where the file has them."""
+    with open_recording(path, wanted=lambda *_: False) as rec:
+        bag = rec.bag
+        spans = [span for part in bag.parts if (span := part.time_range()) is not None]
+        start = min(s for s, _ in spans) if spans else None
+        end = max(e for _, e in spans) if spans else None
+        duration = (end - start) / 1e9 if spans else 0.0
+        size = sum(f.stat().st_size for f in bag.files)
+        counts: dict[str, int] = {}
+        for part in bag.parts:
+            for name, c in part.connections.items():
+                counts[name] = counts.get(name, 0) + (c.count or 0)
+        lines = [
+            f"{path} ({bag.form})",
+            f"  files       {', '.join(f.name for f in bag.files)} ({len(bag.files)})",
+            f"  size        {_size(size)}",
+            f"  storage     {bag.storage}, compression {bag.compression}",
+        ]
+        first = bag.parts[0]
+        if bag.storage == "mcap":
+            lines.append(
+                f"  written by  {first.library or '?'} (profile {first.profile or 'none'})"
+            )
+        lines.append(f"  duration    {duration:.9g} s")
+        if start is not None:
+            lines.append(f"  start       {_when(start)}")
+            lines.append(f"  end         {_when(end)}")
+        lines.append(f"  messages    {sum(counts.values())}")
+        lines.append(f"  topics      ({len(rec.topics)})")
+        types = {
+            name: next(p.connections[name].type for p in bag.parts if name in p.connections)
+            or "no schema"
+            for name in rec.topics
+        }
+        width = max((len(t) for t in rec.topics), default=0)
+        type_width = max((len(t) for t in types.values()), default=0)
+        for name, topic in rec.topics.items():
+            rate = f"{counts[name] / duration:.4g} Hz" if duration > 0 else "-"
+            lines.append(
+                f"    {name:{width}}  {types[name]:{type_width}}  {counts[name]:>9} msgs  "
+                f"{rate:>10}  [{topic.encoding}]"
+            )
+        metadata = [name for part in bag.parts for name in part.metadata]
+        if bag.storage == "mcap":
+            lines.append(f"  metadata    {', '.join(dict.fromkeys(metadata)) or 'none'}")
+            attachments = [a.name for part in bag.parts for a in part.attachments]
+            lines.append(f"  attachments {', '.join(attachments) or 'none'}")
+        if rec.truncated:
+            lines.append(f"  file        {rec.truncated}")
+        lines += _estimate_lines(rec)
     return "\n".join(lines)
+
+
+def _estimate_lines(rec) -> list[str]:
+    """Which topics ``diffobs estimate`` would take by default, or why it needs flags."""
+    lines = ["  estimate would take"]
+    for what, kwargs in [("pose", {"effort": False}), ("torques", {"pose": False})]:
+        try:
+            chosen = default_topics(rec, **kwargs)[0 if what == "pose" else 1]
+            lines.append(f"    {what:8} {chosen} ({rec.topics[chosen].type})")
+        except InputFileError as exc:
+            lines.append(f"    {what:8} none: {exc.reason.split('; ' + rec.listing())[0]}")
+    truth = [t.name for t in rec.topics.values() if t.type in TRUTH_TYPES]
+    default_truth = default_topics(rec, pose=False, effort=False)[2] if rec.is_diffobs_run else None
+    if default_truth:
+        lines.append(f"    {'truth':8} {default_truth}")
+    elif truth:
+        lines.append(f"    {'truth':8} none unless --truth names one of {', '.join(truth)}")
+    else:
+        lines.append(f"    {'truth':8} none (no {', '.join(TRUTH_TYPES)} topic)")
+    return lines
+
+
+def _size(size: int) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB"):
+        if size < 1024 or unit == "GiB":
+            return f"{size:.4g} {unit}" if unit != "B" else f"{size} B"
+        size /= 1024
+    return f"{size} B"
+
+
+def _when(ns: int) -> str:
+    stamp = datetime.fromtimestamp(ns // 1_000_000_000, tz=UTC).strftime("%Y-%m-%d %H:%M:%S")
+    return f"{stamp}.{ns % 1_000_000_000:09d} UTC ({ns // 1_000_000_000}.{ns % 1_000_000_000:09d})"
 
 
 def _source_lines(run: RunFile, spec: dict) -> list[str]:

@@ -17,6 +17,8 @@ from pathlib import Path
 import numpy as np
 import orjson
 from diffobs.core import CHANNELS, InputFileError, read_mcap
+from diffobs.core.record.read import check_mcap_file
+from diffobs.core.record.scan import metadata_of
 
 
 class NotADiffobsRun(InputFileError):
@@ -129,6 +131,9 @@ def _columns(messages: list[bytes]) -> dict[str, np.ndarray]:
 def open_run(path: str | Path) -> RunFile:
     """Open a run written by diffobs; a missing file, a non-MCAP or a foreign MCAP is refused."""
     path = Path(path)
+    check_mcap_file(path)
+    if "diffobs.spec" not in (metadata_of(path) or {}):  # refused before reading its chunks
+        raise NotADiffobsRun(str(path))
     contents, truncated = read_mcap(path)
     metadata = contents.metadata
     library = contents.header.library if contents.header else ""

@@ -22,7 +22,7 @@ def _joints(ctx, param, value: str | None) -> tuple[str, str] | None:
 
 
 @click.command()
-@click.argument("recording", type=click.Path(dir_okay=False, path_type=Path))
+@click.argument("recording", type=click.Path(path_type=Path))
 @click.option(
     "--spec",
     "spec_path",
@@ -73,11 +73,15 @@ def estimate(
     out_dir: Path,
     quiet: bool,
 ) -> None:
-    """Run the observer of --spec over RECORDING (an MCAP log) and write the estimate as a run.
+    """Run the observer of --spec over RECORDING (a log) and write the estimate as a run.
+
+    RECORDING is a log as it was recorded: an MCAP file (a diffobs run, or any tool's), a
+    rosbag2 directory (storage mcap or sqlite3, split into several files, compressed per
+    file or per message), a sqlite3 .db3 file or a ROS 1 .bag. A split bag is one recording.
 
     RECORDING gives the measured pose (x, y, θ) and the wheel torques τ1 (right), τ2 (left),
     each at its own, possibly irregular, rate; a truth if there is one. A diffobs run needs
-    no topic flags (its /robot/measurement, /control and /robot/state). A ROS 2 recording
+    no topic flags (its /robot/measurement, /control and /robot/state). A ROS recording
     gives the pose as PoseStamped, PoseWithCovarianceStamped, Odometry or tf
     (--pose /tf:world:base_link), the torques as a JointState's effort (wheels picked by
     --joints, or by the names holding right and left) and the truth as Odometry (--truth).
@@ -92,8 +96,9 @@ def estimate(
     one line (exit 2); a gap in an input longer than ten of its sample intervals is a
     warning. Ctrl-C or SIGTERM finishes the file (exit 130 / 143).
 
-    A ROS 2 bag names its topics, e.g. `diffobs estimate bag.mcap --spec robot.yaml --pose
-    /mocap/pose --effort /joint_states --joints right_wheel,left_wheel --truth /odom`.
+    A ROS bag names its topics, e.g. `diffobs estimate bags/day1 --spec robot.yaml --pose
+    /mocap/pose --effort /joint_states --joints right_wheel,left_wheel --truth /odom`;
+    `diffobs info BAG` lists them and says which ones the estimate would take.
 
     \b
     Examples:
@@ -114,7 +119,7 @@ def estimate(
     if not quiet:
         unused = ", ".join(u.split(" (")[0] for u in plan.record["unused"])
         click.echo(f"note: not used from {loaded.path.name}: {unused}", err=True)
-        for note in loaded.notes:
+        for note in [*loaded.notes, *plan.notes]:
             click.echo(f"note: {note}", err=True)
     stop = StopOnSignal()
     with stop, progress_bar(not quiet and sys.stderr.isatty(), loaded.spec.name) as progress:

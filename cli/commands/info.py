@@ -2,28 +2,41 @@
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import click
 
 
 @click.command()
-@click.argument("run_file", metavar="RUN.mcap", type=click.Path(path_type=Path))
+@click.argument("run_file", metavar="FILE", type=click.Path(path_type=Path))
 def info(run_file: Path) -> None:
-    """Summarise RUN.mcap: spec, provenance, status, channels and the error metrics.
+    """Summarise FILE: a diffobs run, or any recording `diffobs estimate` reads.
 
-    A valid MCAP that holds no diffobs run is summarised as `mcap info` would (channels,
-    schemas, message counts, time range, metadata), then refused (exit 2).
+    A run (or a Monte Carlo statistics file): its spec, provenance, status, channels and
+    the error metrics. Any other recording (an MCAP file, a rosbag2 directory, a .db3 or a
+    ROS 1 .bag) as `ros2 bag info` tells it: form, files, size, storage and compression,
+    duration, start and end, each topic with its type, count, rate and encoding; then the
+    topics `diffobs estimate` would take for the pose, the torques and the truth, or why
+    none fits (then give --pose, --effort, --truth). Only the indexes are read where the
+    file has them, so a bag of any size is described in moments.
+
+    \b
+    Examples:
+      diffobs info runs/paper-open-loop.mcap
+      diffobs info bags/day1            # a rosbag2 directory
     """
+    from diffobs.core.record.scan import metadata_of
     from diffobs.reports import describe_run, open_run
-    from diffobs.reports.describe import describe_mcap
-    from diffobs.reports.runfile import NotADiffobsRun
+    from diffobs.reports.describe import describe_recording
 
+    if run_file.is_file() and "diffobs.spec" in (_metadata(run_file, metadata_of) or {}):
+        click.echo(describe_run(open_run(run_file)))
+    else:
+        click.echo(describe_recording(run_file))
+
+
+def _metadata(path: Path, metadata_of) -> dict | None:
     try:
-        run = open_run(run_file)
-    except NotADiffobsRun as exc:
-        click.echo(describe_mcap(run_file))
-        click.echo(f"Error: {exc}", err=True)
-        sys.exit(exc.exit_code)
-    click.echo(describe_run(run))
+        return metadata_of(path)
+    except OSError:
+        return None  # unreadable: describe_recording names why

@@ -32,7 +32,7 @@ from ..spec.load import LoadedSpec
 from ..spec.model import NoNoise
 from .inputs import Inputs, prepare
 from .recording import open_recording
-from .sources import default_topics, effort_series, pose_series, truth_series
+from .sources import default_topics, effort_series, pose_series, truth_series, understood
 
 BLOCK_TICKS = 1000  # at most this many rows per block
 BLOCK_STEPS = 100_000  # nor about more RK4 steps than this: a stop request is seen between blocks
@@ -61,25 +61,31 @@ class Plan:
     inputs: Inputs
     record: dict  # the recording, topics, time sources and hold, for diffobs.spec
     warnings: list[str]
+    notes: list[str]  # what the reader of the recording assumed
 
 
 def plan_estimate(loaded: LoadedSpec, recording: str | Path, sources: Sources) -> Plan:
     """Read ``recording`` and check it can drive the spec's observer (bad input: exit 2)."""
-    rec = open_recording(recording)
-    pose_default, effort_default, truth_default = default_topics(
-        rec, pose=sources.pose is None, effort=sources.effort is None
-    )
-    pose_name = sources.pose or pose_default
-    effort_name = sources.effort or effort_default
-    truth_name = truth_default if sources.truth is None else sources.truth
-    if truth_name == "none":
-        truth_name = None
-    pose = pose_series(rec, pose_name, sources.time)
-    effort = effort_series(rec, effort_name, sources.joints, sources.time)
-    truth = truth_series(rec, truth_name, sources.time) if truth_name else None
+    with open_recording(recording, understood) as rec:
+        pose_default, effort_default, truth_default = default_topics(
+            rec, pose=sources.pose is None, effort=sources.effort is None
+        )
+        pose_name = sources.pose or pose_default
+        effort_name = sources.effort or effort_default
+        truth_name = truth_default if sources.truth is None else sources.truth
+        if truth_name == "none":
+            truth_name = None
+        named = [(pose_name.partition(":")[0], "pose"), (effort_name, "torques")]
+        rec.load([rec.topic(name, what) for name, what in named + [(truth_name, "truth")]
+                  if name])  # fmt: skip
+        pose = pose_series(rec, pose_name, sources.time)
+        effort = effort_series(rec, effort_name, sources.joints, sources.time)
+        truth = truth_series(rec, truth_name, sources.time) if truth_name else None
+        sha256 = rec.sha256()
     spec = loaded.spec
     inputs = prepare(str(rec.path), spec, pose, effort, truth, timing(spec).tick_ns)
-    warnings = [f"{rec.path}: {gap}" for series in (pose, effort) for gap in series.gaps()]
+    warnings = [f"{rec.path}: {w}" for w in rec.warnings]
+    warnings += [f"{rec.path}: {gap}" for series in (pose, effort) for gap in series.gaps()]
     if rec.truncated:
         warnings.append(f"{rec.path}: {rec.truncated}")
     if inputs.covered is not None and not inputs.covered.all():
@@ -90,7 +96,9 @@ def plan_estimate(loaded: LoadedSpec, recording: str | Path, sources: Sources) -
         )
     record = {
         "recording": rec.path.name,
-        "sha256": rec.sha256(),
+        "form": rec.bag.form,
+        "files": [f.name for f in rec.bag.files],
+        "sha256": sha256,
         "origin_ns": inputs.origin_ns,
         "pose": {"topic": pose.topic, "time": pose.time_source, "samples": len(pose.t_ns)},
         "torques": {
@@ -105,7 +113,7 @@ def plan_estimate(loaded: LoadedSpec, recording: str | Path, sources: Sources) -
         "hold": HOLD,
         "unused": list(UNUSED),
     }
-    return Plan(loaded, inputs, record, warnings)
+    return Plan(loaded, inputs, record, warnings, [f"{rec.path}: {n}" for n in rec.notes])
 
 
 # The spec keys an estimate does not use: the recording takes their place.

@@ -22,7 +22,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import InputFileError
-from .recording import Recording, Topic
+from .recording import Recording, Topic, ros_type
 from .series import Series, checked, yaw
 
 POSE_TYPES = (
@@ -36,6 +36,12 @@ TRUTH_TYPES = ("nav_msgs/Odometry",)
 POSE_FIELDS, EFFORT_FIELDS, TRUTH_FIELDS = ("x", "y", "theta"), ("tau1", "tau2"), (
     "x", "y", "theta", "v", "omega",
 )  # fmt: skip
+
+
+def understood(encoding: str, type_name: str) -> bool:
+    """Whether the estimate can read messages of this encoding and type: a diffobs run's
+    JSON channel, or a ROS type of those above (the rest of a scanned file is not kept)."""
+    return encoding == "json" or ros_type(type_name) in POSE_TYPES + EFFORT_TYPES + TRUTH_TYPES
 
 
 def _stamp_ns(header) -> int:

@@ -2,66 +2,155 @@
 chunk that give the offset and log time of every message of a channel in it.
 
 :func:`~.scan.scan` walks every record of every chunk; an estimate needs three channels of a
-run's eight, so this reader walks only the file's top-level records, decompresses each chunk
-once (checked as :func:`~.scan.chunk_records` checks it) and cuts out the messages of the
-channels asked for, their lengths read from the records at the indexed offsets all at once.
-It applies only to a whole file whose every chunk has message indexes and whose channels
-appear outside the chunks (in the summary, as mcap's writers repeat them); for any other
-file :func:`open_indexed` returns None and the caller scans.
+recording that may hold a camera beside them (rosbag2 interleaves every topic into chunks of
+about 1 MiB, so nearly every chunk holds some of each). :func:`open_indexed` walks only the
+file's top-level records, seeking past each chunk and reading its message indexes; then
+:meth:`IndexedFile.messages` reads the messages of the channels asked for and nothing else:
+
+- from an uncompressed chunk (rosbag2's default), each message at its indexed offset, its
+  header and data in one read (the next read guesses the length of the channel's last
+  message); a chunk's CRC covers the whole chunk and is not checked then, as mcap's own
+  indexed readers do not;
+- from a compressed chunk, the chunk, checked and decompressed as
+  :func:`~.scan.chunk_records` does, its messages cut out at their offsets, one chunk per
+  core at a time; chunks holding none of the channels are never read.
+
+So the memory is the messages asked for and a chunk per core, and the time is in proportion
+to what is read. It applies only to a whole file whose every chunk has message indexes and
+whose channels appear outside the chunks (in the summary, as mcap's and rosbag2's writers
+repeat them); for any other file :func:`open_indexed` returns None and the caller scans.
 """
 
 from __future__ import annotations
 
 import os
 import struct
+from collections.abc import Iterable
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from mcap.opcode import Opcode
 
 from .read import RareRecords
-from .scan import MCAP_MAGIC, PARSED, RECORD, Corrupt, chunk_records, parse_record
+from .scan import CHUNK_HEADER, MCAP_MAGIC, PARSED, RECORD, Corrupt, chunk_records, parse_record
 
 _INDEX = struct.Struct("<HI")  # a MessageIndex's channel id and the byte length of its entries
 _HEAD = 1 + 8 + 2 + 4 + 8 + 8  # a Message record's opcode, length, channel, sequence, times
+_LENGTH_CHANNEL = struct.Struct("<BQH")  # a Message record's opcode, length and channel id
+_NAME = struct.Struct("<I")  # the length of a chunk's compression name
+_RECORDS = struct.Struct("<Q")  # the byte length of a chunk's records
+
+Read = tuple[list[bytes], np.ndarray]  # a channel's messages in file order, their log times
+
+
+@dataclass
+class Chunk:
+    """Where a chunk lies in the file and what its message indexes say."""
+
+    body: int  # the chunk record's body: [body, end) in the file
+    end: int
+    records_at: int  # where its records start in the file (if uncompressed)
+    records_length: int
+    compression: str
+    indexes: dict[int, np.ndarray] = field(default_factory=dict)  # channel → (log_time, offset)
 
 
 class IndexedFile(RareRecords):
-    """The file's rare records, and each channel's messages and log times on demand."""
+    """The file's rare records and chunks, and each channel's messages on demand."""
 
-    def __init__(self, data: bytes) -> None:
+    def __init__(self, path: Path) -> None:
         super().__init__()
-        self._data = data
-        self.chunks: list[tuple[int, int, dict[int, np.ndarray]]] = []  # body, end, indexes
-        self._records: dict[int, bytes] = {}  # chunk number → its records, decompressed
+        self.path = path
+        self.chunks: list[Chunk] = []
 
-    def _decompress(self) -> None:
-        """Every chunk's records, once, on a thread per core (zstandard, lz4 and zlib's CRC
-        release the GIL)."""
-        if self._records or not self.chunks:
-            return
-        with ThreadPoolExecutor(max_workers=min(len(self.chunks), os.cpu_count() or 1)) as pool:
-            done = pool.map(
-                lambda chunk: chunk_records(self._data, chunk[0], chunk[1]), self.chunks
-            )
-            self._records = dict(enumerate(done))
+    def count(self, channel_id: int) -> int:
+        """The number of the channel's messages, from the indexes alone."""
+        return sum(len(c.indexes.get(channel_id, ())) for c in self.chunks)
 
-    def messages(self, channel_id: int) -> tuple[list[bytes], np.ndarray]:
-        """The channel's messages in file order, and their log times [ns]."""
-        self._decompress()
-        out: list[bytes] = []
-        times = []
-        for k, (_, _, indexes) in enumerate(self.chunks):
-            entries = indexes.get(channel_id)
-            if entries is None or not len(entries):
-                continue
-            records = self._records[k]
-            entries = entries[np.argsort(entries[:, 1], kind="stable")]  # file order
-            starts, stops = _bounds(records, entries[:, 1], channel_id)
-            out += [records[a:b] for a, b in zip(starts.tolist(), stops.tolist(), strict=True)]
-            times.append(entries[:, 0])
-        return out, (np.concatenate(times) if times else np.zeros(0, dtype=np.uint64))
+    def time_range(self) -> tuple[int, int] | None:
+        """The earliest and latest log time of any message [ns], from the indexes alone."""
+        spans = [
+            (int(e[:, 0].min()), int(e[:, 0].max()))
+            for c in self.chunks
+            for e in c.indexes.values()
+            if len(e)
+        ]
+        return (min(s for s, _ in spans), max(e for _, e in spans)) if spans else None
+
+    def messages(self, channel_ids: Iterable[int]) -> dict[int, Read]:
+        """The messages of ``channel_ids`` in file order, and their log times [ns]; a record
+        that is not what its index says makes the file :class:`~.scan.Corrupt`."""
+        wanted = sorted(set(channel_ids))
+        found: dict[int, tuple[list[bytes], list[np.ndarray]]] = {c: ([], []) for c in wanted}
+        chunks = [c for c in self.chunks if any(len(c.indexes.get(i, ())) for i in wanted)]
+        if chunks:
+            with (
+                open(self.path, "rb") as stream,
+                ThreadPoolExecutor(max_workers=min(len(chunks), os.cpu_count() or 1)) as pool,
+            ):
+                fd = stream.fileno()
+                for cut in pool.map(lambda chunk: _cut(fd, chunk, wanted), chunks):
+                    for channel_id, (data, times) in cut.items():
+                        found[channel_id][0].extend(data)
+                        found[channel_id][1].append(times)
+        return {
+            c: (data, np.concatenate(times) if times else np.zeros(0, dtype=np.uint64))
+            for c, (data, times) in found.items()
+        }
+
+
+def _cut(fd: int, chunk: Chunk, wanted: list[int]) -> dict[int, tuple[list[bytes], np.ndarray]]:
+    """The messages of ``wanted`` in ``chunk``, each channel's in file order."""
+    entries = {}
+    for channel_id in wanted:
+        e = chunk.indexes.get(channel_id)
+        if e is not None and len(e):
+            entries[channel_id] = e[np.argsort(e[:, 1], kind="stable")]  # file order
+    if chunk.compression:
+        records = chunk_records(_pread(fd, chunk.end - chunk.body, chunk.body), 0,
+                                chunk.end - chunk.body)  # fmt: skip
+        out = {}
+        for channel_id, e in entries.items():
+            starts, stops = _bounds(records, e[:, 1], channel_id)
+            data = [records[a:b] for a, b in zip(starts.tolist(), stops.tolist(), strict=True)]
+            out[channel_id] = data, e[:, 0]
+        return out
+    return {c: (_read_at(fd, chunk, e[:, 1], c), e[:, 0]) for c, e in entries.items()}
+
+
+def _read_at(fd: int, chunk: Chunk, offsets: np.ndarray, channel_id: int) -> list[bytes]:
+    """The data of the Message records of ``channel_id`` at ``offsets`` in the uncompressed
+    ``chunk``, read one record at a time."""
+    out = []
+    guess = _HEAD
+    limit = chunk.records_length
+    for offset in offsets.tolist():
+        if offset + _HEAD > limit:
+            raise Corrupt("a message index points past its chunk")
+        at = chunk.records_at + offset
+        record = _pread(fd, min(guess, limit - offset), at)
+        opcode, length, channel = _LENGTH_CHANNEL.unpack_from(record)
+        if opcode != Opcode.MESSAGE:
+            raise Corrupt("a message index points at a record that is not a message")
+        if channel != channel_id:
+            raise Corrupt("a message index points at another channel's message")
+        size = 9 + length
+        if length < _HEAD - 9 or offset + size > limit:
+            raise Corrupt("a message record runs past its chunk")
+        if len(record) < size:
+            record += _pread(fd, size - len(record), at + len(record))
+        out.append(record[_HEAD:size])
+        guess = size
+    return out
+
+
+def _pread(fd: int, length: int, at: int) -> bytes:
+    data = os.pread(fd, length, at)
+    if len(data) != length:
+        raise Corrupt(f"the file ends inside a chunk (byte {at + len(data)})")
+    return data
 
 
 def _bounds(records: bytes, offsets: np.ndarray, channel_id: int):
@@ -86,38 +175,66 @@ def _bounds(records: bytes, offsets: np.ndarray, channel_id: int):
 
 
 def open_indexed(path: str | Path) -> IndexedFile | None:
-    """The file read through its indexes, or None if it cannot be (see the module's text)."""
-    data = Path(path).read_bytes()
-    if not data.startswith(MCAP_MAGIC):
-        return None
-    found = IndexedFile(data)
-    pos, size = len(MCAP_MAGIC), len(data)
-    while pos < size:
-        if pos + RECORD.size > size:
+    """The file's top-level records, read through its indexes, or None if it cannot be (see
+    the module's text)."""
+    path = Path(path)
+    found = IndexedFile(path)
+    with open(path, "rb") as stream:
+        size = os.fstat(stream.fileno()).st_size
+        if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
             return None
-        opcode, length = RECORD.unpack_from(data, pos)
-        body, end = pos + RECORD.size, pos + RECORD.size + length
-        if end > size:
-            return None
-        if opcode == Opcode.CHUNK:
-            found.chunks.append((body, end, {}))
-        elif opcode == Opcode.MESSAGE_INDEX:
-            if not found.chunks or length < _INDEX.size:
+        pos = len(MCAP_MAGIC)
+        while pos < size:
+            if pos + RECORD.size > size:
                 return None
-            channel_id, entries_length = _INDEX.unpack_from(data, body)
-            if _INDEX.size + entries_length > length or entries_length % 16:
+            opcode, length = RECORD.unpack(stream.read(RECORD.size))
+            body, end = pos + RECORD.size, pos + RECORD.size + length
+            if end > size:
                 return None
-            entries = np.frombuffer(data, np.uint64, entries_length // 8, body + _INDEX.size)
-            found.chunks[-1][2][channel_id] = entries.reshape(-1, 2)
-        elif opcode == Opcode.MESSAGE:
-            return None  # a message outside chunks: no index covers it
-        elif opcode in PARSED:
-            found.keep(parse_record(opcode, data[body:end]))
-            if opcode == Opcode.FOOTER:
-                break
-        pos = end
-    else:
-        return None  # no footer: a cut file, which the scanner reads as far as it goes
-    if any(not indexes for _, _, indexes in found.chunks) or not found.channels:
+            if opcode == Opcode.CHUNK:
+                chunk = _chunk(stream, body, end)
+                if chunk is None:
+                    return None
+                found.chunks.append(chunk)
+                stream.seek(end)
+            elif opcode == Opcode.MESSAGE_INDEX:
+                if not found.chunks or length < _INDEX.size:
+                    return None
+                record = stream.read(length)
+                channel_id, entries_length = _INDEX.unpack_from(record)
+                if _INDEX.size + entries_length > length or entries_length % 16:
+                    return None
+                entries = np.frombuffer(record, np.uint64, entries_length // 8, _INDEX.size)
+                found.chunks[-1].indexes[channel_id] = entries.reshape(-1, 2)
+            elif opcode == Opcode.MESSAGE:
+                return None  # a message outside chunks: no index covers it
+            elif opcode in PARSED:
+                found.keep(parse_record(opcode, stream.read(length)))
+                if opcode == Opcode.FOOTER:
+                    break
+            else:
+                stream.seek(end)
+            pos = end
+        else:
+            return None  # no footer: a cut file, which the scanner reads as far as it goes
+    if any(not chunk.indexes for chunk in found.chunks) or not found.channels:
         return None
     return found
+
+
+def _chunk(stream, body: int, end: int) -> Chunk | None:
+    """The chunk whose record body is [body, end), its header read from ``stream`` (at
+    ``body``); None if the header does not fit the record."""
+    head = stream.read(min(CHUNK_HEADER.size + _NAME.size, end - body))
+    if len(head) < CHUNK_HEADER.size + _NAME.size:
+        return None
+    (name_length,) = _NAME.unpack_from(head, CHUNK_HEADER.size)
+    at = body + CHUNK_HEADER.size + _NAME.size + name_length + _RECORDS.size
+    if at > end:
+        return None
+    rest = stream.read(name_length + _RECORDS.size)
+    compression = rest[:name_length].decode(errors="replace")
+    (records_length,) = _RECORDS.unpack_from(rest, name_length)
+    if at + records_length > end:
+        return None
+    return Chunk(body, end, at, records_length, compression)

@@ -44,11 +44,22 @@ class RareRecords:
 
 class Contents(Scan, RareRecords):
     """What :func:`~.scan.scan` reads (messages per channel, their log times and file order
-    if asked) and the rare records kept."""
+    if asked) and the rare records kept; with ``wanted``, only the messages of the channels
+    it accepts (given the channel and its schema) are kept, the others counted."""
 
-    def __init__(self, ordered: bool, times: bool = False) -> None:
+    def __init__(self, ordered: bool, times: bool = False, wanted=None) -> None:
         Scan.__init__(self, ordered, times)
         RareRecords.__init__(self)
+        self._wanted = wanted
+
+    def keep(self, record) -> None:
+        super().keep(record)
+        if self._wanted is not None and isinstance(record, Channel):
+            if not self._wanted(record, self.schemas.get(record.schema_id)):
+                self.skip.add(record.id)
+
+    def count(self, channel_id: int) -> int:
+        return len(self.messages.get(channel_id, ())) + self.skipped.get(channel_id, 0)
 
 
 def check_mcap_file(path: Path) -> None:
@@ -67,17 +78,17 @@ def check_mcap_file(path: Path) -> None:
 
 
 def read_mcap(
-    path: str | Path, keep_order: bool = False, times: bool = False
+    path: str | Path, keep_order: bool = False, times: bool = False, wanted=None
 ) -> tuple[Contents, str | None]:
     """Every record of the file, and a note if it ends early; corruption is an error.
 
     With ``keep_order``, ``ordered`` holds every message as ``(channel_id, sequence,
     log_time, publish_time, data)`` in file order; with ``times``, ``times`` holds each
-    channel's log times beside ``messages``."""
+    channel's log times beside ``messages``; ``wanted`` as for :class:`Contents`."""
     path = Path(path)
     check_mcap_file(path)
     size = path.stat().st_size
-    contents = Contents(ordered=keep_order, times=times)
+    contents = Contents(ordered=keep_order, times=times, wanted=wanted)
     try:
         scan(path, contents.keep, contents)
     except Corrupt as exc:

@@ -1,13 +1,14 @@
 """Walk an MCAP file's records front to back, the messages of each chunk in bulk.
 
 mcap's ``StreamReader`` builds a ``Message`` object through a byte stream for every message,
-most of a report's time for a long run. :func:`scan` reads the file into
-memory once, checks and decompresses each chunk, and cuts its Message records apart with one
-``struct`` call each, straight into a list of data per channel (and, when asked, into full
-``(channel_id, sequence, log_time, publish_time, data)`` tuples in file order). The rare
+most of a report's time for a long run. :func:`scan` reads the file a record at a time (one
+chunk in memory at once, whatever the file's size), checks and decompresses each chunk, and
+cuts its Message records apart with one ``struct`` call each, straight into a list of data
+per channel (and, when asked, into full ``(channel_id, sequence, log_time, publish_time,
+data)`` tuples in file order; channels in ``skip`` are only counted). The rare
 records (header, schemas, channels, metadata, attachments, footer) are parsed by
-``mcap.records`` as before; index, statistics and summary offset records are skipped
-(the reports need none of them).
+``mcap.records``; index, statistics and summary offset records are skipped unread (the
+reports need none of them).
 
 A file that ends inside a record raises :class:`Truncated` with the byte where that record
 starts (what came before it has been delivered); a chunk whose CRC does not match or that does
@@ -17,6 +18,7 @@ not decompress raises :class:`Corrupt`.
 from __future__ import annotations
 
 import io
+import os
 import struct
 import zlib
 from collections.abc import Callable
@@ -31,7 +33,7 @@ from mcap.records import Attachment, Channel, DataEnd, Footer, Header, Metadata,
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 RECORD = struct.Struct("<BQ")  # opcode, record length
 _MESSAGE = struct.Struct("<HIQQ")  # channel_id, sequence, log_time, publish_time
-_CHUNK = struct.Struct("<QQQI")  # message start and end time, uncompressed size and CRC
+CHUNK_HEADER = struct.Struct("<QQQI")  # a chunk's start and end time, uncompressed size, CRC
 PARSED = {
     Opcode.HEADER: Header,
     Opcode.FOOTER: Footer,
@@ -71,7 +73,10 @@ class Scan:
         self.times: dict[int, list[int]] | None = {} if times else None  # and their log_time
         self.ordered: list[Message] | None = [] if ordered else None
         self.last_time = 0  # the latest log_time of a message read [ns]
+        self.first_time: int | None = None  # the earliest, where messages are skipped
         self.complete = False  # the footer was reached
+        self.skip: set[int] = set()  # channels whose messages are only counted, not kept
+        self.skipped: dict[int, int] = {}  # channel_id → messages counted
 
 
 def scan(path: Path, on_record: Callable[[object], None], into: Scan) -> Scan:
@@ -80,37 +85,70 @@ def scan(path: Path, on_record: Callable[[object], None], into: Scan) -> Scan:
     The file must start with the MCAP magic. On :class:`Truncated` or :class:`Corrupt`,
     ``into`` holds everything before the record in question.
     """
-    data = Path(path).read_bytes()
-    size = len(data)
-    if not data.startswith(MCAP_MAGIC):
-        raise ValueError("no MCAP magic at the start")
-    pos = len(MCAP_MAGIC)
-    while pos < size:
-        if pos + RECORD.size > size:
-            raise Truncated(pos, size)
-        opcode, length = RECORD.unpack_from(data, pos)
-        body = pos + RECORD.size
-        end = body + length
-        if end > size:
-            raise Truncated(pos, size)
-        if opcode == Opcode.CHUNK:
-            _read_chunk(data, body, end, on_record, into)
-        elif opcode == Opcode.MESSAGE:  # a message outside chunks (diffobs writes none)
-            channel_id, sequence, log_time, publish_time = _MESSAGE.unpack_from(data, body)
-            message = data[body + _MESSAGE.size : end]
-            into.messages.setdefault(channel_id, []).append(message)
-            if into.times is not None:
-                into.times.setdefault(channel_id, []).append(log_time)
-            into.last_time = max(into.last_time, log_time)
-            if into.ordered is not None:
-                into.ordered.append((channel_id, sequence, log_time, publish_time, message))
-        elif opcode in PARSED:
-            on_record(parse_record(opcode, data[body:end]))
-            if opcode == Opcode.FOOTER:
-                into.complete = True
-                return into
-        pos = end
+    with open(path, "rb") as stream:
+        size = os.fstat(stream.fileno()).st_size
+        if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
+            raise ValueError("no MCAP magic at the start")
+        pos = len(MCAP_MAGIC)
+        while pos < size:
+            if pos + RECORD.size > size:
+                raise Truncated(pos, size)
+            opcode, length = RECORD.unpack(stream.read(RECORD.size))
+            end = pos + RECORD.size + length
+            if end > size:
+                raise Truncated(pos, size)
+            if opcode == Opcode.CHUNK:
+                _read_chunk(stream.read(length), on_record, into)
+            elif opcode == Opcode.MESSAGE:  # a message outside chunks (diffobs writes none)
+                _read_message(stream.read(length), into)
+            elif opcode in PARSED:
+                on_record(parse_record(opcode, stream.read(length)))
+                if opcode == Opcode.FOOTER:
+                    into.complete = True
+                    return into
+            else:  # an index, statistics or summary offset record
+                stream.seek(end)
+            pos = end
     return into
+
+
+def _read_message(record: bytes, into: Scan) -> None:
+    channel_id, sequence, log_time, publish_time = _MESSAGE.unpack_from(record)
+    if channel_id in into.skip:
+        into.skipped[channel_id] = into.skipped.get(channel_id, 0) + 1
+        into.first_time = log_time if into.first_time is None else min(into.first_time, log_time)
+        into.last_time = max(into.last_time, log_time)
+        return
+    message = record[_MESSAGE.size :]
+    into.messages.setdefault(channel_id, []).append(message)
+    if into.times is not None:
+        into.times.setdefault(channel_id, []).append(log_time)
+    into.last_time = max(into.last_time, log_time)
+    if into.ordered is not None:
+        into.ordered.append((channel_id, sequence, log_time, publish_time, message))
+
+
+def metadata_of(path: Path) -> dict[str, dict[str, str]] | None:
+    """The file's top-level Metadata records by name, reading nothing but record headers and
+    those records (chunks are sought past); None if it does not start with the MCAP magic."""
+    found: dict[str, dict[str, str]] = {}
+    with open(path, "rb") as stream:
+        size = os.fstat(stream.fileno()).st_size
+        if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
+            return None
+        pos = len(MCAP_MAGIC)
+        while pos + RECORD.size <= size:
+            opcode, length = RECORD.unpack(stream.read(RECORD.size))
+            end = pos + RECORD.size + length
+            if end > size or opcode == Opcode.FOOTER:
+                break
+            if opcode == Opcode.METADATA:
+                record = parse_record(opcode, stream.read(length))
+                found[record.name] = dict(record.metadata)
+            else:
+                stream.seek(end)
+            pos = end
+    return found
 
 
 def parse_record(opcode: int, body: bytes):
@@ -119,8 +157,8 @@ def parse_record(opcode: int, body: bytes):
 
 def chunk_records(data: bytes, body: int, end: int) -> bytes:
     """The records of the chunk record ``data[body:end]``, checked and decompressed."""
-    start_time, end_time, uncompressed_size, crc = _CHUNK.unpack_from(data, body)
-    pos = body + _CHUNK.size
+    start_time, end_time, uncompressed_size, crc = CHUNK_HEADER.unpack_from(data, body)
+    pos = body + CHUNK_HEADER.size
     (name_length,) = struct.unpack_from("<I", data, pos)
     compression = data[pos + 4 : pos + 4 + name_length].decode()
     pos += 4 + name_length
@@ -162,11 +200,11 @@ def chunk_records(data: bytes, body: int, end: int) -> bytes:
     return records
 
 
-def _read_chunk(data: bytes, body: int, end: int, on_record, into: Scan) -> None:
-    """The chunk record ``data[body:end]``: its schemas and channels to ``on_record``, its
+def _read_chunk(chunk: bytes, on_record, into: Scan) -> None:
+    """The chunk record's body ``chunk``: its schemas and channels to ``on_record``, its
     messages into ``into``."""
-    end_time = _CHUNK.unpack_from(data, body)[1]
-    records = chunk_records(data, body, end)
+    end_time = CHUNK_HEADER.unpack_from(chunk)[1]
+    records = chunk_records(chunk, 0, len(chunk))
     store, times = into.messages, into.times
     header, fields = RECORD.size, RECORD.size + _MESSAGE.size
     unpack = _CHANNEL_OF.unpack_from
@@ -176,7 +214,12 @@ def _read_chunk(data: bytes, body: int, end: int, on_record, into: Scan) -> None
         stop = pos + header + length
         if stop > size:
             raise Corrupt("a record runs past the end of its chunk")
-        if opcode == Opcode.MESSAGE:
+        if opcode == Opcode.MESSAGE and channel_id in into.skip:
+            into.skipped[channel_id] = into.skipped.get(channel_id, 0) + 1
+            t = _LOG_TIME.unpack_from(records, pos)[0]
+            into.first_time = t if into.first_time is None else min(into.first_time, t)
+            into.last_time = max(into.last_time, t)
+        elif opcode == Opcode.MESSAGE:
             entries = store.get(channel_id)
             if entries is None:
                 entries = store[channel_id] = []

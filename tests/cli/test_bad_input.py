@@ -177,7 +177,6 @@ CASES = {
     # MCAP inputs of info and report
     "info-not-mcap": (_bytes(b"hello", "x.mcap"), ["info"], ["x.mcap", "not an MCAP"]),
     "info-empty": (_bytes(b"", "x.mcap"), ["info"], ["x.mcap", "empty file"]),
-    "info-foreign": (_foreign_mcap, ["info"], ["foreign.mcap", "not a diffobs run"]),
     "info-bad-crc": (_corrupt_chunk, ["info"], ["bad.mcap", "CRC does not match"]),
     "report-not-mcap": (_bytes(b"hello", "x.mcap"), ["report"], ["x.mcap", "not an MCAP"]),
     "report-empty": (_bytes(b"", "x.mcap"), ["report"], ["x.mcap", "empty file"]),

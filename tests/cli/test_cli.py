@@ -229,11 +229,9 @@ def test_reader_on_a_non_mcap_file_exits_2(tmp_path: Path, command: str) -> None
     assert not list(tmp_path.glob("*.html*"))
 
 
-@READERS
-def test_reader_on_a_foreign_mcap_exits_2(tmp_path: Path, command: str) -> None:
+def _foreign(path: Path) -> Path:
     from mcap.writer import Writer
 
-    path = tmp_path / "foreign.mcap"
     with open(path, "wb") as stream:
         writer = Writer(stream)
         writer.start(profile="", library="someone-else")
@@ -244,15 +242,28 @@ def test_reader_on_a_foreign_mcap_exits_2(tmp_path: Path, command: str) -> None:
             topic="/x", message_encoding="json", schema_id=schema_id
         )
         writer.add_message(channel_id, log_time=0, data=b'{"a": 1}', publish_time=0)
+        writer.add_message(channel_id, log_time=2_000_000_000, data=b'{"a": 2}', publish_time=0)
         writer.finish()
-    result = invoke(command, path)
-    assert_bad_input(result, str(path), "not a diffobs run")
+    return path
+
+
+def test_report_on_a_foreign_mcap_exits_2(tmp_path: Path) -> None:
+    path = _foreign(tmp_path / "foreign.mcap")
+    assert_bad_input(invoke("report", path), str(path), "not a diffobs run")
     assert not list(tmp_path.glob("*.html*"))
-    if command == "info":  # what the file holds, as mcap info tells it, before the refusal
-        assert "library:  someone-else" in result.stdout, result.stdout
-        assert "messages: 1" in result.stdout and "(1) /x  1 msgs  s [jsonschema]  [json]" in (
-            result.stdout
-        ), result.stdout
+
+
+def test_info_describes_a_foreign_mcap_as_a_recording(tmp_path: Path) -> None:
+    """What the file holds, as `ros2 bag info` and `mcap info` tell it, and why `estimate`
+    would need topic flags for it."""
+    path = _foreign(tmp_path / "foreign.mcap")
+    result = invoke("info", path)
+    assert result.exit_code == 0, result.output
+    out = result.stdout
+    assert "written by  someone-else (profile none)" in out, out
+    assert "duration    2 s" in out and "messages    2" in out, out
+    assert "    /x  s          2 msgs        1 Hz  [json]" in out, out
+    assert "pose     none: no topic of a type that gives the pose" in out, out
 
 
 def test_report_writes_html_beside_the_run(open_loop_run) -> None:

@@ -28,8 +28,9 @@ def _same_as_the_scan(path: Path) -> bool:
     assert note is None
     assert indexed.channels == scanned.channels and indexed.schemas == scanned.schemas
     assert indexed.metadata == scanned.metadata
+    read = indexed.messages(scanned.channels)
     for channel_id in scanned.channels:
-        messages, times = indexed.messages(channel_id)
+        messages, times = read[channel_id]
         assert messages == scanned.messages.get(channel_id, []), channel_id
         assert times.tolist() == scanned.times.get(channel_id, []), channel_id
     return True
@@ -56,9 +57,14 @@ def test_a_cut_file_is_left_to_the_scanner(tmp_path, open_loop_mcap):
     assert open_indexed(cut) is None
 
 
-def test_an_index_pointing_elsewhere_is_a_corrupt_file(tmp_path, open_loop_mcap):
-    """The first message index's first offset moved by one byte: not a message record."""
-    data = bytearray(open_loop_mcap.read_bytes())
+@pytest.mark.parametrize("layout", ["zstd", "uncompressed"])
+def test_an_index_pointing_elsewhere_is_a_corrupt_file(tmp_path, open_loop_mcap, layout):
+    """The first message index's first offset moved by one byte: not a message record,
+    whether the chunk is decompressed whole or its messages read at their offsets."""
+    source = open_loop_mcap
+    if layout != "zstd":
+        source = rewrite(open_loop_mcap, tmp_path / "plain.mcap", **LAYOUTS[layout])
+    data = bytearray(source.read_bytes())
     pos = 8
     while True:
         opcode, length = struct.unpack_from("<BQ", data, pos)
@@ -73,5 +79,14 @@ def test_an_index_pointing_elsewhere_is_a_corrupt_file(tmp_path, open_loop_mcap)
     broken = tmp_path / "broken.mcap"
     broken.write_bytes(bytes(data))
     indexed = open_indexed(broken)
-    with pytest.raises(Corrupt):
-        indexed.messages(channel_id)
+    with pytest.raises(Corrupt, match="not a message"):
+        indexed.messages([channel_id])
+
+
+def test_counts_and_times_come_from_the_indexes(open_loop_mcap):
+    indexed = open_indexed(open_loop_mcap)
+    scanned, _ = read_mcap(open_loop_mcap, times=True)
+    for channel_id in scanned.channels:
+        assert indexed.count(channel_id) == len(scanned.messages.get(channel_id, []))
+    every = [t for times in scanned.times.values() for t in times]
+    assert indexed.time_range() == (min(every), max(every))
