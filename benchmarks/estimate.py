@@ -3,21 +3,21 @@
 The log is the paper's open loop for 60 s at dt = 1e-4, logged at 1 kHz (no checks); the
 estimate reads it (its /robot/measurement, /control and truth /robot/state), integrates the
 observer with the same step and writes its own run file. Both are whole commands, taking
-turns within each round.
+turns within each round, judged on the median of the rounds.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from .measure import OPEN_LOOP, command, diffobs_run, run, take_turns
+from .measure import OPEN_LOOP, command, diffobs_run, median_of_turns, run
 from .targets import Side, Target
 
 LIMIT = 1.5  # the estimate / the run
 DURATION = 60.0  # s
 
 
-def measure(tmp: Path, quick: bool, rounds: int = 3) -> Target:
+def measure(tmp: Path, quick: bool, rounds: int = 5) -> Target:
     duration = 5.0 if quick else DURATION
     log = tmp / "log.mcap"
     run_argv = diffobs_run(OPEN_LOOP, log, [f"duration={duration}", "checks=[]"])
@@ -27,7 +27,7 @@ def measure(tmp: Path, quick: bool, rounds: int = 3) -> Target:
         "--set", f"duration={duration}", "--set", "checks=[]", "-q", "-o", str(tmp / "est.mcap"),
     ]  # fmt: skip
     run(estimate_argv)  # numba's cache of the offline observer
-    best = take_turns(
+    best = median_of_turns(
         {"estimate": command(estimate_argv), "run": command(run_argv)}, 1 if quick else rounds
     )
     return Target(
@@ -35,5 +35,6 @@ def measure(tmp: Path, quick: bool, rounds: int = 3) -> Target:
         LIMIT,
         Side("diffobs estimate", best["estimate"], "s"),
         Side("diffobs run", best["run"], "s"),
-        "same spec, duration and step (dt = 1e-4); the estimate reads the run's own file",
+        "same spec, duration and step (dt = 1e-4); the estimate reads the run's own file; "
+        "median of rounds",
     )

@@ -4,6 +4,7 @@ child's maximum resident set size."""
 
 from __future__ import annotations
 
+import statistics
 import subprocess
 import sys
 import time
@@ -31,6 +32,17 @@ def take_turns(timers: Mapping[str, Timer], rounds: int) -> dict[str, float]:
         for name, timer in timers.items():
             best[name] = min(best[name], timer())
     return best
+
+
+def median_of_turns(timers: Mapping[str, Timer], rounds: int) -> dict[str, float]:
+    """The median value of each timer over ``rounds`` rounds, taken in turns as
+    :func:`take_turns` takes them: for a target judged on what a user typically sees, not on
+    the best case."""
+    seen: dict[str, list[float]] = {name: [] for name in timers}
+    for _ in range(max(rounds, 1)):
+        for name, timer in timers.items():
+            seen[name].append(timer())
+    return {name: statistics.median(values) for name, values in seen.items()}
 
 
 def wall(call: Callable[[], object]) -> Timer:

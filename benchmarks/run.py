@@ -26,6 +26,7 @@ if __package__ in (None, ""):  # run as a file: import the package from the repo
     sys.path[0] = str(Path(__file__).resolve().parents[1])
 
 from benchmarks import (  # noqa: E402
+    bags,
     cluster,
     estimate,
     kernel,
@@ -54,6 +55,7 @@ TARGETS: list[tuple[str, float, Measurement]] = [
     ("estimate of a log / run of it", estimate.LIMIT, estimate.measure),
     ("Monte Carlo on a local Dask cluster / threads", cluster.LIMIT, cluster.measure),
     ("run with the EKF / with the paper's observer", observers.LIMIT, observers.measure),
+    ("estimate over a bag with a camera / without", bags.TIME_LIMIT, bags.measure),
 ]
 
 
@@ -64,7 +66,8 @@ def measure_all(quick: bool) -> list[Target | Failure]:
         print(f"measuring {name} …", file=sys.stderr, flush=True)
         with tempfile.TemporaryDirectory(prefix="diffobs-bench-") as folder:
             try:
-                results.append(measurement(Path(folder), quick))
+                got = measurement(Path(folder), quick)
+                results.extend(got if isinstance(got, list) else [got])
             except Exception as exc:  # reported in the table; the others still run
                 traceback.print_exc()
                 results.append(Failure(name, f"{type(exc).__name__}: {exc}", limit))
@@ -81,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
     results = measure_all(args.quick)
     seconds = time.perf_counter() - start
     header = "diffobs bench: each target a ratio of two measurements taken in turns, best of"
-    header += " their rounds"
+    header += " their rounds (the estimate rows: their median)"
     if args.quick:
         header += " (--quick: short workloads, NOT the targets' ratios)"
     print(table(results, [*lines(where), f"bench time: {seconds:.0f} s"], header))

@@ -31,7 +31,7 @@ from ..sim.timing import timing
 from ..spec.load import LoadedSpec
 from ..spec.model import NoNoise
 from .inputs import Inputs, prepare
-from .recording import open_recording
+from .recording import Digest, open_recording
 from .sources import default_topics, effort_series, pose_series, truth_series, understood
 
 BLOCK_TICKS = 1000  # at most this many rows per block
@@ -62,6 +62,7 @@ class Plan:
     record: dict  # the recording, topics, time sources and hold, for diffobs.spec
     warnings: list[str]
     notes: list[str]  # what the reader of the recording assumed
+    digest: Digest  # the recording's SHA-256, hashed while the estimate gets ready
 
 
 def plan_estimate(loaded: LoadedSpec, recording: str | Path, sources: Sources) -> Plan:
@@ -81,7 +82,7 @@ def plan_estimate(loaded: LoadedSpec, recording: str | Path, sources: Sources) -
         pose = pose_series(rec, pose_name, sources.time)
         effort = effort_series(rec, effort_name, sources.joints, sources.time)
         truth = truth_series(rec, truth_name, sources.time) if truth_name else None
-        sha256 = rec.sha256()
+        digest = Digest(rec.bag.files)
     spec = loaded.spec
     inputs = prepare(str(rec.path), spec, pose, effort, truth, timing(spec).tick_ns)
     warnings = [f"{rec.path}: {w}" for w in rec.warnings]
@@ -98,7 +99,7 @@ def plan_estimate(loaded: LoadedSpec, recording: str | Path, sources: Sources) -
         "recording": rec.path.name,
         "form": rec.bag.form,
         "files": [f.name for f in rec.bag.files],
-        "sha256": sha256,
+        "sha256": None,  # the digest's, once it is done (run_estimate)
         "origin_ns": inputs.origin_ns,
         "pose": {"topic": pose.topic, "time": pose.time_source, "samples": len(pose.t_ns)},
         "torques": {
@@ -113,7 +114,8 @@ def plan_estimate(loaded: LoadedSpec, recording: str | Path, sources: Sources) -
         "hold": HOLD,
         "unused": list(UNUSED),
     }
-    return Plan(loaded, inputs, record, warnings, [f"{rec.path}: {n}" for n in rec.notes])
+    notes = [f"{rec.path}: {n}" for n in rec.notes]
+    return Plan(loaded, inputs, record, warnings, notes, digest)
 
 
 # The spec keys an estimate does not use: the recording takes their place.
@@ -137,6 +139,7 @@ def run_estimate(
     """Run the planned estimate into ``out`` (via ``out.part``, renamed when whole)."""
     from ..sim.offline import observe_ticks  # numba: loaded when an estimate runs
 
+    plan.record["sha256"] = plan.digest.result()
     spec, inputs = plan.loaded.spec, plan.inputs
     q, p = model_of(spec), observer_of(spec).params(spec)
     g = timing(spec)

@@ -17,6 +17,7 @@ files once.
 from __future__ import annotations
 
 import hashlib
+import threading
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -63,16 +64,6 @@ class Recording:
     @property
     def is_diffobs_run(self) -> bool:
         return any("diffobs.spec" in part.metadata for part in self.bag.parts)
-
-    def sha256(self) -> str:
-        """The SHA-256 of the recording's files as given, in order (of the file itself for a
-        single file), read a block at a time."""
-        digest = hashlib.sha256()
-        for path in self.bag.files:
-            with open(path, "rb") as stream:
-                for block in iter(lambda s=stream: s.read(1 << 20), b""):
-                    digest.update(block)
-        return digest.hexdigest()
 
     def listing(self) -> str:
         """The topics and their types, for a message naming what the recording has."""
@@ -206,6 +197,39 @@ def _ros_decoder(rec: Recording, connection: Connection, topic: Topic):
     if ros1:
         return lambda raw: store.deserialize_ros1(raw, msgtype)
     return lambda raw: store.deserialize_cdr(raw, msgtype)
+
+
+class Digest(threading.Thread):
+    """The SHA-256 of a recording's files as given, in order (of the file itself for a single
+    file), read a block at a time on a thread of its own: hashlib releases the GIL, so the
+    hash of a large bag runs while the estimate loads and decodes (docs/performance.md)."""
+
+    def __init__(self, files: list[Path]) -> None:
+        super().__init__(name="recording-sha256", daemon=True)
+        self.files = list(files)
+        self._value: str | None = None
+        self._error: OSError | None = None
+        self.start()
+
+    def run(self) -> None:
+        digest = hashlib.sha256()
+        try:
+            for path in self.files:
+                with open(path, "rb") as stream:
+                    while block := stream.read(1 << 20):
+                        digest.update(block)
+        except OSError as exc:
+            self._error = exc
+            return
+        self._value = digest.hexdigest()
+
+    def result(self) -> str:
+        self.join()
+        if self._error is not None:
+            raise InputFileError(
+                str(self._error.filename), f"cannot read it ({self._error.strerror})"
+            )
+        return self._value
 
 
 def ros_type(schema_name: str) -> str:
