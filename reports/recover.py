@@ -7,53 +7,86 @@ import os
 from pathlib import Path
 
 from diffobs.core import InputFileError, read_mcap
+from diffobs.core.record.read import check_mcap_file
+from diffobs.core.record.scan import metadata_of
+from mcap.records import Attachment, Channel, Header, Metadata, Schema
 from mcap.writer import CompressionType, Writer
 
-from .runfile import open_run
+from .runfile import NotADiffobsRun, record_json
 
 
 def recover(part: Path, out: Path) -> tuple[int, str | None]:
     """Copy every message up to the last complete chunk of ``part`` into ``out`` (indexed).
 
     The copy keeps the schemas, channels, metadata and attachments; ``diffobs.summary`` says
-    ``truncated`` (or keeps the original summary if the file was whole). Returns the number
-    of messages copied and the truncation note.
+    ``truncated`` (or keeps the original summary if the file was whole). The messages stream
+    from one file to the other a chunk at a time, so the memory is a chunk's whatever the
+    run's length. Returns the number of messages copied and the truncation note.
     """
     part, out = Path(part), Path(out)
-    run = open_run(part)  # refuses what is not a diffobs MCAP, or is corrupt
+    check_mcap_file(part)
+    metadata = metadata_of(part) or {}
+    if "diffobs.spec" not in metadata:  # refused before anything is written
+        raise NotADiffobsRun(str(part))
+    record_json(part, "diffobs.spec", metadata["diffobs.spec"])
     if out.resolve() == part.resolve():
         raise InputFileError(str(out), "the copy must not overwrite the file it recovers")
-    contents, note = read_mcap(part, keep_order=True)
     tmp = out.with_name(out.name + ".part")
-    with open(tmp, "wb") as stream:
-        writer = Writer(stream, compression=CompressionType.ZSTD)
-        writer.start(profile=contents.header.profile, library=contents.header.library)
-        schema_ids = {
-            old: writer.register_schema(s.name, s.encoding, s.data)
-            for old, s in contents.schemas.items()
-        }
-        channel_ids = {
-            old: writer.register_channel(
-                c.topic, c.message_encoding, schema_ids.get(c.schema_id, 0), dict(c.metadata)
-            )
-            for old, c in contents.channels.items()
-        }
-        for a in contents.attachments:
-            writer.add_attachment(a.create_time, a.log_time, a.name, a.media_type, a.data)
-        for name, record in contents.metadata.items():
-            if name != "diffobs.summary":
-                writer.add_metadata(name, record)
-        for channel_id, sequence, log_time, publish_time, data in contents.ordered:
-            writer.add_message(channel_ids[channel_id], log_time, data, publish_time, sequence)
-        summary = dict(run.summary)
+    try:
+        with open(tmp, "wb") as stream:
+            copy = _Copy(Writer(stream, compression=CompressionType.ZSTD))
+            contents, note = read_mcap(part, sink=copy.message, on_record=copy.record)
+            copy.finish(part, note, contents.last_time)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    os.replace(tmp, out)
+    return copy.count, note
+
+
+class _Copy:
+    """The records of a run, written to ``writer`` as the scan reads them."""
+
+    def __init__(self, writer: Writer) -> None:
+        self.writer = writer
+        self.schemas: dict[int, int] = {}
+        self.channels: dict[int, int] = {}
+        self.summary: dict = {}
+        self.count = 0
+        self._seen: set[tuple] = set()  # the summary section repeats schemas and channels
+
+    def record(self, record) -> None:
+        w = self.writer
+        if isinstance(record, Header):
+            w.start(profile=record.profile, library=record.library)
+        elif isinstance(record, Schema) and record.id not in self.schemas:
+            self.schemas[record.id] = w.register_schema(record.name, record.encoding, record.data)
+        elif isinstance(record, Channel) and record.id not in self.channels:
+            self.channels[record.id] = w.register_channel(
+                record.topic, record.message_encoding, self.schemas.get(record.schema_id, 0),
+                dict(record.metadata),
+            )  # fmt: skip
+        elif isinstance(record, Attachment):
+            w.add_attachment(record.create_time, record.log_time, record.name,
+                             record.media_type, record.data)  # fmt: skip
+        elif isinstance(record, Metadata):
+            if record.name == "diffobs.summary":
+                self.summary = dict(record.metadata)
+            else:
+                w.add_metadata(record.name, dict(record.metadata))
+
+    def message(self, message) -> None:
+        channel_id, sequence, log_time, publish_time, data = message
+        self.writer.add_message(self.channels[channel_id], log_time, data, publish_time, sequence)
+        self.count += 1
+
+    def finish(self, part: Path, note: str | None, last_time: int) -> None:
+        summary = record_json(part, "diffobs.summary", self.summary) if self.summary else {}
         if note:
             summary.update(
-                status="truncated",
-                t_end=contents.last_time / 1e9,
-                recovered_from=part.name,
-                note=note,
+                status="truncated", t_end=last_time / 1e9, recovered_from=part.name, note=note
             )
-        writer.add_metadata(
+        self.writer.add_metadata(
             "diffobs.summary",
             {
                 "status": summary.get("status", "unknown"),
@@ -61,6 +94,4 @@ def recover(part: Path, out: Path) -> tuple[int, str | None]:
                 "json": json.dumps(summary, sort_keys=True, allow_nan=False),
             },
         )
-        writer.finish()
-    os.replace(tmp, out)
-    return len(contents.ordered), note
+        self.writer.finish()

@@ -79,7 +79,7 @@ class RunFile:
         """What an estimate read: the recording, its topics and time sources, the hold."""
         if not self.is_estimate:
             return {}
-        return _record_json(self.path, "diffobs.spec", {"json": self.spec_record["estimate"]})
+        return record_json(self.path, "diffobs.spec", {"json": self.spec_record["estimate"]})
 
     @property
     def name(self) -> str:
@@ -157,7 +157,7 @@ def open_run(path: str | Path) -> RunFile:
     spec_record = metadata["diffobs.spec"]
     summary_record = metadata.get("diffobs.summary", {})
     yaml_attachments = [a for a in contents.attachments if a.media_type == "application/yaml"]
-    summary = _record_json(path, "diffobs.summary", summary_record) if summary_record else {}
+    summary = record_json(path, "diffobs.summary", summary_record) if summary_record else {}
     if truncated and not summary:
         summary = {
             "status": "truncated",
@@ -167,7 +167,7 @@ def open_run(path: str | Path) -> RunFile:
         }
     return RunFile(
         path=path,
-        spec=_record_json(path, "diffobs.spec", spec_record),
+        spec=record_json(path, "diffobs.spec", spec_record),
         provenance=metadata.get("diffobs.provenance", {}),
         summary=summary,
         spec_record=spec_record,
@@ -180,7 +180,7 @@ def open_run(path: str | Path) -> RunFile:
     )
 
 
-def _record_json(path: Path, name: str, record: dict[str, str]) -> dict:
+def record_json(path: Path, name: str, record: dict[str, str]) -> dict:
     """The ``json`` entry of metadata record ``name``, a JSON object; anything else (not
     JSON, nested past the parser's depth, not an object) is a broken file, exit 2."""
     try:

@@ -20,10 +20,12 @@ def info(run_file: Path) -> None:
     none fits (then give --pose, --effort, --truth). Only the indexes are read where the
     file has them, so a bag of any size is described in moments.
 
+    A rosbag2 directory is given as itself (`diffobs info bags/day1`), a split bag's files
+    being one recording.
+
     \b
     Examples:
       diffobs info runs/paper-open-loop.mcap
-      diffobs info bags/day1            # a rosbag2 directory
     """
     from diffobs.core.record.scan import metadata_of
     from diffobs.reports import describe_run, open_run

@@ -78,19 +78,33 @@ def check_mcap_file(path: Path) -> None:
 
 
 def read_mcap(
-    path: str | Path, keep_order: bool = False, times: bool = False, wanted=None
+    path: str | Path,
+    keep_order: bool = False,
+    times: bool = False,
+    wanted=None,
+    sink=None,
+    on_record=None,
 ) -> tuple[Contents, str | None]:
     """Every record of the file, and a note if it ends early; corruption is an error.
 
     With ``keep_order``, ``ordered`` holds every message as ``(channel_id, sequence,
     log_time, publish_time, data)`` in file order; with ``times``, ``times`` holds each
-    channel's log times beside ``messages``; ``wanted`` as for :class:`Contents`."""
+    channel's log times beside ``messages``; ``wanted`` as for :class:`Contents`. With
+    ``sink``, each message goes to ``sink(message)`` as it is read and is kept nowhere (a
+    copy streams); ``on_record`` sees each rare record after it is kept."""
     path = Path(path)
     check_mcap_file(path)
     size = path.stat().st_size
     contents = Contents(ordered=keep_order, times=times, wanted=wanted)
+    contents.sink = sink
+
+    def keep(record) -> None:
+        contents.keep(record)
+        if on_record is not None:
+            on_record(record)
+
     try:
-        scan(path, contents.keep, contents)
+        scan(path, keep, contents)
     except Corrupt as exc:
         raise InputFileError(str(path), f"corrupt MCAP: {exc}") from None
     except (Truncated, McapError, EOFError, struct.error, ValueError, OSError) as exc:

@@ -76,6 +76,7 @@ class Scan:
         self.first_time: int | None = None  # the earliest, where messages are skipped
         self.complete = False  # the footer was reached
         self.skip: set[int] = set()  # channels whose messages are only counted, not kept
+        self.sink: Callable[[Message], None] | None = None  # each message, kept nowhere
         self.skipped: dict[int, int] = {}  # channel_id → messages counted
 
 
@@ -117,6 +118,10 @@ def _read_message(record: bytes, into: Scan) -> None:
     if channel_id in into.skip:
         into.skipped[channel_id] = into.skipped.get(channel_id, 0) + 1
         into.first_time = log_time if into.first_time is None else min(into.first_time, log_time)
+        into.last_time = max(into.last_time, log_time)
+        return
+    if into.sink is not None:
+        into.sink((channel_id, sequence, log_time, publish_time, record[_MESSAGE.size :]))
         into.last_time = max(into.last_time, log_time)
         return
     message = record[_MESSAGE.size :]
@@ -219,6 +224,9 @@ def _read_chunk(chunk: bytes, on_record, into: Scan) -> None:
             t = _LOG_TIME.unpack_from(records, pos)[0]
             into.first_time = t if into.first_time is None else min(into.first_time, t)
             into.last_time = max(into.last_time, t)
+        elif opcode == Opcode.MESSAGE and into.sink is not None:
+            into.sink((*_MESSAGE.unpack_from(records, pos + header), records[pos + fields : stop]))
+            into.last_time = max(into.last_time, _LOG_TIME.unpack_from(records, pos)[0])
         elif opcode == Opcode.MESSAGE:
             entries = store.get(channel_id)
             if entries is None:
