@@ -10,6 +10,7 @@ only the same everywhere).
 
 from __future__ import annotations
 
+import hashlib
 import shutil
 import sqlite3
 from pathlib import Path
@@ -95,6 +96,12 @@ def test_every_form_gives_the_single_mcaps_estimate(forms, form):
     record = open_run(out).estimate
     assert record["origin_ns"] == EPOCH
     assert record["pose"]["samples"] == 601 and record["torques"]["samples"] == 601
+    files = [paths[form]] if paths[form].is_file() else sorted(
+        p for p in paths[form].iterdir() if p.name != "metadata.yaml"
+    )  # fmt: skip
+    assert record["files"] == [f.name for f in files]
+    digest = hashlib.sha256(b"".join(f.read_bytes() for f in files)).hexdigest()
+    assert record["sha256"] == digest  # as `cat FILES | sha256sum` gives it
 
 
 def test_the_split_bag_is_one_recording_of_two_files(forms):
@@ -174,7 +181,9 @@ def test_a_db3_that_is_not_a_bag_is_refused(tmp_path):
 
 
 def test_a_custom_type_without_definition_is_refused(tmp_path):
-    """A type the standard definitions lack, in a bag that carries no definition of it."""
+    """A type the standard definitions lack, in a bag that carries no definition of it: the
+    estimate cannot take it (it reads standard types only) and says so, naming the types it
+    takes, before anything is decoded."""
     bag = write_rosbag2(tmp_path / "custom", [], storage="sqlite3")
     (db3,) = bag.glob("*.db3")
     with sqlite3.connect(_humble(db3)) as db:
@@ -184,9 +193,11 @@ def test_a_custom_type_without_definition_is_refused(tmp_path):
         )
         db.execute("INSERT INTO messages (topic_id, timestamp, data) VALUES (1, 0, x'00010000')")
         db.execute("INSERT INTO messages (topic_id, timestamp, data) VALUES (1, 1, x'00010000')")
-    result = _invoke("estimate", db3, "--spec", SPEC, "--pose", "/wheels", "-o",
-                     tmp_path / "o.mcap")  # fmt: skip
-    assert result.exit_code == 2 and "Traceback" not in result.output, result.output
+    result = _invoke("estimate", db3, "--spec", SPEC, "--pose", "/wheels", "--effort",
+                     "/wheels", "-o", tmp_path / "o.mcap")  # fmt: skip
+    _refused(result, str(db3), "/wheels is acme_msgs/Wheels, which cannot give the pose",
+             "accepted: geometry_msgs/PoseStamped")  # fmt: skip
+    assert not (tmp_path / "o.mcap").exists()
 
 
 def test_a_gap_or_overlap_between_files_is_a_warning_naming_both(forms, tmp_path):
