@@ -54,6 +54,10 @@ _EXPORTS = {
     "cluster_target": "cluster.connect",
     "run_on_cluster": "cluster.experiment",
     "check_mcap_file": "record.read",
+    "metadata_of": "record.scan",
+    "open_recording": "estimate.recording",
+    "default_topics": "estimate.sources",
+    "TRUTH_TYPES": "estimate.sources",
     "DEFAULT_OBSERVER": "spec.model",
     "observer_colours": "sim.observers",
 }

@@ -6,9 +6,7 @@ import json
 from datetime import UTC, datetime
 from pathlib import Path
 
-from diffobs.core import InputFileError
-from diffobs.core.estimate.recording import open_recording
-from diffobs.core.estimate.sources import TRUTH_TYPES, default_topics
+from diffobs.core import TRUTH_TYPES, InputFileError, default_topics, open_recording
 
 from .runfile import RunFile
 

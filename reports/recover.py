@@ -6,9 +6,7 @@ import json
 import os
 from pathlib import Path
 
-from diffobs.core import InputFileError, read_mcap
-from diffobs.core.record.read import check_mcap_file
-from diffobs.core.record.scan import metadata_of
+from diffobs.core import InputFileError, check_mcap_file, metadata_of, read_mcap
 from mcap.records import Attachment, Channel, Header, Metadata, Schema
 from mcap.writer import CompressionType, Writer
 

@@ -16,9 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import orjson
-from diffobs.core import CHANNELS, InputFileError, read_mcap
-from diffobs.core.record.read import check_mcap_file
-from diffobs.core.record.scan import metadata_of
+from diffobs.core import CHANNELS, InputFileError, check_mcap_file, metadata_of, read_mcap
 
 
 class NotADiffobsRun(InputFileError):

@@ -27,7 +27,7 @@ def info(run_file: Path) -> None:
     Examples:
       diffobs info runs/paper-open-loop.mcap
     """
-    from diffobs.core.record.scan import metadata_of
+    from diffobs.core import metadata_of
     from diffobs.reports import describe_run, open_run
     from diffobs.reports.describe import describe_recording
 

@@ -265,42 +265,42 @@ def _unzstd(path: Path, topic: str, data: list[bytes]) -> list[bytes]:
 
 def _directory(path: Path, wanted: Wanted) -> Bag:
     """A rosbag2 directory, by its metadata.yaml (rosbag2's own format, versions 1 to 9)."""
-    meta_path = path / "metadata.yaml"
-    if not meta_path.is_file():
+    metadata_file = path / "metadata.yaml"
+    if not metadata_file.is_file():
         raise InputFileError(
             str(path),
             "a directory without metadata.yaml, so not a rosbag2 bag; give the bag's directory "
             "(the one `ros2 bag record` wrote), or one of its .mcap or .db3 files",
         )
     try:
-        meta = yaml.safe_load(meta_path.read_text(encoding="utf-8"))
+        meta = yaml.safe_load(metadata_file.read_text(encoding="utf-8"))
         info = meta["rosbag2_bagfile_information"]
         storage = str(info["storage_identifier"])
         files = [str(f) for f in info["relative_file_paths"]]
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise InputFileError(str(meta_path), f"cannot read it ({exc})") from None
+        raise InputFileError(str(metadata_file), f"cannot read it ({exc})") from None
     except (KeyError, TypeError):
         raise InputFileError(
-            str(meta_path),
+            str(metadata_file),
             "not a rosbag2 metadata file: it needs rosbag2_bagfile_information with "
             "storage_identifier and relative_file_paths",
         ) from None
     if storage not in ("mcap", "sqlite3"):
         raise InputFileError(
-            str(meta_path), f"storage_identifier {storage!r} cannot be read (mcap, sqlite3)"
+            str(metadata_file), f"storage_identifier {storage!r} cannot be read (mcap, sqlite3)"
         )
     mode = str(info.get("compression_mode") or "none").lower()
     fmt = str(info.get("compression_format") or "")
     if mode not in ("", "none", "file", "message"):
         raise InputFileError(
-            str(meta_path), f"compression_mode {mode!r} is not rosbag2's (none, file, message)"
+            str(metadata_file), f"compression_mode {mode!r} is not rosbag2's (none, file, message)"
         )
     if mode in ("file", "message") and fmt != "zstd":
         raise InputFileError(
-            str(meta_path), f"compression_format {fmt!r} cannot be read (rosbag2 writes zstd)"
+            str(metadata_file), f"compression_format {fmt!r} cannot be read (rosbag2 writes zstd)"
         )
     if not files:
-        raise InputFileError(str(meta_path), "relative_file_paths lists no file")
+        raise InputFileError(str(metadata_file), "relative_file_paths lists no file")
     bag = Bag(path, "rosbag2 directory", storage, [],
               f"{fmt}, {mode}" if mode in ("file", "message") else "none")  # fmt: skip
     try:
@@ -308,7 +308,7 @@ def _directory(path: Path, wanted: Wanted) -> Bag:
             file = path / Path(name).name
             if not file.is_file():
                 raise InputFileError(
-                    str(meta_path), f"relative_file_paths names {name}, which is not in {path}"
+                    str(metadata_file), f"relative_file_paths names {name}, which is not in {path}"
                 )
             bag.files.append(file)
             if mode == "file":
