@@ -33,7 +33,8 @@ class _Group(click.Group):
         try:
             return super().invoke(ctx)
         except DiffobsError as exc:
-            click.echo(f"Error: {exc}", err=True)
+            for line in exc.lines() if hasattr(exc, "lines") else [str(exc)]:
+                click.echo(f"Error: {line}", err=True)
             sys.exit(exc.exit_code)
         except KeyboardInterrupt:  # Ctrl-C outside a run (run finishes its file itself)
             click.echo("\nError: interrupted; nothing was written", err=True)

@@ -33,6 +33,8 @@ _EXPORTS = {
     "has_target": "runs.channels",
     "run_spec": "runs.run",
     "topics_of": "runs.channels",
+    "file_topics": "runs.channels",
+    "listed_runs": "runs.folder",
     "spec_json_schema": "spec.schema",
     "CHANNELS": "signals",
     "COL": "signals",

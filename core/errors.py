@@ -25,12 +25,23 @@ class SpecError(DiffobsError, ValueError):
 
     def __init__(self, where: str, key: str | None, reason: str) -> None:
         self.where, self.key, self.reason = where, key, reason
+        self.more: list[SpecError] = []  # the spec's other problems, each said the same way
         head = f"{where}: " if where else ""
         body = f"{key}: {reason}" if key else reason
         super().__init__(head + body)
 
+    def lines(self) -> list[str]:
+        """This problem and every other one of the spec, one line each."""
+        return [str(self), *(str(p) for p in self.more)]
+
     def __reduce__(self):  # pickled by its arguments: it crosses from a worker process whole
-        return type(self), (self.where, self.key, self.reason)
+        return _rebuilt, (type(self), self.where, self.key, self.reason, self.more)
+
+
+def _rebuilt(cls, where, key, reason, more):
+    error = cls(where, key, reason)
+    error.more = list(more)
+    return error
 
 
 class InputFileError(DiffobsError, OSError):

@@ -6,7 +6,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
-from diffobs.core import InputFileError
+from diffobs.core import InputFileError, listed_runs
 
 from .runfile import RunFile, open_run
 
@@ -22,15 +22,27 @@ class ClaimRow:
 
 
 def run_files(paths: Iterable[Path]) -> list[Path]:
-    """MCAP files named, or found below named folders (sorted), without partial files."""
+    """MCAP files named, or in named folders: an experiment's folder gives the files its
+    index lists (never a stray file beside them); any other folder its own MCAP files and
+    those of its subfolders, by the same rule."""
     out: list[Path] = []
     for path in map(Path, paths):
         if path.is_dir():
-            out += sorted(p for p in path.rglob("*.mcap") if p.is_file())
+            out += _folder_runs(path)
         elif path.exists():
             out.append(path)
         else:
             raise InputFileError(str(path), "no such file or folder")
+    return out
+
+
+def _folder_runs(folder: Path) -> list[Path]:
+    listed = listed_runs(folder)
+    if listed is not None:
+        return listed
+    out = sorted(p for p in folder.glob("*.mcap") if p.is_file())
+    for sub in sorted(p for p in folder.iterdir() if p.is_dir()):
+        out += _folder_runs(sub)
     return out
 
 

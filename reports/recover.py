@@ -16,8 +16,9 @@ from .runfile import NotADiffobsRun, record_json
 def recover(part: Path, out: Path) -> tuple[int, str | None]:
     """Copy every message up to the last complete chunk of ``part`` into ``out`` (indexed).
 
-    The copy keeps the schemas, channels, metadata and attachments; ``diffobs.summary`` says
-    ``truncated`` (or keeps the original summary if the file was whole). The messages stream
+    ``part`` is left as it is. The copy keeps the schemas, channels, metadata and
+    attachments; ``diffobs.summary`` says ``truncated`` (or keeps the original summary if the
+    file was whole). The messages stream
     from one file to the other a chunk at a time, so the memory is a chunk's whatever the
     run's length. Returns the number of messages copied and the truncation note.
     """
@@ -29,7 +30,8 @@ def recover(part: Path, out: Path) -> tuple[int, str | None]:
     record_json(part, "diffobs.spec", metadata["diffobs.spec"])
     if out.resolve() == part.resolve():
         raise InputFileError(str(out), "the copy must not overwrite the file it recovers")
-    tmp = out.with_name(out.name + ".part")
+    # Not OUT.part: for the default OUT (the .part without its suffix) that is the input.
+    tmp = out.with_name(f".{out.name}.recovering")
     try:
         with open(tmp, "wb") as stream:
             copy = _Copy(Writer(stream, compression=CompressionType.ZSTD))

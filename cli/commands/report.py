@@ -26,11 +26,11 @@ import click
     "--format",
     "fmt",
     type=click.Choice(["pdf", "svg", "png"]),
-    default="pdf",
-    show_default=True,
-    help="Format of the figures in --figures-dir.",
+    help="Format of the figures in --figures-dir (default pdf); needs --figures-dir.",
 )
-def report(runs: tuple[Path, ...], output: Path | None, figures_dir: Path | None, fmt: str) -> None:
+def report(
+    runs: tuple[Path, ...], output: Path | None, figures_dir: Path | None, fmt: str | None
+) -> None:
     """Render RUN.mcap as an HTML page with the paper's figures, metrics and notes.
 
     Several runs give one comparison page: each figure overlays them, and the metrics table
@@ -43,6 +43,12 @@ def report(runs: tuple[Path, ...], output: Path | None, figures_dir: Path | None
     """
     from diffobs.reports import default_report_path, open_run, render_report
 
+    if fmt is not None and figures_dir is None:
+        raise click.UsageError(
+            "--format sets the format of the figures saved in --figures-dir; give "
+            "--figures-dir DIR too (the page's own figures are inline SVG)"
+        )
+    fmt = fmt or "pdf"
     opened = [open_run(path) for path in runs]
     out = output or default_report_path(runs)
     render_report(opened, out, figures_dir, fmt)

@@ -17,13 +17,14 @@ def validate(spec: Path, overrides: tuple[str, ...]) -> None:
 
     Every run a spec describes (each variant, sweep point or Monte Carlo draw) is validated.
     """
-    from diffobs.core import load_experiment, timing, topics_of
+    from diffobs.core import file_topics, load_experiment, timing, topics_of
 
     experiment = load_experiment(resolve_spec_path(spec), overrides)
     s, g = experiment.base.spec, timing(experiment.base.spec)
     click.echo(
         f"ok: {s.name}: {s.duration:g} s, {g.n_steps} RK4 steps of {g.dt:g} s, "
-        f"{g.n_ticks} log ticks on {len(topics_of(s))} channels, "
+        f"{g.n_ticks} log ticks on {len(file_topics(s))} channels "
+        f"({len(topics_of(s))} of signals), "
         f"observer {s.observer.kind}, controller {s.controller.kind}, noise {s.noise.kind}, "
         f"{len(s.checks)} checks"
     )

@@ -32,7 +32,7 @@ from pathlib import Path
 from ..errors import DiffobsError
 from ..runs.batch import BatchResult, Report, index_row, not_run_row, write_index
 from ..runs.channels import summary_signals
-from ..runs.folder_lock import folder_lock
+from ..runs.folder import experiment_folder
 from ..runs.montecarlo import StatisticsFile, slab_length
 from ..sim.timing import timing
 from ..spec.experiment import Experiment
@@ -57,7 +57,7 @@ def run_on_cluster(
 ) -> BatchResult:
     """Run ``experiment`` on the cluster ``target`` into ``out_dir/<name>/``."""
     folder = Path(out_dir) / experiment.name
-    with folder_lock(folder):
+    with experiment_folder(folder):
         client = connect(target)
         try:
             _check_folder(client, folder)
@@ -248,7 +248,7 @@ class _Job:
         rows = self._mc_rows(chunks, metas, kept)
         ok = whole and all(r["status"] == "ok" for r in rows)
         statistics_path = stats_file.finish(rows) if ok else stats_file.discard()
-        write_index(self.folder, experiment, rows, self.cluster_record())
+        write_index(self.folder, experiment, rows, self.cluster_record(), statistics_path)
         if self.report:
             for done, row in enumerate(rows, start=1):
                 self.report(done, len(rows), row)

@@ -25,7 +25,7 @@ import orjson
 
 from ..errors import WriteError
 from ..spec.experiment import Experiment, PlannedRun
-from .folder_lock import folder_lock
+from .folder import experiment_folder
 from .run import run_spec
 from .warm_up import warm_up
 
@@ -76,7 +76,7 @@ def run_experiment(
     writes anything (:func:`folder_lock`); ``on_start()`` is called once the folder is ours.
     """
     folder = Path(out_dir) / experiment.name
-    with folder_lock(folder):
+    with experiment_folder(folder):
         if on_start:
             on_start()
         return _run_locked(experiment, folder, workers, report, command, should_stop)
@@ -253,15 +253,21 @@ def index_row(run: PlannedRun, file: str, summary: dict) -> dict:
 
 
 def write_index(
-    folder: Path, experiment: Experiment, rows: Sequence[dict], cluster: dict | None = None
+    folder: Path,
+    experiment: Experiment,
+    rows: Sequence[dict],
+    cluster: dict | None = None,
+    statistics: Path | None = None,
 ) -> None:
     """``index.json`` (everything) and ``index.csv`` (one flat row per run), each atomically;
-    ``cluster`` (the scheduler, and the worker of each run) goes into index.json only."""
+    ``cluster`` (the scheduler, and the worker of each run) and ``statistics`` (a Monte
+    Carlo's statistics file, if it was written) go into index.json only."""
     document = {
         "spec": experiment.name,
         "file": experiment.base.path.name,
         "seed": experiment.base.spec.seed,
         "runs": list(rows),
+        **({"statistics": statistics.name} if statistics is not None else {}),
         **({"cluster": cluster} if cluster is not None else {}),
     }
     # orjson writes the values json.dumps would (floats as their shortest round-trip

@@ -62,6 +62,14 @@ def topics_of(spec: Spec) -> list[str]:
     return run_layout(spec).topics
 
 
+def file_topics(spec: Spec) -> list[str]:
+    """Every channel a run of ``spec`` writes, as ``diffobs info`` lists them: the contract's
+    signal channels and Foxglove's."""
+    from ..record.foxglove import foxglove_channels
+
+    return topics_of(spec) + [c.topic for c in foxglove_channels(has_target(spec))]
+
+
 def summary_signals(layout: Layout | Spec) -> tuple[str, ...]:
     """The error signals whose metrics a file of ``layout`` (or a run of a spec) summarises:
     the observer's errors and the regulation errors, those of its channels."""

@@ -37,7 +37,7 @@ from ..sim.timing import timing
 from ..spec.experiment import Experiment
 from .batch import BatchResult, Report, index_row, not_run_row, workers_for, write_index
 from .channels import summary_signals
-from .folder_lock import folder_lock
+from .folder import experiment_folder
 from .group_stats import gather_groups, group_statistics
 from .record import spec_record, summary_record
 from .run import run_spec
@@ -107,7 +107,7 @@ def run_monte_carlo(
             f"{len(runs)} runs need {size / 2**30:.1f} GiB for their slabs of {length} ticks; "
             "lower the number of runs",
         )
-    with folder_lock(folder):
+    with experiment_folder(folder):
         if on_start:
             on_start()
         try:
@@ -180,7 +180,7 @@ def _run_locked(
     except OSError:
         stats_file.discard()
         raise
-    write_index(folder, experiment, rows)
+    write_index(folder, experiment, rows, statistics=statistics_path)
     if report:
         for done, row in enumerate(rows, start=1):
             report(done, len(rows), row)

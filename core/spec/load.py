@@ -98,7 +98,7 @@ def read_document(path: str | Path, overrides: Sequence[str] = (), _depth: int =
             raise SpecError(where, "extends", "expected the path of another spec file")
         if _depth >= _MAX_EXTENDS:
             raise SpecError(where, "extends", f"more than {_MAX_EXTENDS} levels (a cycle?)")
-        base = read_document(path.parent / parent, (), _depth + 1)
+        base = read_document(_extended(path, parent, where), (), _depth + 1)
         data = deep_merge(base.data, data)
         origins = {**base.origins, **origins}
         sources = base.sources + sources
@@ -112,9 +112,31 @@ def read_document(path: str | Path, overrides: Sequence[str] = (), _depth: int =
     return Document(path, text, data, origins, sources)
 
 
+def _extended(path: Path, parent: str, where: str) -> Path:
+    """The file ``extends: parent`` names: beside the extending file, else a shipped spec of
+    that name (as the CLI resolves a spec's name); else the extending line is refused."""
+    beside = path.parent / parent
+    if beside.exists():
+        return beside
+    from .examples import example_path
+
+    shipped = example_path(Path(parent).name) if Path(parent).name == parent else None
+    if shipped is None:
+        raise SpecError(
+            where, "extends",
+            f"no such file {parent!r} beside {path.name} ({beside}), nor a shipped spec of that "
+            "name (diffobs examples lists them)",
+        )  # fmt: skip
+    return shipped
+
+
 def _override_origin(origins: dict[tuple, str], prefix: tuple, where: str) -> dict[tuple, str]:
+    """``origins`` with ``prefix`` (and the mappings above it that no file gave) from the
+    ``--set`` at ``where``: an error at any of them names the --set, not a line."""
     kept = {k: v for k, v in origins.items() if k[: len(prefix)] != prefix}
     kept[prefix] = where
+    for n in range(1, len(prefix)):
+        kept.setdefault(prefix[:n], where)
     return kept
 
 

@@ -7,6 +7,7 @@ YAML (or which ``--set``) the value came from, the key as the user wrote it, and
 
 from __future__ import annotations
 
+import difflib
 import math
 import typing
 from collections.abc import Iterable
@@ -19,28 +20,89 @@ from .model import DEFAULT_OBSERVER, EXPERIMENT_KEYS, OBSERVERS, Spec, union_mem
 
 
 def spec_error(exc: ValidationError, data: Any, origins: dict, filename: str) -> SpecError:
-    """The SpecError of the first problem pydantic found in ``data`` (read from ``filename``,
-    its keys' places in ``origins``), with a count of the others."""
+    """The SpecError of every problem pydantic found in ``data`` (read from ``filename``,
+    its keys' places in ``origins``): the first as the error, the others in its ``more``.
+
+    Unknown keys come first, each with the accepted key it most resembles (a typo is why a
+    required key is then missing, and that missing key is said with it, not again)."""
     errors = exc.errors(include_url=False)
     # A value that fails every member of a plain union yields one error per member; the
     # member the user evidently meant (a mapping, not the literal 'plant') explains best.
     meant = [e for e in errors if not any("literal[" in str(part) for part in e["loc"])]
     errors = meant or errors
-    first = errors[0]
-    path = _data_path(first["loc"], data)
-    if first["type"] == "observer_initial":  # the key the observer needs, under initial
-        path = (*path, first["ctx"]["key"])
-    if first["type"] == "observer_spec":  # a spec the observer cannot run, at its key
-        path = tuple(first["ctx"]["key"].split("."))
-    if first["type"] in ("union_tag_invalid", "union_tag_not_found") and isinstance(
+    problems = [_problem(e, data, origins, filename) for e in errors]
+    problems = _missing_together(_typos_first(problems, data))
+    unique = list({(p.where, p.key, p.reason): p for p in problems}.values())
+    first, *more = unique
+    first.more = more
+    return first
+
+
+def _problem(error: dict, data: Any, origins: dict, filename: str) -> SpecError:
+    path = _data_path(error["loc"], data)
+    if error["type"] == "observer_initial":  # the key the observer needs, under initial
+        path = (*path, error["ctx"]["key"])
+    if error["type"] == "observer_spec":  # a spec the observer cannot run, at its key
+        path = tuple(error["ctx"]["key"].split("."))
+    if error["type"] in ("union_tag_invalid", "union_tag_not_found") and isinstance(
         _at(data, path), dict
     ):
         path = (*path, "kind")
     key = ".".join(str(p) for p in path) or None
-    reason = _reason(first, path, data)
-    if len(errors) > 1:
-        reason += f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})"
-    return SpecError(origin_of(origins, path, filename), key, reason)
+    problem = SpecError(origin_of(origins, path, filename), key, _reason(error, path, data))
+    problem.path, problem.kind = path, error["type"]
+    return problem
+
+
+def _typos_first(problems: list[SpecError], data: Any) -> list[SpecError]:
+    """Unknown keys first, each naming the accepted key it most resembles; a required key
+    reported missing beside the unknown key that resembles it is folded into that one."""
+    missing = {p.path: p for p in problems if p.kind == "missing"}
+    unknown = [p for p in problems if p.kind == "extra_forbidden"]
+    folded: set[tuple] = set()
+    for p in unknown:
+        parent, name = p.path[:-1], str(p.path[-1])
+        absent = [str(m[-1]) for m in missing if m[:-1] == parent]
+        guess = _closest(name, absent) or _closest(name, _accepted_keys(parent, data))
+        if guess is None:
+            continue
+        p.reason = f"unknown key; did you mean {guess}?"
+        if (*parent, guess) in missing:
+            p.reason += f" ({guess} is required and missing)"
+            folded.add((*parent, guess))
+        p.args = (f"{p.where}: {p.key}: {p.reason}",)
+    rest = [p for p in problems if p.kind != "extra_forbidden" and p.path not in folded]
+    return unknown + rest
+
+
+def _missing_together(problems: list[SpecError]) -> list[SpecError]:
+    """The required keys missing from one mapping said in one line, where the first is."""
+    out: list[SpecError] = []
+    groups: dict[tuple, SpecError] = {}
+    for p in problems:
+        if p.kind != "missing" or not p.path:
+            out.append(p)
+            continue
+        parent = p.path[:-1]
+        group = groups.get(parent)
+        if group is None:
+            groups[parent] = p
+            p.names = [str(p.path[-1])]
+            out.append(p)
+            continue
+        group.names.append(str(p.path[-1]))
+        where = ".".join(map(str, parent))
+        group.key = where or None
+        group.reason = f"required keys are missing: {', '.join(group.names)}"
+        group.args = (f"{group.where}: " + (f"{group.key}: " if group.key else "") + group.reason,)
+    return out
+
+
+def _closest(name: str, candidates: Iterable[str]) -> str | None:
+    """The candidate nearest ``name`` as git's "did you mean" picks one: close enough in
+    letters to be a typo (difflib's ratio ≥ 0.7), else None."""
+    found = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.7)
+    return found[0] if found else None
 
 
 def _data_path(loc: Iterable, data: Any) -> tuple:

@@ -81,7 +81,7 @@ CASES = {
     "unknown-top-key": (
         _replace("seed: 1", "seed: 1\nsede: 2"),
         [],
-        ["spec.yaml:", "sede", "accepted here"],
+        ["spec.yaml:", "sede", "did you mean seed?"],
     ),
     "unknown-deep-key": (
         _replace("  a3: 9", "  a3: 9\n  a33: 9"),

@@ -176,7 +176,7 @@ def _broken(tmp_path: Path, spec: Path, old: str, new: str) -> tuple[Path, int]:
 
 
 BROKEN = {
-    "unknown-key": ("description:", "descripton: typo", "descripton", "accepted here: name, desc"),
+    "unknown-key": ("description:", "descripton: typo", "descripton", "did you mean description?"),
     "wrong-type": ("  a3: 9", "  a3: nine", "observer.a3", "expected a number"),
     "log-rate-misfits-dt": ("log:", "log: {rate_hz: 3000}", "log.rate_hz", "does not fit"),
     "malformed-yaml": ("  a3: 9", "  a3: 9: 9", "", "not valid YAML"),
@@ -319,7 +319,13 @@ def test_installed_script_bad_spec_has_no_traceback(tmp_path: Path) -> None:
     assert proc.returncode == 2, (proc.stdout, proc.stderr)
     assert "Traceback" not in proc.stderr, proc.stderr
     assert proc.stderr.startswith(f"Error: {spec}:1: "), proc.stderr
-    assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    lines = proc.stderr.strip().splitlines()  # every problem, the missing keys in one line
+    assert len(lines) == 2 and all(line.startswith(f"Error: {spec}:1: ") for line in lines)
+    assert "name: 'Bad_Name' must match" in lines[0], lines
+    assert lines[1].endswith(
+        "required keys are missing: duration, seed, integrator, log, "
+        "robot, friction, observer, controller, noise, initial"
+    ), lines
 
 
 def test_the_executable_flushes_what_was_printed_before_it_exits() -> None:

@@ -340,3 +340,18 @@ def test_an_error_in_a_worker_reaches_the_user_as_its_one_line(tmp_path):
     assert "Traceback" not in result.stderr, result.stderr
     expected = f"Error: {tmp_path / 'noise-sweep' / stem}.mcap: cannot write here: Is a directory"
     assert result.stderr.strip().splitlines()[-1] == expected, result.stderr
+
+
+def test_recover_by_default_writes_beside_the_part_and_keeps_it(tmp_path, open_loop_mcap):
+    """`diffobs recover RUN.mcap.part` writes RUN.mcap and leaves the .part as it was (the
+    copy is written under a name of its own, never over its input)."""
+    part = tmp_path / "run.mcap.part"
+    whole = open_loop_mcap.read_bytes()
+    part.write_bytes(whole[: len(whole) // 2])
+    before = part.read_bytes()
+    done = subprocess.run([str(DIFFOBS), "recover", str(part)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert part.read_bytes() == before
+    copy = open_run(tmp_path / "run.mcap")
+    assert copy.summary["status"] == "truncated" and copy.counts["/observer/error"] > 10
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.mcap", "run.mcap.part"]

@@ -55,7 +55,7 @@ def test_variant_and_sweep_grid_give_exactly_the_expected_files(tmp_path):
         for lam in (4, 8)
     ]
     assert sorted(p.name for p in folder.iterdir()) == sorted(
-        [f"{s}.mcap" for s in stems] + ["index.json", "index.csv", ".diffobs.lock"]
+        [f"{s}.mcap" for s in stems] + ["index.json", "index.csv"]
     )
     index = json.loads((folder / "index.json").read_text())
     assert [r["file"] for r in index["runs"]] == [f"{s}.mcap" for s in stems]  # plan order

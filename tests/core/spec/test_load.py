@@ -141,7 +141,7 @@ BAD_SPECS = {
     "binary-not-utf8": bad(NON_UTF8, None, "not UTF-8 text"),
     # --- keys
     "unknown-top-key": bad(
-        edit("seed: 1", "seed: 1\nsed: 2" + MARK), "sed", f"unknown key; accepted here: {TOP_KEYS}"
+        edit("seed: 1", "seed: 1\nsed: 2" + MARK), "sed", "unknown key; did you mean seed?"
     ),
     "unknown-nested-key": bad(
         edit("  a3: 9", "  a3: 9\n  a4: 9" + MARK),
