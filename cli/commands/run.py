@@ -76,6 +76,7 @@ def run(
       diffobs run experiments/paper_open_loop.yaml
       diffobs run experiments/paper_open_loop.yaml --set noise.std=0 -o clean.mcap
       diffobs run paper_closed_loop.yaml --set observer.coulomb=false -o no-coulomb.mcap
+                exits 1: without the Coulomb term the paper's claims fail
       diffobs run experiments/noise_sweep.yaml --out-dir runs
       diffobs run experiments/noise_sweep.yaml --scheduler local:2
     """
@@ -244,14 +245,22 @@ def _say_failed(check: dict, run: str) -> None:
 
 
 def summary_line(result) -> str:
+    """The run's last line, its first word agreeing with the exit code: ``ok`` only when
+    the run completed and every check it judged passed."""
     metrics = result.summary["metrics"]
-    parts = [f"{result.status}: t = {result.t_reached:g} s"]
+    status = result.status
+    if status == "ok" and result.failed_checks:
+        status = "checks failed"
+    parts = [f"{status}: t = {result.t_reached:g} s"]
     if metrics:
         parts.append(f"final |v̄| = {abs(metrics['v_bar']['final']):.3g} m/s")
         parts.append(f"|ω̄| = {abs(metrics['omega_bar']['final']):.3g} rad/s")
     checks = result.summary.get("checks", [])
     if checks:
         parts.append(f"checks {len(checks) - len(result.failed_checks)}/{len(checks)} passed")
+    not_judged = result.summary.get("not_judged", [])
+    if not_judged:
+        parts.append(f"{len(not_judged)} not judged")
     return ", ".join(parts) + f" -> {result.path}"
 
 
