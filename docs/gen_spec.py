@@ -122,27 +122,15 @@ EXPERIMENT_ROWS = (
 EXPERIMENT_KEYS = ("extends", "variants", "sweep", "monte_carlo")
 
 # A mapping the schema may lack (experiment keys are not part of the one-run model).
-MONTE_CARLO_DESCRIPTION = (
-    "N runs of the base spec, reduced to statistics per log tick (design.md §Monte Carlo)"
-)
 
 
 def load_schema() -> dict:
-    """``diffobs schema``'s document, with ``monte_carlo`` added if it is not there."""
-    from diffobs.core import load_experiment, spec_json_schema
+    """``diffobs schema``'s document for a whole spec (the branch of a file without
+    ``extends``), with its ``$defs``."""
+    from diffobs.core import spec_json_schema
 
     schema = spec_json_schema()
-    if "monte_carlo" not in schema.get("properties", {}):
-        model = sys.modules[load_experiment.__module__].MonteCarlo
-        extra = model.model_json_schema(ref_template="#/$defs/{model}")
-        defs = schema.setdefault("$defs", {})
-        defs.update(extra.pop("$defs", {}))
-        defs[extra.get("title", "MonteCarlo")] = extra
-        schema["properties"]["monte_carlo"] = {
-            "$ref": f"#/$defs/{extra.get('title', 'MonteCarlo')}",
-            "description": MONTE_CARLO_DESCRIPTION,
-        }
-    return schema
+    return {**schema["else"], "$defs": schema["$defs"]}
 
 
 @dataclass
@@ -321,8 +309,11 @@ def _accepted_one(prop: dict) -> str:
             bounds.append(f"at least {prop['minItems']}")
         if "$ref" in items:
             bounds.append("mappings (below)")
-    if prop.get("type") == "object" and isinstance(prop.get("additionalProperties"), dict):
+    values = prop.get("additionalProperties")
+    if prop.get("type") == "object" and isinstance(values, dict) and "$ref" in values:
         bounds.append("values: mappings (below)")
+    elif prop.get("type") == "object" and isinstance(values, dict) and "minItems" in values:
+        bounds.append(f"each list of at least {values['minItems']}")
     return ", ".join(bounds)
 
 

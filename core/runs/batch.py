@@ -73,7 +73,8 @@ def run_experiment(
     still written. The index is also rewritten (atomically, at most once a second) as runs
     finish, the others listed as ``pending``: a command killed outright leaves the rows it
     finished. Another process writing the same folder makes this one refuse before it
-    writes anything (:func:`folder_lock`); ``on_start()`` is called once the folder is ours.
+    writes anything (:func:`~.folder.experiment_folder`); ``on_start()`` is called once the
+    folder is ours.
     """
     folder = Path(out_dir) / experiment.name
     with experiment_folder(folder):

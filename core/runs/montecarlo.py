@@ -85,7 +85,8 @@ def run_monte_carlo(
     slab. If ``should_stop()`` turns true the runs stop where they are; then, or if a run
     diverged, no statistics file is written (``BatchResult.statistics`` is None) and the
     index lists how every run ended. ``slab_ticks`` overrides the slab length (tests).
-    ``on_start()`` is called once the output folder is this command's (:func:`folder_lock`).
+    ``on_start()`` is called once the output folder is this command's
+    (:func:`~.folder.experiment_folder`).
     """
     runs = list(experiment.runs)
     folder = Path(out_dir) / experiment.name

@@ -291,7 +291,9 @@ def test_schema_is_json() -> None:
     assert result.exit_code == 0, shown(result)
     schema = json.loads(result.stdout)
     assert schema["title"] == "diffobs experiment spec", shown(result)
-    assert schema["type"] == "object" and "observer" in schema["properties"], shown(result)
+    whole, patch = schema["else"], schema["then"]  # a spec, and a file that extends one
+    assert schema["type"] == "object" and "observer" in whole["properties"], shown(result)
+    assert "duration" in whole["required"] and "required" not in patch, shown(result)
 
 
 def test_help_lists_the_commands() -> None:

@@ -16,6 +16,8 @@ from diffobs.core import LoadedSpec, SpecError, load_spec, spec_json_schema
 from diffobs.core.spec.angles import parse_angle
 from diffobs.core.spec.yaml_source import load_yaml
 
+EXAMPLES = Path(__file__).resolve().parents[3] / "experiments"
+
 # Paper values (the paper's section IV; docs/design.md §Paper values).
 PAPER_ROBOT = {"mass": 5.64, "inertia": 3.115, "wheel_radius": 0.09, "half_axle": 0.157}
 PAPER_FRICTION = {"fv1": 0.15, "fv2": 0.14, "alpha1": 120, "fw1": 0.13, "fw2": 0.15, "alpha2": 110}
@@ -521,7 +523,20 @@ def test_set_can_patch_a_list_and_a_whole_mapping(paper_open_loop_path: Path) ->
     assert loaded.spec.noise.targets == ("theta",)
 
 
-# --- the JSON Schema documents units
+# --- the JSON Schema documents units, and validates every shipped spec
+
+
+@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.yaml")), ids=lambda p: p.name)
+def test_the_schema_validates_every_shipped_spec(path: Path) -> None:
+    import jsonschema
+    import yaml
+
+    schema = spec_json_schema()
+    jsonschema.Draft202012Validator.check_schema(schema)
+    validator = jsonschema.Draft202012Validator(schema)
+    assert [e.message for e in validator.iter_errors(yaml.safe_load(path.read_text()))] == []
+    broken = {**yaml.safe_load(path.read_text()), "duraton": 1}
+    assert any("duraton" in e.message for e in validator.iter_errors(broken))
 
 
 @pytest.mark.parametrize("model", ["Robot", "Friction", "Integrator"])
