@@ -46,6 +46,7 @@ reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/, checked
 	$(BIN)/diffobs report $(PAPER)/estimators-mc*/*-mc.mcap -o $(PAPER)/estimators-mc.html || status=1; \
 	echo; echo "== the paper's claims"; \
 	$(BIN)/diffobs checks $(PAPER) || status=1; \
+	$(BIN)/python docs/readme_claims.py $(PAPER) || status=1; \
 	exit $$status
 
 # The bench measures diffobs as a user installs it (pip install .): an environment of its own,
