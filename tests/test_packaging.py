@@ -19,7 +19,7 @@ print(leaks, found)
 
 
 def test_wheel_installs_only_the_diffobs_package(tmp_path):
-    subprocess.run(
+    build = subprocess.run(
         [
             sys.executable,
             "-m",
@@ -34,7 +34,11 @@ def test_wheel_installs_only_the_diffobs_package(tmp_path):
         ],
         check=True,
         capture_output=True,
+        text=True,
     )
+    # setuptools' deprecation and configuration warnings (a license table, a data folder
+    # taken for a package) are printed at every install: pyproject.toml gives none.
+    assert "Warning" not in build.stdout + build.stderr, build.stdout + build.stderr
     (wheel,) = (tmp_path / "dist").glob("diffobs-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
     assert all(n.startswith(("diffobs/", "diffobs-")) for n in names), names
