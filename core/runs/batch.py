@@ -45,7 +45,7 @@ class BatchResult:
 
     @property
     def failed(self) -> list[dict]:
-        return [r for r in self.rows if r["status"] != "ok" or not r["checks_passed"]]
+        return [r for r in self.rows if row_failed(r)]
 
     @property
     def exit_code(self) -> int:
@@ -147,7 +147,8 @@ def not_run_row(run: PlannedRun, status: str = "not-run") -> dict:
         "overrides": run.overrides,
         "status": status,
         "t_end": 0.0,
-        "checks_passed": False,
+        "checks_passed": 0,
+        "checks_total": 0,
         "checks": [],
         "metrics": {},
     }
@@ -238,7 +239,13 @@ def run_planned(
     return index_row(run, result.path.name, result.summary)
 
 
+def row_failed(row: dict) -> bool:
+    """Whether an index row is a run that did not end ``ok`` or failed one of its checks."""
+    return row["status"] != "ok" or row["checks_passed"] < row["checks_total"]
+
+
 def index_row(run: PlannedRun, file: str, summary: dict) -> dict:
+    """A run's row of the index: ``checks_passed`` of its ``checks_total`` checks passed."""
     checks = summary.get("checks", [])
     return {
         "file": file,
@@ -246,7 +253,8 @@ def index_row(run: PlannedRun, file: str, summary: dict) -> dict:
         "overrides": run.overrides,
         "status": summary["status"],
         "t_end": summary["t_end"],
-        "checks_passed": all(c["passed"] for c in checks),
+        "checks_passed": sum(bool(c["passed"]) for c in checks),
+        "checks_total": len(checks),
         "checks": checks,
         "metrics": summary.get("metrics", {}),
     }
@@ -280,7 +288,7 @@ def index_csv(rows: Sequence[dict]) -> str:
     signals = list(dict.fromkeys(s for row in rows for s in row["metrics"]))
     header = ["file", "variant", *keys, "status", "t_end"]
     header += [f"{s}_{m}" for s in signals for m in METRICS]
-    header += ["checks_passed", "checks_failed"]
+    header += ["checks_passed", "checks_total", "checks_failed"]
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(header)
@@ -299,7 +307,8 @@ def index_csv(rows: Sequence[dict]) -> str:
                     for s in signals
                     for m in METRICS
                 ),
-                f"{len(row['checks']) - len(failed)}/{len(row['checks'])}",
+                row["checks_passed"],
+                row["checks_total"],
                 "; ".join(failed),
             ]
         )

@@ -35,7 +35,7 @@ from ..record.writer import FastRunWriter
 from ..signals import REGULATION_SIGNALS, UNITS
 from ..sim.timing import timing
 from ..spec.experiment import Experiment
-from .batch import BatchResult, Report, index_row, not_run_row, workers_for, write_index
+from .batch import BatchResult, Report, index_row, not_run_row, row_failed, workers_for, write_index
 from .channels import summary_signals
 from .folder_lock import folder_lock
 from .group_stats import gather_groups, group_statistics
@@ -269,7 +269,7 @@ class StatisticsFile:
 
     def finish(self, rows: list[dict]) -> Path:
         writer = self._writer
-        failed = [r for r in rows if r["status"] != "ok" or not r["checks_passed"]]
+        failed = [r for r in rows if row_failed(r)]
         summary = {
             "status": "ok" if not failed else "failed",
             "kind": "monte-carlo",

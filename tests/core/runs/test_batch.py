@@ -80,6 +80,32 @@ def test_variants_share_the_noise_realisation(tmp_path):
     assert not np.array_equal(a[:, COL["v_bar"]], b[:, COL["v_bar"]])
 
 
+CHECKED = """\
+name: checked
+duration: 0.2
+checks:
+  - {name: loose, signal: observer_error.v_bar, max_abs: 100}
+  - {name: tight, signal: observer_error.v_bar, max_abs: 1.0e-9}
+  - {name: fast only, signal: observer_error.v_bar, max_abs: 100, variants: [fast]}
+variants:
+  fast: {observer: {a1: 12}}
+"""
+
+
+def test_the_index_counts_checks_as_numbers(tmp_path):
+    """index.json and index.csv give the checks passed and judged as two integers (a CSV
+    reader gets numbers, not "1/2"), and index.csv names the failed ones."""
+    result = run_experiment(load_experiment(_write(tmp_path, CHECKED)), tmp_path, workers=1)
+    folder = tmp_path / "checked"
+    runs = json.loads((folder / "index.json").read_text())["runs"]
+    assert [(r["checks_passed"], r["checks_total"]) for r in runs] == [(1, 2), (2, 3)]
+    with open(folder / "index.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [(r["checks_passed"], r["checks_total"]) for r in rows] == [("1", "2"), ("2", "3")]
+    assert [r["checks_failed"] for r in rows] == ["tight", "tight"]
+    assert len(result.failed) == 2 and result.exit_code == 1
+
+
 def test_results_do_not_depend_on_the_number_of_workers(tmp_path):
     experiment = load_experiment(_write(tmp_path, GRID))
     one = run_experiment(experiment, tmp_path / "one", workers=1)
