@@ -29,6 +29,8 @@ _EXPORTS = {
     "PlannedRun": "spec.experiment",
     "load_experiment": "spec.experiment",
     "run_monte_carlo": "runs.montecarlo",
+    "RunArrays": "runs.in_memory",
+    "run_in_memory": "runs.in_memory",
     "RunResult": "runs.run",
     "has_target": "runs.channels",
     "run_spec": "runs.run",
