@@ -11,7 +11,7 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[test]'
-	$(BIN)/python -m compileall -q core cli reports experiments  # .pyc even under PYTHONDONTWRITEBYTECODE
+	$(BIN)/python -m compileall -q api core cli reports experiments  # .pyc even under PYTHONDONTWRITEBYTECODE
 	touch $(STAMP)
 
 test: $(STAMP)  ## the suite without the slow marker

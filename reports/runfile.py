@@ -42,6 +42,7 @@ class RunFile:
     library: str
     source_text: str  # the spec files as written (the attachments, extends first)
     fields: dict[str, list[str]]  # topic → the fields its schema declares
+    schemas: dict[str, str] = field(default_factory=dict)  # topic → its schema's name
     truncated: str | None = None  # where and how the file ends early, None if whole
     raw: dict[str, list[bytes]] = field(default_factory=dict, repr=False)
     _cache: dict[str, dict[str, np.ndarray]] = field(default_factory=dict, repr=False)
@@ -137,7 +138,7 @@ def open_run(path: str | Path) -> RunFile:
     library = contents.header.library if contents.header else ""
     if "diffobs.spec" not in metadata:  # whatever wrote the file: mcap's tools keep metadata
         raise NotADiffobsRun(str(path))
-    counts, fields, raw = {}, {}, {}
+    counts, fields, schemas, raw = {}, {}, {}, {}
     for channel_id, channel in contents.channels.items():
         if channel.topic in raw:  # `mcap merge` of two runs: two channels on one topic
             raise InputFileError(
@@ -148,6 +149,7 @@ def open_run(path: str | Path) -> RunFile:
         raw[channel.topic] = contents.messages.get(channel_id, [])
         counts[channel.topic] = len(raw[channel.topic])
         schema = contents.schemas.get(channel.schema_id)
+        schemas[channel.topic] = schema.name if schema is not None else ""
         try:
             fields[channel.topic] = list(json.loads(schema.data).get("properties", {}))
         except (AttributeError, ValueError, RecursionError):
@@ -173,6 +175,7 @@ def open_run(path: str | Path) -> RunFile:
         library=library,
         source_text="\n".join(a.data.decode("utf-8", "replace") for a in yaml_attachments),
         fields=fields,
+        schemas=schemas,
         truncated=truncated,
         raw=raw,
     )

@@ -1,5 +1,6 @@
 """The shape of the code (docs/design.md §Layout): no import cycle anywhere, function-level
-imports included; one import direction, cli → reports → core, and inside core runs → sim →
+imports included; one import direction, cli and api → reports → core (nothing imports the
+Python API, api/), and inside core runs → sim →
 spec, record → errors, signals (the spec reads the observers' declarations, sim/observers/,
 and nothing else of sim); the numba plumbing imports nothing of diffobs; small files."""
 
@@ -11,12 +12,17 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-PACKAGES = {"core": "diffobs.core", "reports": "diffobs.reports", "cli": "diffobs.cli"}
+PACKAGES = {
+    "core": "diffobs.core",
+    "reports": "diffobs.reports",
+    "cli": "diffobs.cli",
+    "api": "diffobs",
+}
 MAX_LINES = 400
 
 
 def _modules() -> dict[str, Path]:
-    """Dotted name → file of every module of the three code folders."""
+    """Dotted name → file of every module of the code folders."""
     found = {}
     for folder, package in PACKAGES.items():
         for path in sorted((REPO / folder).rglob("*.py")):
@@ -123,6 +129,22 @@ def test_one_import_direction(importer, imported):
         if b.startswith(imported) and b != "diffobs.core" and (a, b) not in ALLOWED
     ]
     assert not wrong, wrong
+
+
+API = {name for name, path in MODULES.items() if path.is_relative_to(REPO / "api")}
+
+
+def test_nothing_imports_the_python_api():
+    """api/ (the package ``diffobs`` itself) is a skin over reports and core, as cli/ is."""
+    assert "diffobs" in API and "diffobs._run" in API
+    wrong = [(a, b) for a, targets in GRAPH.items() if a not in API for b in targets if b in API]
+    assert not wrong, wrong
+
+
+def test_the_api_reads_through_reports_and_core():
+    assert GRAPH["diffobs._load"] >= {"diffobs.reports", "diffobs._run"}
+    assert "diffobs.core" in GRAPH["diffobs._simulate"]
+    assert not any(b.startswith("diffobs.cli") for a in API for b in GRAPH[a])
 
 
 def test_the_jit_plumbing_imports_no_domain_module():

@@ -14,14 +14,19 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-PACKAGES = {"core": "diffobs.core", "reports": "diffobs.reports", "cli": "diffobs.cli"}
+PACKAGES = {
+    "core": "diffobs.core",
+    "reports": "diffobs.reports",
+    "cli": "diffobs.cli",
+    "api": "diffobs",
+}
 CODE = [p for folder in (*PACKAGES, "benchmarks") for p in sorted((REPO / folder).rglob("*.py"))]
 PAGES = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
-TOP = ("core", "cli", "reports", "tests", "benchmarks", "docs", "experiments", ".ci")
+TOP = ("api", "core", "cli", "reports", "tests", "benchmarks", "docs", "experiments", ".ci")
 
 _TOPS = "|".join(re.escape(t) for t in TOP)
 PATH = re.compile(rf"(?<![\w./-])((?:{_TOPS})/[\w./-]*\w)")
-NAME_IN_FILE = re.compile(r"`((?:core|cli|reports|tests|benchmarks)/[\w/]+\.py): (\w+)`")
+NAME_IN_FILE = re.compile(r"`((?:api|core|cli|reports|tests|benchmarks)/[\w/]+\.py): (\w+)`")
 DOTTED = re.compile(r"`((?:signals|errors|spec|sim|runs|record|estimate|cluster)\.[\w.]+)`")
 ROLE = re.compile(r":(?:func|class|mod|data|meth|attr):`~?([^`]+)`")
 
