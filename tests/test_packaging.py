@@ -1,11 +1,16 @@
-"""Installed, the code is one package `diffobs`: nothing named core, cli or reports leaks."""
+"""Installed, the code is one package `diffobs`: nothing named core, cli or reports leaks, and
+a `diffobs/` folder in the current directory (a clone) does not shadow it."""
 
 from __future__ import annotations
 
+import os
+import shutil
 import subprocess
 import sys
 import zipfile
 from pathlib import Path
+
+import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -18,52 +23,42 @@ print(leaks, found)
 """
 
 
-def test_wheel_installs_only_the_diffobs_package(tmp_path):
-    build = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pip",
-            "wheel",
-            "--no-deps",
-            "--no-build-isolation",
-            "-q",
-            "-w",
-            str(tmp_path / "dist"),
-            str(REPO),
-        ],
-        check=True,
-        capture_output=True,
-        text=True,
+def _pip(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "pip", *args], check=True, capture_output=True, text=True
     )
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory) -> Path:
+    """The wheel ``pip wheel .`` builds from the working tree."""
+    dist = tmp_path_factory.mktemp("dist")
+    build = _pip("wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(dist), str(REPO))
     # setuptools' deprecation and configuration warnings (a license table, a data folder
     # taken for a package) are printed at every install: pyproject.toml gives none.
     assert "Warning" not in build.stdout + build.stderr, build.stdout + build.stderr
-    (wheel,) = (tmp_path / "dist").glob("diffobs-*.whl")
+    (built,) = dist.glob("diffobs-*.whl")
+    return built
+
+
+@pytest.fixture(scope="module")
+def site(wheel, tmp_path_factory) -> Path:
+    """A folder the wheel is installed into, as pip installs it into site-packages."""
+    target = tmp_path_factory.mktemp("site")
+    _pip("install", "--no-deps", "-q", "--target", str(target), str(wheel))
+    return target
+
+
+def test_wheel_installs_only_the_diffobs_package(wheel, site, tmp_path):
     names = zipfile.ZipFile(wheel).namelist()
     assert all(n.startswith(("diffobs/", "diffobs-")) for n in names), names
+    assert "diffobs/__init__.py" in names  # api/: diffobs is a regular package
     assert "diffobs/experiments/paper_open_loop.yaml" in names
     assert "diffobs/core/record/foxglove_schemas.json" in names
     assert "diffobs/reports/templates/report.html" in names
-    target = tmp_path / "site"
-    subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "pip",
-            "install",
-            "--no-deps",
-            "-q",
-            "--target",
-            str(target),
-            str(wheel),
-        ],
-        check=True,
-        capture_output=True,
-    )
     # -S: no site-packages (so not the editable install either); cwd outside the repo.
     out = subprocess.run(
-        [sys.executable, "-S", "-c", f"import sys; sys.path.insert(0, {str(target)!r})\n{PROBE}"],
+        [sys.executable, "-S", "-c", f"import sys; sys.path.insert(0, {str(site)!r})\n{PROBE}"],
         cwd=tmp_path,
         check=True,
         capture_output=True,
@@ -80,3 +75,55 @@ def test_editable_install_exposes_only_diffobs(tmp_path):
         [sys.executable, "-c", PROBE], cwd=tmp_path, check=True, capture_output=True, text=True
     )
     assert out.stdout.strip().startswith("[] "), out.stdout + out.stderr
+
+
+WHICH = "import diffobs, diffobs.core; print(diffobs.__file__, diffobs.core.__file__, diffobs.load)"
+
+
+def _a_clone(folder: Path, kind: str) -> None:
+    """``folder/diffobs``: a copy of the repository's layout whose core is not the installed
+    one, or a symlink to the repository itself (both have no ``__init__.py`` at the top)."""
+    if kind == "symlink":
+        (folder / "diffobs").symlink_to(REPO, target_is_directory=True)
+        return
+    for package in ("core", "cli", "reports"):
+        (folder / "diffobs" / package).mkdir(parents=True)
+        (folder / "diffobs" / package / "__init__.py").write_text(
+            "raise SystemExit('imported the clone')\n"
+        )
+
+
+def _start_python_in(folder: Path, site: Path) -> subprocess.CompletedProcess:
+    """The venv's Python started in ``folder`` (which ``-c`` puts first on sys.path, as a
+    REPL or a notebook kernel does), with ``site`` installed."""
+    env = {**os.environ, "PYTHONPATH": str(site)}
+    return subprocess.run(
+        [sys.executable, "-c", WHICH], cwd=folder, env=env, capture_output=True, text=True
+    )
+
+
+@pytest.mark.parametrize("kind", ["copy", "symlink"])
+def test_the_installed_package_wins_over_a_diffobs_folder_here(site, tmp_path, kind):
+    """The import system takes the first regular package on sys.path, but only notes a
+    folder without ``__init__.py`` as one portion of a namespace package and goes on: the
+    installed ``diffobs/__init__.py`` (api/) wins over the clone in the current folder."""
+    _a_clone(tmp_path, kind)
+    out = _start_python_in(tmp_path, site)
+    assert out.returncode == 0, out.stdout + out.stderr
+    init, core, load = out.stdout.split(maxsplit=2)
+    assert init == str(site / "diffobs" / "__init__.py"), out.stdout
+    assert core == str(site / "diffobs" / "core" / "__init__.py"), out.stdout
+    assert load.startswith("<function load"), out.stdout
+
+
+def test_a_namespace_diffobs_would_be_merged_with_the_clone(site, tmp_path):
+    """The mechanism the test above relies on: without ``diffobs/__init__.py`` the installed
+    package is a namespace portion too, merged after the current folder's, whose core wins."""
+    namespace = tmp_path / "namespace-site"
+    shutil.copytree(site, namespace)
+    (namespace / "diffobs" / "__init__.py").unlink()
+    here = tmp_path / "here"
+    here.mkdir()
+    _a_clone(here, "copy")
+    out = _start_python_in(here, namespace)
+    assert out.returncode != 0 and "imported the clone" in out.stderr, out.stdout + out.stderr
