@@ -104,7 +104,7 @@ def load_experiment(folder: str | os.PathLike) -> ExperimentIndex:
     run`` writes for a spec with variants, a sweep or a Monte Carlo (its ``index.json`` may be
     given instead). A folder without an index, or an index that is not one, is refused with
     an ``InputFileError`` (an ``OSError``) naming the file."""
-    path = Path(folder)
+    path = Path(folder).expanduser()
     if path.name in ("index.json", "index.csv") and path.is_file():
         path = path.parent
     if not path.is_dir():

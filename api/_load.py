@@ -4,6 +4,7 @@ reader (``diffobs.reports.open_run``)."""
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import orjson
 from diffobs.reports import RunFile, open_run
@@ -15,13 +16,13 @@ FOXGLOVE = "foxglove."  # the schemas of Foxglove's 3D view and log: not signals
 
 def load(path: str | os.PathLike) -> Run:
     """The run in the MCAP file at ``path``, as ``diffobs run`` wrote it (or a Monte Carlo, or
-    ``diffobs estimate``).
+    ``diffobs estimate``); ``~`` is the home folder, as pandas reads it.
 
     A missing file, one that is not an MCAP, or another tool's MCAP is refused with an
     ``InputFileError`` (an ``OSError``) whose message starts with the file's name. A file cut
     short (the ``.part`` of a killed run) gives its messages up to the cut, with
     ``summary["status"]`` ``truncated`` unless the file says more."""
-    file = open_run(path)
+    file = open_run(Path(path).expanduser())
     topics = [t for t in file.counts if not file.schemas.get(t, "").startswith(FOXGLOVE)]
     return Run(
         spec=file.spec,

@@ -55,7 +55,7 @@ def simulate(spec: str | os.PathLike, *overrides: str) -> Run:
 def spec_path(spec: str | os.PathLike) -> Path:
     """``spec`` itself, or the shipped spec of that name (with or without ``.yaml``) when no
     such file exists: what the command line runs (``cli/commands/_common.py``)."""
-    path = Path(spec)
+    path = Path(spec).expanduser()
     if path.exists():
         return path
     return core.example_path(path.name) or path

@@ -158,3 +158,20 @@ def test_simulate_reports_a_bad_override_as_the_cli_does():
 def test_what_the_spec_gives_and_the_run_does_not_use_is_a_warning():
     with pytest.warns(UserWarning, match="initial.r_v: not used by the ekf observer"):
         diffobs.simulate("paper_open_loop.yaml", "duration=0.01", "observer={kind: ekf}")
+
+
+def test_a_file_cut_short_gives_what_it_holds(open_loop_mcap, tmp_path):
+    """The .part of a killed run: the messages up to its last whole chunk, status truncated."""
+    data = open_loop_mcap.read_bytes()  # 6 s: several chunks
+    part = tmp_path / "open.mcap.part"
+    part.write_bytes(data[: len(data) * 2 // 3])
+    run = diffobs.load(part)
+    assert run.status == "truncated" and run.topics == diffobs.load(open_loop_mcap).topics
+    state = run.channel("/robot/state")
+    assert {len(values) for values in state.values()} == {len(state["t"])}
+    assert 0 < len(state["t"]) < 6001
+
+
+def test_a_path_may_start_at_home(open_loop, monkeypatch):
+    monkeypatch.setenv("HOME", str(open_loop.parent))
+    assert diffobs.load("~/open-loop.mcap").path == open_loop
