@@ -82,8 +82,15 @@ def unused_notes(spec: Spec, data: dict) -> tuple[str, ...]:
 
 
 def read_document(path: str | Path, overrides: Sequence[str] = (), _depth: int = 0) -> Document:
-    """The file's mapping merged over the file it ``extends`` (recursively), then ``--set``."""
+    """The file's mapping merged over the file it ``extends`` (recursively), then ``--set``.
+
+    A name that is no file but a shipped spec's (``paper_open_loop.yaml``) is that spec, as
+    on the command line."""
     path = Path(path)
+    if _depth == 0 and not path.exists() and path.name == str(path):
+        from .examples import example_path
+
+        path = example_path(path.name) or path
     text = read_spec_text(path)
     data, lines = load_yaml(text, str(path))
     if not isinstance(data, dict):

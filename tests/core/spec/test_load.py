@@ -588,3 +588,13 @@ def test_set_switches_the_controller_keeping_its_target(paper_closed_loop_path: 
     spec = load_spec(paper_closed_loop_path, ["controller.kind=state-feedback"]).spec
     assert spec.controller.kind == "state-feedback"
     assert spec.controller.target.x == 4.0
+
+
+def test_a_shipped_name_loads_as_on_the_command_line(tmp_path, monkeypatch) -> None:
+    """``load_spec("paper_open_loop.yaml")`` from any folder is the shipped spec; a file of
+    that name in the folder comes first."""
+    monkeypatch.chdir(tmp_path)
+    assert load_spec("paper_open_loop.yaml").path == EXAMPLES / "paper_open_loop.yaml"
+    mine = tmp_path / "paper_open_loop.yaml"
+    mine.write_text((EXAMPLES / "paper_open_loop.yaml").read_text().replace("seed: 1", "seed: 5"))
+    assert load_spec("paper_open_loop.yaml").spec.seed == 5
