@@ -18,15 +18,22 @@ def monte_carlo_plan(run: RunFile) -> str | None:
     if run.summary.get("kind") != "monte-carlo" and "monte_carlo" not in run.spec_record:
         return None
     text = f"{run.summary.get('runs', '?')} runs, {run.summary.get('failed_runs', '?')} failed"
+    draws = [f"{key} ~ {draw}" for key, draw in varied_draws(run).items()]
+    return text + (f"; varied {', '.join(draws)}" if draws else "")
+
+
+def varied_draws(run: RunFile) -> dict[str, str]:
+    """A Monte Carlo file's varied keys and how each was drawn, in file order:
+    ``{"observer.a1": "uniform [5, 9]"}``; empty for a single run."""
     try:
-        vary = json.loads(run.spec_record.get("monte_carlo", "{}")).get("vary", {})
+        vary = json.loads(run.spec_record.get("monte_carlo", "{}")).get("vary") or {}
     except (ValueError, AttributeError):
-        vary = {}
-    draws = []
+        return {}
+    out = {}
     for key, draw in vary.items():
         kind, values = next(((k, v) for k, v in draw.items() if v is not None), ("?", []))
-        draws.append(f"{key} ~ {kind} [{', '.join(f'{x:g}' for x in values)}]")
-    return text + (f"; varied {', '.join(draws)}" if draws else "")
+        out[key] = f"{kind} [{', '.join(f'{x:g}' for x in values)}]"
+    return out
 
 
 def describe_run(run: RunFile) -> str:

@@ -16,11 +16,12 @@ import matplotlib
 import yaml
 from jinja2 import Environment, PackageLoader, select_autoescape
 
+from .chosen import chosen_values, unused_keys
 from .describe import monte_carlo_plan
 from .estimators import estimator_rows, spread_rows
 from .figure_set import figures_for
 from .metrics import SignalMetrics, is_monte_carlo, mc_final_stats, run_metrics, velocity_error_fit
-from .notes import PAPER_SLIPS, chosen_values
+from .notes import PAPER_SLIPS
 from .run_styles import observer_kind
 from .runfile import RunFile, run_label
 from .style import PAPER_RC
@@ -124,7 +125,8 @@ def render_report(
             "metrics": m,
             "fit": velocity_error_fit(run),
             "spec_yaml": yaml.safe_dump(run.spec, sort_keys=False, allow_unicode=True),
-            "chosen": chosen_values(run.source_text),
+            "chosen": chosen_values(run),
+            "unused": unused_keys(run),
             "checks": run.summary.get("checks", []),
             # a Monte Carlo statistics file: its runs and its final-tick statistics
             "mc": monte_carlo_plan(run) if is_monte_carlo(run) else None,
@@ -145,6 +147,7 @@ def render_report(
         "metric_runs": measured,
         "figures": figures,
         "signals": _common([e["metrics"] for e in measured]) if measured else [],
+        "chosen": _chosen_groups(entries),
         "slips": PAPER_SLIPS,
         "comparison": len(runs) > 1,
         "monte_carlo": any(e["mc"] for e in entries),
@@ -155,6 +158,18 @@ def render_report(
     part.write_text(html, encoding="utf-8")
     os.replace(part, out)
     return out
+
+
+def _chosen_groups(entries: list[dict]) -> list[dict]:
+    """The runs' chosen values, once for each set of runs that used the same ones."""
+    groups: dict[tuple, dict] = {}
+    for e in entries:
+        key = (tuple(e["chosen"]), tuple(e["unused"]))
+        if e["chosen"] or e["unused"]:
+            group = groups.setdefault(key, {"labels": [], "chosen": e["chosen"]})
+            group["labels"].append(e["label"])
+            group["unused"] = e["unused"]
+    return list(groups.values())
 
 
 def _common(metrics: list[list[SignalMetrics]]) -> list[str]:

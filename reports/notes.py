@@ -1,9 +1,7 @@
-"""The report's notes: values a spec marks as chosen, and the paper's known slips
-(docs/design.md §Slips)."""
+"""The paper's known slips, which every report notes (docs/design.md §Slips); the values a
+spec marks as chosen are :mod:`.chosen`'s."""
 
 from __future__ import annotations
-
-import re
 
 PAPER_SLIPS = (
     "φ⊥ is not any vector orthogonal to φ: the cancellation in eq. (18) needs exactly "
@@ -16,14 +14,3 @@ PAPER_SLIPS = (
     "The invariant set of eq. (22) is r_v ≥ 1, not r_v ≥ 0.",
     "Eq. (8) writes φ(θ) and z where the observer can only use the measured θ_m and z_m.",
 )
-
-_CHOSEN = re.compile(r"#.*\bchosen\b", re.I)
-
-
-def chosen_values(source: str) -> list[str]:
-    """Lines of the spec's source marked ``# chosen`` (a value the paper does not give)."""
-    out = []
-    for line in source.splitlines():
-        if _CHOSEN.search(line) and not line.lstrip().startswith("#"):
-            out.append(line.split("#", 1)[0].strip())
-    return out

@@ -43,6 +43,7 @@ class RunFile:
     source_text: str  # the spec files as written (the attachments, extends first)
     fields: dict[str, list[str]]  # topic → the fields its schema declares
     truncated: str | None = None  # where and how the file ends early, None if whole
+    sources: tuple[tuple[str, str], ...] = ()  # (file name, text) of each spec file, as source_text
     raw: dict[str, list[bytes]] = field(default_factory=dict, repr=False)
     _cache: dict[str, dict[str, np.ndarray]] = field(default_factory=dict, repr=False)
 
@@ -154,7 +155,11 @@ def open_run(path: str | Path) -> RunFile:
             fields[channel.topic] = []
     spec_record = metadata["diffobs.spec"]
     summary_record = metadata.get("diffobs.summary", {})
-    yaml_attachments = [a for a in contents.attachments if a.media_type == "application/yaml"]
+    sources = tuple(
+        (a.name, a.data.decode("utf-8", "replace"))
+        for a in contents.attachments
+        if a.media_type == "application/yaml"
+    )
     summary = record_json(path, "diffobs.summary", summary_record) if summary_record else {}
     if truncated and not summary:
         summary = {
@@ -171,9 +176,10 @@ def open_run(path: str | Path) -> RunFile:
         spec_record=spec_record,
         counts=counts,
         library=library,
-        source_text="\n".join(a.data.decode("utf-8", "replace") for a in yaml_attachments),
+        source_text="\n".join(text for _, text in sources),
         fields=fields,
         truncated=truncated,
+        sources=sources,
         raw=raw,
     )
 
