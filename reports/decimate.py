@@ -1,4 +1,5 @@
-"""Thin a signal for plotting without losing its extremes: min and max per pixel column."""
+"""Thin a signal (or a band) for plotting without losing its extremes: min and max per pixel
+column."""
 
 from __future__ import annotations
 
@@ -32,3 +33,27 @@ def minmax_decimate(
     np.minimum.at(first_hi, bin_of[is_hi], index[is_hi])
     keep = np.unique(np.concatenate([[0, n - 1], first_lo, first_hi]))
     return t[keep], y[keep]
+
+
+def band_decimate(
+    t: np.ndarray, lo: np.ndarray, hi: np.ndarray, columns: int = 1000
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A band (t, lo ≤ hi) thinned to ``2·columns`` points that never shrinks.
+
+    On the column grid of :func:`~diffobs.reports.decimate.minmax_decimate`, each column
+    keeps its first and last tick with the column's smallest ``lo`` and largest ``hi``,
+    widened to those of the neighbouring columns: a segment of a min/max-decimated line
+    joins points of two neighbouring columns, so a line that lies in the full band lies in
+    the thinned one. Every point is at a logged tick and every value is one of ``lo``
+    (``hi``); a short signal is returned as it is.
+    """
+    n = len(t)
+    if n <= 2 * columns + 2:
+        return t, lo, hi
+    edges = np.linspace(0, n, columns + 1).astype(int)
+    low = np.minimum.reduceat(lo, edges[:-1])
+    high = np.maximum.reduceat(hi, edges[:-1])
+    low = np.minimum(low, np.minimum(np.r_[low[:1], low[:-1]], np.r_[low[1:], low[-1:]]))
+    high = np.maximum(high, np.maximum(np.r_[high[:1], high[:-1]], np.r_[high[1:], high[-1:]]))
+    ticks = np.column_stack([edges[:-1], edges[1:] - 1]).ravel()  # each column's two ends
+    return t[ticks], np.repeat(low, 2), np.repeat(high, 2)

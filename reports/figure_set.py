@@ -13,9 +13,9 @@ def figures_for(runs: Sequence[RunFile]) -> list[FigureDef]:
     """The figures every one of ``runs`` can fill.
 
     Single runs get the paper's figures their channels allow (open loop Figs. 1–2, closed
-    loop Figs. 3–7, and the extras); Monte Carlo statistics files, when all of ``runs`` are
-    (a mix with single runs gets the single-run figures, which the files cannot fill), get
-    the band figures of :mod:`.figures_mc`.
+    loop Figs. 3–7, and the extras); Monte Carlo statistics files, when all of ``runs`` are,
+    get the band figures of :mod:`.figures_mc`. A mix gets the single runs' figures, each
+    file drawn as its bands in those of its signals.
     """
     if runs and all(run.has(MC_ERR) for run in runs):
         return mc_figures_for(runs)

@@ -1,8 +1,10 @@
 """The report's figures: the paper's Figs. 1–7 and the extras a reader wants.
 
 Each figure is built with matplotlib's object API (``matplotlib.figure.Figure``, no pyplot
-state) from one or more runs, so it can be embedded in a page or saved alone for a paper.
-Lines are min/max decimated (every plotted point is a logged sample; peaks survive).
+state), so it can be embedded in a page or saved alone for a paper. One run gets the paper's
+look, its signals told apart by colour; several runs get the comparison figures of
+:mod:`.comparison`, from the panels each figure names here. Lines are min/max decimated
+(every plotted point is a logged sample; peaks survive).
 """
 
 from __future__ import annotations
@@ -14,12 +16,22 @@ import numpy as np
 from diffobs.core import fit_exponential
 from matplotlib.figure import Figure
 
+from .comparison import compared
 from .decimate import minmax_decimate
-from .run_styles import RunStyle, run_styles
+from .metrics import is_monte_carlo
 from .runfile import RunFile
 from .style import COLUMN_WIDTH, COLUMNS_PX, PANEL_HEIGHT, RUN_COLOURS
-
-LEGEND_ROW = 0.14  # in: a row of a figure's legend below its axes
+from .traces import (
+    MC_PREFIX,
+    Panel,
+    has_noise,
+    noise,
+    path,
+    positive,
+    shared_noise,
+    signal,
+    velocity_error,
+)
 
 # (topic, field, mathtext label, unit) of every plotted signal.
 Signal = tuple[str, str, str, str]
@@ -38,6 +50,7 @@ class FigureDef:
     paper: bool = True
     needs: tuple[tuple[str, str], ...] = ()  # (topic, field) at least one run must have
     estimates_only: bool = False  # drawn only for estimates over recordings (diffobs estimate)
+    shown: Callable[[Sequence[RunFile]], bool] | None = None  # drawn only when this holds
 
 
 def new_figure(panels: int) -> tuple[Figure, list]:
@@ -47,54 +60,34 @@ def new_figure(panels: int) -> tuple[Figure, list]:
     return fig, list(axes)
 
 
-def _plot(ax, t, y, label, colour, style="-", run: RunStyle | None = None) -> None:
-    """One line, min/max decimated; a comparison's run style sets its weight and order."""
+def _plot(ax, t, y, label, colour, style="-") -> None:
+    """One line, min/max decimated."""
     td, yd = minmax_decimate(np.asarray(t), np.asarray(y), COLUMNS_PX)
-    weight = {} if run is None else {"linewidth": run.width, "zorder": run.zorder}
-    ax.plot(td, yd, style, color=colour, label=label, **weight)
+    ax.plot(td, yd, style, color=colour, label=label)
 
 
-def _legend(fig: Figure, axes: Sequence, runs: Sequence[RunFile], where: str = "best") -> None:
-    """One run: a legend in the axes. A comparison: one legend for the figure, below its
-    axes and outside them (the figure grows by its rows), each label once."""
-    if len(runs) < 2:
-        for ax in axes:
-            if len(ax.get_legend_handles_labels()[0]) > 1:
-                ax.legend(loc=where)
-        return
-    entries: dict[str, object] = {}
+def _legend(axes: Sequence, where: str = "best") -> None:
+    """A legend in each axes that shows more than one signal."""
     for ax in axes:
-        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
-            entries.setdefault(label, handle)
-    if not entries:
-        return
-    columns = 2 if max(len(label) for label in entries) < 28 else 1
-    rows = -(-len(entries) // columns)
-    fig.set_figheight(fig.get_figheight() + LEGEND_ROW * rows + 0.1)
-    fig.legend(list(entries.values()), list(entries), loc="outside lower center", ncols=columns)
+        if len(ax.get_legend_handles_labels()[0]) > 1:
+            ax.legend(loc=where)
 
 
 def _time_panels(
     panels: Sequence[Sequence[Signal]],
 ) -> Callable[[Sequence[RunFile], Sequence[str]], Figure]:
-    """A figure of stacked panels, each with some signals, every run overlaid."""
+    """Stacked panels, each with some signals of one run, told apart by colour; several runs
+    get one panel a signal (:mod:`.comparison`)."""
 
     def build(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
+        (run,) = runs
         fig, axes = new_figure(len(panels))
-        styles = run_styles(runs)
         drawn = []
         for ax, signals in zip(axes, panels, strict=True):
             for s, (topic, field, label, _unit) in enumerate(signals):
-                for r, (run, name) in enumerate(zip(runs, names, strict=True)):
-                    if not run.has(topic, field):
-                        continue  # e.g. the finite-difference baseline has no θ̄, r̄_v
+                if run.has(topic, field):  # the finite-difference baseline has no θ̄, r̄_v
                     data = run.signals(topic)
-                    if len(runs) > 1:
-                        style = styles[r]
-                        tag = f"{label} {name}" if len(signals) > 1 else name
-                        _plot(ax, data["t"], data[field], tag, style.colour, style.dashes, style)
-                    else:
-                        _plot(ax, data["t"], data[field], label, RUN_COLOURS[s % len(RUN_COLOURS)])
+                    _plot(ax, data["t"], data[field], label, RUN_COLOURS[s % len(RUN_COLOURS)])
             units = {unit for *_, unit in signals}
             labels = ", ".join(label for _, _, label, _ in signals)
             ax.set_ylabel(f"{labels} [{units.pop()}]" if len(units) == 1 else labels)
@@ -102,46 +95,48 @@ def _time_panels(
                 drawn.append(ax)
         for ax in axes:
             if ax not in drawn:
-                fig.delaxes(ax)  # no run has this panel's signals
-        _legend(fig, drawn, runs)
+                fig.delaxes(ax)  # the run has none of this panel's signals
+        _legend(drawn)
         return fig
 
-    return build
+    def one_each(runs: Sequence[RunFile]) -> list[Panel]:
+        return [
+            Panel(f"{label} [{unit}]", signal(topic, field))
+            for signals in panels
+            for topic, field, label, unit in signals
+        ]
+
+    return compared(build, one_each)
 
 
 def _noise(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
     """Fig. 1: n(t), one line per distinct noise signal (a shared noise is one line)."""
+    (run,) = runs
     fig, (ax,) = new_figure(1)
-    styles = run_styles(runs)
-    for r, (run, name) in enumerate(zip(runs, names, strict=True)):
-        data = run.signals(MEAS)
-        shown: list[np.ndarray] = []
-        for s, (field, label) in enumerate(
-            (("noise_x", "x"), ("noise_y", "y"), ("noise_theta", r"\theta"))
-        ):
-            y = data[field]
-            if not y.any() or any(np.array_equal(y, other) for other in shown):
-                continue
-            shown.append(y)
-            colour = styles[r].colour if len(runs) > 1 else RUN_COLOURS[s % len(RUN_COLOURS)]
-            tag = "$n(t)$" if _all_shared(data) else f"$n_{{{label}}}(t)$"
-            run_style = styles[r] if len(runs) > 1 else None
-            _plot(
-                ax, data["t"], y, f"{tag} {name}" if len(runs) > 1 else tag, colour, "-", run_style
-            )
+    data = run.signals(MEAS)
+    shown: list[np.ndarray] = []
+    for s, (field, label) in enumerate(
+        (("noise_x", "x"), ("noise_y", "y"), ("noise_theta", r"\theta"))
+    ):
+        y = data[field]
+        if not y.any() or any(np.array_equal(y, other) for other in shown):
+            continue
+        shown.append(y)
+        tag = "$n(t)$" if _all_shared(data) else f"$n_{{{label}}}(t)$"
+        _plot(ax, data["t"], y, tag, RUN_COLOURS[s % len(RUN_COLOURS)])
     ax.set_ylabel("$n(t)$ [m, rad]")
-    if ax.get_legend_handles_labels()[0]:
-        _legend(fig, [ax], runs, "upper right")
-    else:
-        ax.text(
-            0.5,
-            0.5,
-            "no measurement noise in this run",
-            ha="center",
-            va="center",
-            transform=ax.transAxes,
-        )
+    _legend([ax], "upper right")
     return fig
+
+
+def _noise_panels(runs: Sequence[RunFile]) -> list[Panel]:
+    if shared_noise(runs):
+        return [Panel("$n(t)$ [m, rad]", noise(None), overlay=False)]
+    return [
+        Panel("$n_x(t)$ [m]", noise("noise_x"), overlay=False),
+        Panel("$n_y(t)$ [m]", noise("noise_y"), overlay=False),
+        Panel(r"$n_\theta(t)$ [rad]", noise("noise_theta"), overlay=False),
+    ]
 
 
 def _all_shared(data: dict[str, np.ndarray]) -> bool:
@@ -150,104 +145,74 @@ def _all_shared(data: dict[str, np.ndarray]) -> bool:
 
 
 def _path(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
-    """The path in the plane: true, measured (faint) and the target pose when there is one."""
+    """The path in the plane, its start and the target pose when there is one."""
+    (run,) = runs
     fig = Figure(figsize=(COLUMN_WIDTH, COLUMN_WIDTH * 0.8), layout="constrained")
     ax = fig.add_subplot()
-    styles = run_styles(runs)
-    for r, (run, name) in enumerate(zip(runs, names, strict=True)):
-        state = run.signals("/robot/state")
-        colour = styles[r].colour
-        step = max(1, len(state["x"]) // (4 * COLUMNS_PX))
-        ax.plot(
-            state["x"][::step],
-            state["y"][::step],
-            color=colour,
-            label=f"path {name}" if len(runs) > 1 else "path",
+    state = run.signals("/robot/state")
+    colour = RUN_COLOURS[0]
+    step = max(1, len(state["x"]) // (4 * COLUMNS_PX))
+    ax.plot(state["x"][::step], state["y"][::step], color=colour, label="path")
+    ax.plot(state["x"][0], state["y"][0], "o", color=colour, ms=3)
+    target = None if run.is_estimate else run.spec.get("controller", {}).get("target")
+    if target:
+        ax.plot(target["x"], target["y"], "x", color="k", ms=6, label="target $z_d$")
+        length = 0.05 * max(1.0, np.ptp(state["x"]), np.ptp(state["y"]))
+        ax.annotate(
+            "",
+            xy=(
+                target["x"] + length * np.cos(target["theta"]),
+                target["y"] + length * np.sin(target["theta"]),
+            ),
+            xytext=(target["x"], target["y"]),
+            arrowprops={"arrowstyle": "->", "lw": 0.8},
         )
-        ax.plot(state["x"][0], state["y"][0], "o", color=colour, ms=3)
-        target = None if run.is_estimate else run.spec.get("controller", {}).get("target")
-        if target:
-            ax.plot(target["x"], target["y"], "x", color="k", ms=6, label="target $z_d$")
-            length = 0.05 * max(1.0, np.ptp(state["x"]), np.ptp(state["y"]))
-            ax.annotate(
-                "",
-                xy=(
-                    target["x"] + length * np.cos(target["theta"]),
-                    target["y"] + length * np.sin(target["theta"]),
-                ),
-                xytext=(target["x"], target["y"]),
-                arrowprops={"arrowstyle": "->", "lw": 0.8},
-            )
     ax.set_xlabel("$x$ [m]")
     ax.set_ylabel("$y$ [m]")
     ax.set_aspect("equal", adjustable="datalim")
-    _legend(fig, [ax], runs)
+    _legend([ax])
     return fig
 
 
 def _log_errors(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
     """|v̄|, |ω̄| on a log axis with the fitted bound m·e^{−ρt}·‖ē(0)‖ of eq. (13)."""
+    (run,) = runs
     fig, (ax,) = new_figure(1)
     fig.set_figheight(PANEL_HEIGHT * 1.6)
-    styles = run_styles(runs)
-    for r, (run, name) in enumerate(zip(runs, names, strict=True)):
-        data = run.signals(ERR)
-        t = data["t"]
-        suffix = f" {name}" if len(runs) > 1 else ""
-        for s, (field, label) in enumerate(
-            (("v_bar", r"$|\bar v|$"), ("omega_bar", r"$|\bar\omega|$"))
-        ):
-            colour = styles[r].colour if len(runs) > 1 else RUN_COLOURS[s % len(RUN_COLOURS)]
-            magnitude = np.abs(data[field])
-            positive = magnitude > 0
-            _plot(
-                ax,
-                t[positive],
-                magnitude[positive],
-                label + suffix,
-                colour,
-                "-" if s == 0 else "--",
-                styles[r] if len(runs) > 1 else None,
-            )
-        norm = np.hypot(data["v_bar"], data["omega_bar"])
-        fit = fit_exponential(t, norm)
-        if fit is not None:
-            window = (t >= fit.t0) & (t <= fit.t1)
-            ax.plot(
-                t[window][[0, -1]],
-                fit.bound(t[window][[0, -1]], norm[0]),
-                ":",
-                color="k",
-                label=rf"$m e^{{-\rho t}}\|\bar e(0)\|$, $\rho$={fit.rho:.3g}, $m$={fit.m:.3g}"
-                + suffix,
-            )
+    data = run.signals(ERR)
+    t = data["t"]
+    for s, (field, label) in enumerate(
+        (("v_bar", r"$|\bar v|$"), ("omega_bar", r"$|\bar\omega|$"))
+    ):
+        magnitude = np.abs(data[field])
+        above = magnitude > 0
+        colour = RUN_COLOURS[s % len(RUN_COLOURS)]
+        _plot(ax, t[above], magnitude[above], label, colour, "-" if s == 0 else "--")
+    norm = np.hypot(data["v_bar"], data["omega_bar"])
+    fit = fit_exponential(t, norm)
+    if fit is not None:
+        window = (t >= fit.t0) & (t <= fit.t1)
+        ax.plot(
+            t[window][[0, -1]],
+            fit.bound(t[window][[0, -1]], norm[0]),
+            ":",
+            color="k",
+            label=rf"$m e^{{-\rho t}}\|\bar e(0)\|$, $\rho$={fit.rho:.3g}, $m$={fit.m:.3g}",
+        )
     ax.set_yscale("log")
     ax.set_ylabel("velocity error")
-    _legend(fig, [ax], runs, "upper right")
+    _legend([ax], "upper right")
     return fig
 
 
 def _lyapunov(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
+    (run,) = runs
     fig, (ax,) = new_figure(1)
-    styles = run_styles(runs)
-    for r, (run, name) in enumerate(zip(runs, names, strict=True)):
-        if not run.has(ERR, "H_z"):
-            continue
-        data = run.signals(ERR)
-        positive = data["H_z"] > 0
-        style = styles[r] if len(runs) > 1 else None
-        _plot(
-            ax,
-            data["t"][positive],
-            data["H_z"][positive],
-            name if len(runs) > 1 else "$H_z$",
-            styles[r].colour if len(runs) > 1 else RUN_COLOURS[0],
-            style.dashes if style else "-",
-            style,
-        )
+    data = run.signals(ERR)
+    above = data["H_z"] > 0
+    _plot(ax, data["t"][above], data["H_z"][above], "$H_z$", RUN_COLOURS[0])
     ax.set_yscale("log")
     ax.set_ylabel("$H_z$")
-    _legend(fig, [ax], runs, "upper right")
     return fig
 
 
@@ -260,8 +225,9 @@ FIGURES: tuple[FigureDef, ...] = (
         "1",
         "Noise signal added to θ and z",
         (MEAS,),
-        _noise,
+        compared(_noise, _noise_panels),
         needs=((MEAS, "noise_x"),),
+        shown=has_noise,
     ),
     FigureDef(
         "fig2_velocity_errors",
@@ -315,7 +281,7 @@ FIGURES: tuple[FigureDef, ...] = (
         "A1",
         "Path in the plane (start ●, target ×)",
         ("/robot/state",),
-        _path,
+        compared(_path, lambda runs: [Panel("$y$ [m]", path, plane=True, xlabel="$x$ [m]")]),
         paper=False,
     ),
     FigureDef(
@@ -323,7 +289,13 @@ FIGURES: tuple[FigureDef, ...] = (
         "A2",
         "|v̄| and |ω̄| on a log axis, with the bound m·e^(−ρt)·‖ē(0)‖ of eq. (13) fitted to ‖(v̄, ω̄)‖",
         (ERR,),
-        _log_errors,
+        compared(
+            _log_errors,
+            lambda runs: [
+                Panel(r"$|\bar v|$ [m/s]", velocity_error("v_bar"), log=True),
+                Panel(r"$|\bar\omega|$ [rad/s]", velocity_error("omega_bar"), log=True),
+            ],
+        ),
         paper=False,
     ),
     FigureDef(
@@ -331,7 +303,7 @@ FIGURES: tuple[FigureDef, ...] = (
         "A3",
         "Lyapunov function H_z of eq. (25)",
         (ERR,),
-        _lyapunov,
+        compared(_lyapunov, lambda runs: [Panel("$H_z$", positive(ERR, "H_z"), log=True)]),
         paper=False,
         needs=((ERR, "H_z"),),
     ),
@@ -359,17 +331,24 @@ FIGURES: tuple[FigureDef, ...] = (
 
 
 def run_figures_for(runs: Sequence[RunFile]) -> list[FigureDef]:
-    """The figures every run can fill: open-loop runs get Figs. 1–2, closed-loop Figs. 3–7."""
-    closed = all(run.has(REG) for run in runs)
+    """The figures every run can fill: open-loop runs get Figs. 1–2, closed-loop Figs. 3–7.
+
+    A Monte Carlo statistics file among single runs draws the bands of its runs in the
+    figures of its error signals and is not in the others (the noise, the path, the
+    torques): the single runs decide which figures there are."""
+    singles = [run for run in runs if not is_monte_carlo(run)]
+    closed = all(run.has(REG) or run.has(MC_PREFIX + REG) for run in runs)
     chosen = []
     for fig in FIGURES:
-        if not all(run.has(topic) for run in runs for topic in fig.topics):
+        if not all(run.has(topic) for run in singles for topic in fig.topics):
             continue
-        if not any(all(run.has(*need) for need in fig.needs) for run in runs):
+        if not any(all(run.has(*need) for need in fig.needs) for run in singles):
             continue
         if fig.number in ("1", "2") and closed:
             continue
         if fig.estimates_only and not all(run.is_estimate for run in runs):
+            continue
+        if fig.shown is not None and not fig.shown(runs):
             continue
         chosen.append(fig)
     return chosen

@@ -6,8 +6,8 @@ mean (dashed) and ±max |·| (dotted, thin), from the per-tick statistics of
 single-run captions and the number of runs.
 
 Lines are min/max decimated like the single-run figures. The band is thinned on the same
-column grid with :func:`band_decimate`, which only ever widens it, so the decimated median
-line never leaves it and every plotted point sits at a logged tick.
+column grid with :func:`~.decimate.band_decimate`, which only ever widens it, so the
+decimated median line never leaves it and every plotted point sits at a logged tick.
 """
 
 from __future__ import annotations
@@ -18,10 +18,14 @@ from dataclasses import replace
 import numpy as np
 from matplotlib.figure import Figure
 
-from .decimate import minmax_decimate
+from .comparison import MIN_PANEL, compared
+from .decimate import band_decimate, minmax_decimate
+from .figure_fit import fit_heights
 from .figures import FIGURES, FigureDef, new_figure
 from .runfile import RunFile
 from .style import COLUMNS_PX, RUN_COLOURS
+from .traces import MC_PREFIX, Panel, positive
+from .traces import signal as signal_of
 
 MC_ERR = "/mc/observer/error"
 MC_REG = "/mc/regulation/error"
@@ -36,33 +40,10 @@ X_ERR: MCSignal = (MC_REG, "x_err", r"$\tilde x$", "m")
 Y_ERR: MCSignal = (MC_REG, "y_err", r"$\tilde y$", "m")
 THETA_ERR: MCSignal = (MC_REG, "theta_err", r"$\tilde\theta$", "rad")
 
+LOG_SIGNALS = {"H_z"}  # never negative, over decades: drawn on a log axis
 BAND_ALPHA = 0.3
 THIN = 0.5  # linewidth of the mean and the ±max |·| lines
 MAX_GREY = "#555555"
-
-
-def band_decimate(
-    t: np.ndarray, lo: np.ndarray, hi: np.ndarray, columns: int = 1000
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A band (t, lo ≤ hi) thinned to ``2·columns`` points that never shrinks.
-
-    On the column grid of :func:`~diffobs.reports.decimate.minmax_decimate`, each column
-    keeps its first and last tick with the column's smallest ``lo`` and largest ``hi``,
-    widened to those of the neighbouring columns: a segment of a min/max-decimated line
-    joins points of two neighbouring columns, so a line that lies in the full band lies in
-    the thinned one. Every point is at a logged tick and every value is one of ``lo``
-    (``hi``); a short signal is returned as it is.
-    """
-    n = len(t)
-    if n <= 2 * columns + 2:
-        return t, lo, hi
-    edges = np.linspace(0, n, columns + 1).astype(int)
-    low = np.minimum.reduceat(lo, edges[:-1])
-    high = np.maximum.reduceat(hi, edges[:-1])
-    low = np.minimum(low, np.minimum(np.r_[low[:1], low[:-1]], np.r_[low[1:], low[-1:]]))
-    high = np.maximum(high, np.maximum(np.r_[high[:1], high[:-1]], np.r_[high[1:], high[-1:]]))
-    ticks = np.column_stack([edges[:-1], edges[1:] - 1]).ravel()  # each column's two ends
-    return t[ticks], np.repeat(low, 2), np.repeat(high, 2)
 
 
 def _line(ax, t, y, colour, style, label, **kwargs) -> None:
@@ -71,42 +52,62 @@ def _line(ax, t, y, colour, style, label, **kwargs) -> None:
 
 
 def _statistics(
-    ax, data: dict[str, np.ndarray], signal: str, colours: tuple[str, str, str], suffix: str
+    ax, data: dict[str, np.ndarray], signal: str, colours: tuple[str, str, str], log: bool
 ) -> None:
-    """One signal of one file: band and median, mean, ±max |·| in ``colours``."""
+    """One signal of one file: band and median, mean, ±max |·| in ``colours`` (on a log
+    axis, for a signal that is never negative, +max |·| only)."""
     t = data["t"]
     band, mean, peak = colours
     tb, lo, hi = band_decimate(t, data[f"{signal}_p05"], data[f"{signal}_p95"], COLUMNS_PX)
-    ax.fill_between(tb, lo, hi, color=band, alpha=BAND_ALPHA, lw=0, label="5–95 %" + suffix)
-    _line(ax, t, data[f"{signal}_p50"], band, "-", "median" + suffix)
-    _line(ax, t, data[f"{signal}_mean"], mean, "--", "mean" + suffix, lw=THIN)
+    if log:
+        lo = np.where(lo > 0, lo, np.nan)
+    ax.fill_between(tb, lo, hi, color=band, alpha=BAND_ALPHA, lw=0, label="5–95 %")
+    _line(ax, t, data[f"{signal}_p50"], band, "-", "median")
+    _line(ax, t, data[f"{signal}_mean"], mean, "--", "mean", lw=THIN)
     largest = data[f"{signal}_max_abs"]
-    _line(ax, t, largest, peak, ":", "max |·|" + suffix, lw=THIN)
-    _line(ax, t, -largest, peak, ":", "_−max |·|" + suffix, lw=THIN)
+    _line(ax, t, largest, peak, ":", "max |·|", lw=THIN)
+    if not log:
+        _line(ax, t, -largest, peak, ":", "_−max |·|", lw=THIN)
 
 
-def _mc_panels(panels: Sequence[MCSignal]) -> Callable[[Sequence[RunFile], Sequence[str]], Figure]:
-    """Stacked panels, one signal each; one file's statistics in a colour each, or several
-    files overlaid in a colour per file."""
+def _mc_panels(
+    panels: Callable[[Sequence[RunFile]], Sequence[MCSignal]],
+) -> Callable[[Sequence[RunFile], Sequence[str]], Figure]:
+    """Stacked panels, one signal each, of one file's statistics (a colour each); several
+    files are compared (:mod:`.comparison`): the band and median of each, a colour a file."""
 
     def build(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
-        fig, axes = new_figure(len(panels))
-        for ax, (topic, signal, label, unit) in zip(axes, panels, strict=True):
-            for r, (run, name) in enumerate(zip(runs, names, strict=True)):
-                if not run.has(topic, f"{signal}_p50"):
-                    continue  # e.g. a finite-difference baseline has no θ̄, r̄_v
-                if len(runs) > 1:
-                    colours = (RUN_COLOURS[r % len(RUN_COLOURS)],) * 3
-                else:
-                    colours = (RUN_COLOURS[0], RUN_COLOURS[1], MAX_GREY)
-                suffix = f" {name}" if len(runs) > 1 else ""
-                _statistics(ax, run.signals(topic), signal, colours, suffix)
-            ax.set_ylabel(f"{label} [{unit}]")
+        (run,) = runs
+        chosen = [p for p in panels(runs) if run.has(p[0], f"{p[1]}_p50")]
+        fig, axes = new_figure(len(chosen))
+        for ax, (topic, signal, label, unit) in zip(axes, chosen, strict=True):
+            log = signal in LOG_SIGNALS
+            colours = (RUN_COLOURS[0], RUN_COLOURS[1], MAX_GREY)
+            _statistics(ax, run.signals(topic), signal, colours, log)
+            ax.set_ylabel(f"{label} [{unit}]" if unit != "1" else label)
+            if log:
+                ax.set_yscale("log")
         # the same styles in every panel: one legend, above them, covering no data
         fig.legend(*axes[0].get_legend_handles_labels(), loc="outside upper center", ncol=4)
+        fit_heights(fig, MIN_PANEL)
         return fig
 
-    return build
+    def compared_panels(runs: Sequence[RunFile]) -> list[Panel]:
+        out = []
+        for topic, signal, label, unit in panels(runs):
+            single = topic.removeprefix(MC_PREFIX)
+            traces = (
+                positive(single, signal) if signal in LOG_SIGNALS else signal_of(single, signal)
+            )
+            ylabel = f"{label} [{unit}]" if unit != "1" else label
+            out.append(Panel(ylabel, traces, log=signal in LOG_SIGNALS))
+        return out
+
+    return compared(build, compared_panels)
+
+
+def _fixed(*panels: MCSignal) -> Callable[[Sequence[RunFile]], Sequence[MCSignal]]:
+    return lambda runs: panels
 
 
 _SINGLE = {f.number: f for f in FIGURES}
@@ -121,7 +122,7 @@ def _like(
     """The MC version of the single-run Fig. ``number``: its caption, a ``_mc`` key."""
     single = _SINGLE[number]
     return FigureDef(
-        f"{single.key}_mc", number, single.caption, topics, _mc_panels(panels), needs=needs
+        f"{single.key}_mc", number, single.caption, topics, _mc_panels(_fixed(*panels)), needs=needs
     )
 
 
@@ -152,6 +153,8 @@ def mc_figures_for(runs: Sequence[RunFile]) -> list[FigureDef]:
         if not any(all(run.has(*need) for need in fig.needs) for run in runs):
             continue
         if fig.number == "2" and closed:
+            continue
+        if fig.shown is not None and not fig.shown(runs):
             continue
         chosen.append(replace(fig, caption=fig.caption + suffix))
     return chosen

@@ -24,7 +24,7 @@ from .metrics import SignalMetrics, is_monte_carlo, mc_final_stats, run_metrics,
 from .notes import PAPER_SLIPS
 from .run_styles import observer_kind
 from .runfile import RunFile, run_label
-from .style import PAPER_RC
+from .style import COLUMN_WIDTH, PAPER_RC
 
 _SVG_HEAD = re.compile(r"^.*?(?=<svg)", re.S)
 
@@ -36,12 +36,14 @@ class RenderedFigure:
     caption: str
     paper: bool
     svg: str
+    wide: bool = False  # wider than a column (small multiples): the page gives it its width
 
 
 def render_figures(
     runs: Sequence[RunFile], figures_dir: Path | None = None, fmt: str = "pdf"
 ) -> list[RenderedFigure]:
-    """Every figure of ``runs`` as inline SVG (and saved to ``figures_dir``), in page order.
+    """Every figure of ``runs`` as inline SVG (and saved to ``figures_dir``), in page order;
+    a figure with nothing drawn in it is left out.
 
     The figures are drawn by a pool of forked processes, one per core: each figure is
     independent, and drawing is most of a report's time. The runs reach the workers by the
@@ -54,10 +56,12 @@ def render_figures(
     _JOB = (runs, names, definitions, figures_dir, fmt)
     try:
         if workers < 2:
-            return [_render(i) for i in range(len(definitions))]
-        context = multiprocessing.get_context("fork")
-        with ProcessPoolExecutor(workers, mp_context=context, initializer=_quiet) as pool:
-            return list(pool.map(_render, range(len(definitions))))
+            rendered = [_render(i) for i in range(len(definitions))]
+        else:
+            context = multiprocessing.get_context("fork")
+            with ProcessPoolExecutor(workers, mp_context=context, initializer=_quiet) as pool:
+                rendered = list(pool.map(_render, range(len(definitions))))
+        return [figure for figure in rendered if figure is not None]
     finally:
         _JOB = None
 
@@ -70,11 +74,13 @@ def _quiet() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _render(i: int) -> RenderedFigure:
+def _render(i: int) -> RenderedFigure | None:
     runs, names, definitions, figures_dir, fmt = _JOB
     definition = definitions[i]
     with matplotlib.rc_context({**PAPER_RC, "svg.hashsalt": f"diffobs-{definition.key}"}):
         fig = definition.build(runs, names)
+        if not any(ax.has_data() for ax in fig.axes):
+            return None  # e.g. Fig. 1 of runs without noise
         buffer = io.StringIO()
         fig.savefig(buffer, format="svg", metadata={"Date": None})  # the same run, the same page
         if figures_dir is not None:
@@ -90,6 +96,7 @@ def _render(i: int) -> RenderedFigure:
         definition.caption,
         definition.paper,
         _SVG_HEAD.sub("", buffer.getvalue(), 1),
+        fig.get_figwidth() > COLUMN_WIDTH,
     )
 
 

@@ -1,12 +1,13 @@
 """How each run of a comparison is drawn, the same in every figure of the page.
 
-- **Colour**: one per observer when the runs hold several (the colour its declaration gives:
-  the paper's observer blue, the EKF vermillion, the kinematic EKF green, the
-  finite-difference baseline grey; others the palette's next), the runs of one observer told
-  apart by their dashes; one per run when all have the same observer.
+- **Colour**: one per run. When every run has an observer of its own, the colour its
+  declaration gives (the paper's observer blue, the EKF vermillion, the kinematic EKF green,
+  the finite-difference baseline grey; others the palette's next); otherwise Okabe-Ito up to
+  seven runs, twenty colours past that.
 - **Order and weight**: the noisiest run (the largest late RMS of v̄, the RMS over its
   second half) is drawn first and thin, the quietest last and full, so no run hides one
-  that is quieter than itself.
+  that is quieter than itself; a Monte Carlo file's translucent band and median go over
+  the single runs, which show through it.
 """
 
 from __future__ import annotations
@@ -16,19 +17,18 @@ from dataclasses import dataclass
 
 from diffobs.core import DEFAULT_OBSERVER, observer_colours
 
+from .metrics import is_monte_carlo
 from .runfile import RunFile
-from .style import RUN_COLOURS
+from .style import MANY_COLOURS, RUN_COLOURS
 
-DASHES = ("-", "--", ":", "-.")
 THIN, FULL = 0.55, 1.0  # line widths [pt]
 
 
 @dataclass(frozen=True)
 class RunStyle:
     colour: str
-    dashes: str
-    width: float
-    zorder: float
+    width: float  # [pt]
+    zorder: float  # drawing order: the noisiest first
 
 
 def observer_kind(run: RunFile) -> str:
@@ -36,19 +36,24 @@ def observer_kind(run: RunFile) -> str:
 
 
 def noisiness(run: RunFile) -> float:
-    """The late RMS of v̄ (0 when the run has none: drawn as quiet)."""
+    """The late RMS of v̄ (a Monte Carlo file: its runs' mean of it; 0 when the run has
+    none: drawn as quiet)."""
     metrics = run.summary.get("metrics", {}).get("v_bar", {})
     value = metrics.get("late_rms", metrics.get("rms"))
+    if value is None:
+        value = run.summary.get("spread", {}).get("v_bar", {}).get("late_rms", {}).get("mean")
     return float(value) if value is not None else 0.0
 
 
 def run_styles(runs: Sequence[RunFile]) -> list[RunStyle]:
     kinds = [observer_kind(run) for run in runs]
-    by_observer = len(set(kinds)) > 1
+    by_observer = 1 < len(runs) == len(set(kinds))
+    palette = RUN_COLOURS if len(runs) <= len(RUN_COLOURS) else MANY_COLOURS
     colours = observer_colours()
     spare = iter(c for c in RUN_COLOURS if c not in colours.values())
-    seen: dict[str, int] = {}
-    order = sorted(range(len(runs)), key=lambda i: -noisiness(runs[i]))  # noisiest first
+    order = sorted(  # bands over lines, then the noisiest first
+        range(len(runs)), key=lambda i: (is_monte_carlo(runs[i]), -noisiness(runs[i]))
+    )
     rank = {i: k for k, i in enumerate(order)}
     noisy_half = set(order[: len(runs) // 2])
     styles = []
@@ -56,11 +61,9 @@ def run_styles(runs: Sequence[RunFile]) -> list[RunStyle]:
         if by_observer:
             if kind not in colours:
                 colours[kind] = next(spare, "#000000")
-            colour, n = colours[kind], seen.get(kind, 0)
-            seen[kind] = n + 1
-            dashes = DASHES[n % len(DASHES)]
+            colour = colours[kind]
         else:
-            colour, dashes = RUN_COLOURS[i % len(RUN_COLOURS)], "-"
+            colour = palette[i % len(palette)]
         width = THIN if i in noisy_half and len(runs) > 1 else FULL
-        styles.append(RunStyle(colour, dashes, width, 2.0 + rank[i]))
+        styles.append(RunStyle(colour, width, 2.0 + rank[i]))
     return styles

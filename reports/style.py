@@ -8,7 +8,11 @@ COLUMNS_PX = 1000  # pixel columns a line is decimated to (min/max per column)
 
 PAPER_RC = {
     "font.family": "serif",
-    "font.serif": ["STIXGeneral", "DejaVu Serif"],
+    # matplotlib measures text in STIXGeneral (it ships it); a browser draws the page's SVG
+    # text in the first of these it has, so the next are fonts with Times' metrics, as
+    # STIX has (Windows and macOS have Times New Roman, Linux Liberation Serif): a label
+    # drawn in a wider font would run past the edge the layout gave it.
+    "font.serif": ["STIXGeneral", "Times New Roman", "Liberation Serif", "Times", "DejaVu Serif"],
     "mathtext.fontset": "stix",
     "font.size": 8,
     "axes.labelsize": 8,
@@ -31,3 +35,11 @@ PAPER_RC = {
 
 # One colour per run in comparisons (colour-blind safe, Okabe-Ito), and per signal.
 RUN_COLOURS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#000000")
+# Past seven runs: Okabe-Ito less black, then Paul Tol's muted scheme with its pale tones
+# darkened, then six more; twenty colours that stay apart on white (each small multiple
+# names its run as well, so no colour has to carry a run alone).
+MANY_COLOURS = (
+    *RUN_COLOURS[:6],
+    "#332288", "#8C564B", "#44AA99", "#117733", "#999933", "#B8860B", "#CC6677", "#882255",
+    "#AA4499", "#661100", "#6699CC", "#E41A1C", "#7F3C8D", "#3969AC",
+)  # fmt: skip

@@ -4,13 +4,11 @@ file's own samples, the final-tick statistics table, and ``diffobs info``."""
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
 from click.testing import CliRunner
 from diffobs.cli.main import main
-from diffobs.core import load_experiment, run_monte_carlo
 from diffobs.reports import figures_mc, open_run, render_report
 from diffobs.reports.decimate import minmax_decimate
 from diffobs.reports.figure_set import figures_for
@@ -18,34 +16,7 @@ from diffobs.reports.figures import FIGURES
 from diffobs.reports.figures_mc import MC_ERR, band_decimate
 from diffobs.reports.metrics import run_metrics, velocity_error_fit
 
-EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 SINGLE_CAPTIONS = {f.number: f.caption for f in FIGURES}
-
-
-def _monte_carlo(tmp_path_factory, base: str, name: str, runs: int) -> Path:
-    folder = tmp_path_factory.mktemp("mc")
-    spec = folder / f"{name}.yaml"
-    spec.write_text(
-        f"extends: {EXPERIMENTS / base}\n"
-        f"name: {name}\n"
-        "duration: 2\n"
-        "integrator: {method: rk4, dt: 1.0e-3}\n"
-        "checks: []\n"
-        f"monte_carlo: {{runs: {runs}, vary: {{observer.a1: {{uniform: [5, 9]}}}}, keep: 0}}\n",
-        encoding="utf-8",
-    )
-    run_monte_carlo(load_experiment(spec), folder, workers=1)
-    return folder / name / f"{name}-mc.mcap"
-
-
-@pytest.fixture(scope="session")
-def open_mc(tmp_path_factory) -> Path:
-    return _monte_carlo(tmp_path_factory, "paper_open_loop.yaml", "mc-open", 6)
-
-
-@pytest.fixture(scope="session")
-def closed_mc(tmp_path_factory) -> Path:
-    return _monte_carlo(tmp_path_factory, "paper_closed_loop.yaml", "mc-closed", 4)
 
 
 def _band(ax) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -79,12 +50,14 @@ def test_mc_files_get_the_papers_figures_with_the_run_count(open_mc, closed_mc):
     closed = figures_for([open_run(closed_mc)])
     assert [f.number for f in closed] == ["3", "4", "5", "6"]
     for figure, runs in [(f, 6) for f in opened] + [(f, 4) for f in closed]:
-        assert figure.caption == f"{SINGLE_CAPTIONS[figure.number]} — Monte Carlo over {runs} runs"
+        assert figure.caption.endswith(f" — Monte Carlo over {runs} runs"), figure.caption
+        if figure.paper:
+            assert figure.caption.startswith(SINGLE_CAPTIONS[figure.number])
 
 
 def test_band_median_and_envelope_are_the_files_samples(open_mc):
     run = open_run(open_mc)
-    (fig2,) = figures_for([run])
+    fig2, *_ = figures_for([run])
     fig = fig2.build([run], [run.name])
     data = run.signals(MC_ERR)
     assert len(data["t"]) == 2001  # short enough to be drawn undecimated
@@ -111,7 +84,7 @@ def test_band_median_and_envelope_are_the_files_samples(open_mc):
 def test_a_decimated_band_never_shrinks_and_holds_the_median(open_mc, monkeypatch):
     monkeypatch.setattr(figures_mc, "COLUMNS_PX", 150)  # 2001 ticks → decimated
     run = open_run(open_mc)
-    (fig2,) = figures_for([run])
+    fig2, *_ = figures_for([run])
     fig = fig2.build([run], [run.name])
     data = run.signals(MC_ERR)
     for ax, signal in zip(fig.axes, ("v_bar", "omega_bar"), strict=True):

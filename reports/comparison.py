@@ -1,0 +1,301 @@
+"""Comparison figures: several runs in one figure, legible from two runs to twenty.
+
+Every signal gets its own panel (:class:`~.traces.Panel`), and each run the colour, weight
+and drawing order of :func:`~.run_styles.run_styles`, the same in every figure.
+
+- **Overlaid** (up to ``OVERLAY_MAX`` distinct runs in every panel): the runs share each
+  panel, the noisiest drawn first and thin; one legend for the figure, below its axes and
+  outside them, one entry a run, then a key to the figure's other line styles.
+- **Small multiples** (more): a double-column figure, each panel a grid of cells, one cell a
+  run drawn over the grey range of every run (the context), titled with its name in its
+  colour; the cells of one panel share their axes, so they compare at a glance. The key to
+  the line styles is one row above the grid.
+
+Runs that draw exactly the same thing in a panel (the shared noise n(t) of an experiment,
+the path of an open loop whose observer is not in the loop) are drawn once, as one group
+named for all of them. A run with nothing for a panel is not in it; a figure in which no run
+draws anything has no axes, and the page leaves it out. The figure then grows until every
+axes is at least ``MIN_PANEL`` (``MIN_CELL``) tall (:func:`~.figure_fit.fit_heights`).
+"""
+
+from __future__ import annotations
+
+import math
+import textwrap
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
+from matplotlib.ticker import MaxNLocator
+
+from .decimate import band_decimate, minmax_decimate
+from .figure_fit import fit_heights, legend_above, legend_below
+from .run_styles import FULL, RunStyle, run_styles
+from .runfile import RunFile
+from .style import COLUMN_WIDTH, COLUMNS_PX, PANEL_HEIGHT
+from .traces import Panel, Trace
+
+OVERLAY_MAX = 4  # distinct runs a panel overlays; more are drawn as small multiples
+WIDE = 7.0  # in: a small-multiples figure, IEEE double column (7.16 in) less a margin
+MIN_PANEL = 1.0  # in: the least height of an overlaid panel's axes
+MIN_CELL = 0.8  # in: the least height of a small multiple's axes
+CONTEXT = "#c8c8c8"  # the grey range of every run behind each small multiple
+SHARED = "#444444"  # a group of several runs that draw the same thing
+BAND_ALPHA = 0.25
+TICK_STEPS = [1, 2, 2.5, 5, 10]  # matplotlib's AutoLocator's: ticks at round numbers
+KEYS = {  # the legend's word for each kind of trace but the runs' own lines
+    "band": "5–95 % of a Monte Carlo's runs",
+    "bound": r"fitted bound $m e^{-\rho t}\|\bar e(0)\|$",
+    "envelope": "max |·| over a Monte Carlo's runs",
+    "start": "start",
+    "target": "target $z_d$",
+}
+
+
+@dataclass
+class Group:
+    """Runs that draw the same traces in a panel: their indices, the traces, their label."""
+
+    members: list[int]
+    traces: list[Trace]
+    label: str = ""
+
+
+def compared(
+    single: Callable[[Sequence[RunFile], Sequence[str]], Figure],
+    panels: Callable[[Sequence[RunFile]], list[Panel]],
+) -> Callable[[Sequence[RunFile], Sequence[str]], Figure]:
+    """A figure's builder: ``single`` draws one run, :func:`compare` several."""
+
+    def build(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
+        if len(runs) > 1:
+            return compare(runs, names, panels(runs))
+        return single(runs, names)
+
+    return build
+
+
+def compare(runs: Sequence[RunFile], names: Sequence[str], panels: Sequence[Panel]) -> Figure:
+    """One figure of ``panels`` over ``runs`` (see the module's docstring)."""
+    styles = run_styles(runs)
+    filled = [(panel, groups) for panel, groups in _groups(panels, runs, names) if groups]
+    if not filled:
+        return Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT))  # nothing to draw: left out
+    most = max(len(groups) for _, groups in filled)
+    if most == 1 or (most <= OVERLAY_MAX and all(panel.overlay for panel, _ in filled)):
+        return _overlay(filled, styles)
+    drawn = {i for _, groups in filled for group in groups for i in group.members}
+    return _multiples(filled, styles, len(drawn))
+
+
+def _groups(
+    panels: Sequence[Panel], runs: Sequence[RunFile], names: Sequence[str]
+) -> list[tuple[Panel, list[Group]]]:
+    """Each panel with its groups: runs that draw the same in every panel of the figure
+    are one group (so a figure's panels show the same groups, in run order)."""
+    traces = [[panel.traces(run) for panel in panels] for run in runs]
+    members: dict[tuple, list[int]] = {}
+    for i, per_panel in enumerate(traces):
+        if any(per_panel):
+            key = tuple(tuple(t.key() for t in panel) for panel in per_panel)
+            members.setdefault(key, []).append(i)
+    out = []
+    for k, panel in enumerate(panels):
+        groups = [
+            Group(ids, traces[ids[0]][k], _label([names[i] for i in ids], len(runs)))
+            for ids in members.values()
+            if traces[ids[0]][k]
+        ]
+        out.append((panel, groups))
+    return out
+
+
+def _label(members: list[str], total: int) -> str:
+    if len(members) == 1:
+        return members[0]
+    if len(members) == total:
+        return "both runs (the same)" if total == 2 else f"all {total} runs (the same)"
+    if len(members) <= 3:
+        return ", ".join(members) + " (the same)"
+    return f"{members[0]} and {len(members) - 1} more (the same)"
+
+
+def _style(group: Group, styles: Sequence[RunStyle]) -> RunStyle:
+    """A run's own style; a group of every run is dark grey, another group its first run's
+    colour."""
+    first = styles[group.members[0]]
+    if len(group.members) == 1:
+        return first
+    colour = SHARED if len(group.members) == len(styles) else first.colour
+    return RunStyle(colour, FULL, min(styles[i].zorder for i in group.members))
+
+
+def _draw(ax, group: Group, style: RunStyle, columns: int) -> set[str]:
+    """``group``'s traces in ``style``; returns the kinds drawn (for the legend's key)."""
+    kinds = set()
+    for trace in group.traces:
+        kinds.add(trace.kind)
+        x, y = np.asarray(trace.x), np.asarray(trace.y)
+        if trace.kind == "band":
+            tb, lo, hi = band_decimate(x, y, np.asarray(trace.hi), columns)
+            ax.fill_between(
+                tb, lo, hi, color=style.colour, alpha=BAND_ALPHA, lw=0, zorder=style.zorder - 0.1
+            )
+        elif trace.kind in ("line", "envelope"):
+            td, yd = minmax_decimate(x, y, columns) if len(x) > 1 else (x, y)
+            dashes = "-" if trace.kind == "line" else "--"
+            ax.plot(td, yd, dashes, color=style.colour, lw=style.width, zorder=style.zorder,
+                    label=group.label)  # fmt: skip
+        elif trace.kind == "bound":
+            ax.plot(x, y, ":", color=style.colour, lw=0.8, zorder=style.zorder + 0.5)
+        elif trace.kind == "start":
+            ax.plot(x, y, "o", color=style.colour, ms=3, zorder=style.zorder + 0.5)
+        elif trace.kind == "target":
+            ax.plot(x, y, "x", color="k", ms=6, zorder=style.zorder + 0.5)
+    return kinds
+
+
+def _look(ax, panel: Panel) -> None:
+    ax.set_ylabel(panel.ylabel)
+    if panel.log:
+        ax.set_yscale("log")
+    if panel.plane:
+        ax.set_aspect("equal", adjustable="datalim")
+
+
+def _overlay(filled: list[tuple[Panel, list[Group]]], styles: Sequence[RunStyle]) -> Figure:
+    height = COLUMN_WIDTH * 0.8 if filled[0][0].plane else PANEL_HEIGHT * len(filled) + 0.35
+    fig = Figure(figsize=(COLUMN_WIDTH, height), layout="constrained")
+    axes = fig.subplots(len(filled), 1, sharex=not filled[0][0].plane, squeeze=False)[:, 0]
+    handles: dict[str, object] = {}
+    kinds: set[str] = set()
+    for ax, (panel, groups) in zip(axes, filled, strict=True):
+        for group in sorted(groups, key=lambda g: _style(g, styles).zorder):
+            style = _style(group, styles)
+            drawn = _draw(ax, group, style, COLUMNS_PX)
+            kinds |= drawn
+            handles.setdefault(group.label, _handle(style, drawn))
+        _look(ax, panel)
+    axes[-1].set_xlabel(filled[-1][0].xlabel)
+    order = sorted(handles, key=lambda label: min(_member_order(filled, label)))
+    keys = [k for k in KEYS if k in kinds and k != "start"]
+    legend_below(
+        fig,
+        [handles[label] for label in order] + [_key(k) for k in keys],
+        order + [KEYS[k] for k in keys],
+    )
+    fit_heights(fig, MIN_PANEL)
+    return fig
+
+
+def _member_order(filled, label: str) -> list[int]:
+    return [g.members[0] for _, groups in filled for g in groups if g.label == label]
+
+
+def _handle(style: RunStyle, kinds: set[str]):
+    line = Line2D([], [], color=style.colour, lw=max(style.width, FULL))
+    if "band" in kinds:
+        return (Patch(color=style.colour, alpha=BAND_ALPHA, lw=0), line)
+    if kinds == {"envelope"}:
+        return Line2D([], [], color=style.colour, ls="--", lw=FULL)
+    return line
+
+
+def _key(kind: str):
+    if kind == "band":
+        return Patch(color="k", alpha=BAND_ALPHA, lw=0)
+    if kind == "target":
+        return Line2D([], [], color="k", marker="x", ls="", ms=6)
+    return Line2D([], [], color="k", ls={"bound": ":", "envelope": "--"}[kind], lw=0.8)
+
+
+def _multiples(
+    filled: list[tuple[Panel, list[Group]]], styles: Sequence[RunStyle], total: int
+) -> Figure:
+    most = max(len(groups) for _, groups in filled)
+    cols = min(most, 3 if most <= 6 else 4)
+    rows = [math.ceil(len(groups) / cols) for _, groups in filled]
+    fig = Figure(figsize=(WIDE, sum(rows) * (MIN_CELL + 0.45) + 0.7), layout="constrained")
+    grid = fig.add_gridspec(sum(rows), cols)
+    columns = int(COLUMNS_PX * WIDE / cols / COLUMN_WIDTH)  # as fine as a single figure's
+    # A title is as wide as its text (constrained layout leaves titles' widths out): wrap
+    # it to the axes' width, a cell less its tick labels, at 3.5 pt a character of 7 pt.
+    wrap = int((WIDE / cols - 0.5) * 72 / 3.5)
+    kinds: set[str] = set()
+    bottom: dict[int, object] = {}  # column → its lowest cell
+    time_cells = []
+    top = 0
+    for (panel, groups), n_rows in zip(filled, rows, strict=True):
+        cells = []
+        for j, group in enumerate(groups):
+            ax = fig.add_subplot(grid[top + j // cols, j % cols])
+            _context(ax, panel, groups, columns)
+            style = _style(group, styles)
+            kinds |= _draw(ax, group, style, columns)
+            title = "\n".join(textwrap.wrap(group.label, wrap))
+            ax.set_title(title, color=style.colour, fontsize=7, pad=2)
+            _look(ax, panel)
+            if not panel.log:  # a small cell reads four ticks or so
+                ax.yaxis.set_major_locator(MaxNLocator(4, steps=TICK_STEPS))
+            ax.xaxis.set_major_locator(MaxNLocator(4, steps=TICK_STEPS))
+            if j % cols:
+                ax.set_ylabel("")
+                if not panel.plane:
+                    ax.tick_params(labelleft=False)
+            bottom[j % cols] = ax
+            cells.append(ax)
+        if not panel.plane:
+            _same_limits(cells, "y")
+            time_cells += cells
+        top += n_rows
+    _same_limits(time_cells, "x")
+    for ax in time_cells:
+        if ax not in bottom.values():
+            ax.tick_params(labelbottom=False)
+    fig.supxlabel(filled[-1][0].xlabel, fontsize=8)
+    keys = [k for k in KEYS if k in kinds and k != "start"]
+    legend_above(
+        fig,
+        [Patch(color=CONTEXT, lw=0)] + [_key(k) for k in keys],
+        ["range of both runs" if total == 2 else f"range of all {total} runs"]
+        + [KEYS[k] for k in keys],
+    )
+    fit_heights(fig, MIN_CELL)
+    return fig
+
+
+def _same_limits(cells: list, which: str) -> None:
+    """The cells of a panel on one scale (as shared axes would be, without their cost:
+    matplotlib's shared axes visit every sibling at every tick update)."""
+    if not cells:
+        return
+    limits = [getattr(ax, f"get_{which}lim")() for ax in cells]
+    low, high = min(lo for lo, _ in limits), max(hi for _, hi in limits)
+    for ax in cells:
+        getattr(ax, f"set_{which}lim")(low, high)
+
+
+def _context(ax, panel: Panel, groups: list[Group], columns: int) -> None:
+    """Behind a small multiple: the range of every run's values, column by column (a
+    path: every run's path, thinned)."""
+    lines = [t for g in groups for t in g.traces if t.kind in ("line", "band", "envelope")]
+    if panel.plane:
+        for t in lines:
+            step = max(1, len(t.x) // 300)
+            ax.plot(t.x[::step], t.y[::step], color=CONTEXT, lw=0.6, zorder=1)
+        return
+    t0 = min(float(t.x[0]) for t in lines)
+    t1 = max(float(t.x[-1]) for t in lines)
+    if not t1 > t0:
+        return
+    lo, hi = np.full(columns, np.inf), np.full(columns, -np.inf)
+    for t in lines:
+        at = np.clip(((t.x - t0) / (t1 - t0) * columns).astype(int), 0, columns - 1)
+        np.minimum.at(lo, at, t.y)
+        np.maximum.at(hi, at, t.y if t.hi is None else t.hi)
+    seen = np.isfinite(lo)
+    centres = t0 + (np.arange(columns) + 0.5) / columns * (t1 - t0)
+    ax.fill_between(centres[seen], lo[seen], hi[seen], color=CONTEXT, lw=0, zorder=1)
