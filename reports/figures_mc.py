@@ -16,12 +16,14 @@ from collections.abc import Callable, Sequence
 from dataclasses import replace
 
 import numpy as np
+from diffobs.core import UNITS
 from matplotlib.figure import Figure
 
 from .comparison import MIN_PANEL, compared
 from .decimate import band_decimate, minmax_decimate
 from .figure_fit import fit_heights
 from .figures import FIGURES, FigureDef, new_figure
+from .figures_mc_runs import LABELS, RUNS_FIGURES
 from .runfile import RunFile
 from .style import COLUMNS_PX, RUN_COLOURS
 from .traces import MC_PREFIX, Panel, positive
@@ -110,6 +112,27 @@ def _fixed(*panels: MCSignal) -> Callable[[Sequence[RunFile]], Sequence[MCSignal
     return lambda runs: panels
 
 
+PAPER_SIGNALS = {"v_bar", "omega_bar", "theta_bar", "r_v_bar", "x_err", "y_err", "theta_err"}
+
+
+def other_signals(runs: Sequence[RunFile]) -> list[MCSignal]:
+    """The error signals of the files that the paper's figures do not show (z_v, H_z, a
+    filter's NEES; θ̄ and r̄_v of an open loop), in the order of the files' channels."""
+    closed = all(run.has(MC_REG) for run in runs)
+    shown = PAPER_SIGNALS if closed else {"v_bar", "omega_bar"}
+    out: dict[str, MCSignal] = {}
+    for run in runs:
+        for topic in (MC_ERR, MC_REG):
+            for field in run.fields.get(topic, []) if run.has(topic) else []:
+                name = field.removesuffix("_p50")
+                if field.endswith("_p50") and name not in shown:
+                    out.setdefault(
+                        name, (topic, name, LABELS.get(name, name), UNITS.get(name, "1"))
+                    )
+    order = ["theta_bar", "r_v_bar", "z_v", "H_z", "nees"]
+    return sorted(out.values(), key=lambda s: (order.index(s[1]) if s[1] in order else 99, s[1]))
+
+
 _SINGLE = {f.number: f for f in FIGURES}
 
 
@@ -137,6 +160,16 @@ MC_FIGURES: tuple[FigureDef, ...] = (
         [THETA_BAR, R_V_BAR],
         needs=((MC_ERR, "theta_bar_p50"), (MC_ERR, "r_v_bar_p50")),
     ),
+    FigureDef(
+        "figA5_mc_other_errors",
+        "A5",
+        "The other error signals over the runs: 5–95 % band, median, mean and max |·|",
+        (MC_ERR,),
+        _mc_panels(other_signals),
+        paper=False,
+        shown=lambda runs: bool(other_signals(runs)),
+    ),
+    *RUNS_FIGURES,
 )
 
 

@@ -44,6 +44,7 @@ class RunFile:
     fields: dict[str, list[str]]  # topic → the fields its schema declares
     truncated: str | None = None  # where and how the file ends early, None if whole
     sources: tuple[tuple[str, str], ...] = ()  # (file name, text) of each spec file, as source_text
+    mc_record: dict[str, str] = field(default_factory=dict)  # diffobs.mc of a Monte Carlo file
     raw: dict[str, list[bytes]] = field(default_factory=dict, repr=False)
     _cache: dict[str, dict[str, np.ndarray]] = field(default_factory=dict, repr=False)
 
@@ -180,6 +181,7 @@ def open_run(path: str | Path) -> RunFile:
         fields=fields,
         truncated=truncated,
         sources=sources,
+        mc_record=metadata.get("diffobs.mc", {}),
         raw=raw,
     )
 

@@ -281,7 +281,7 @@ class StatisticsFile:
             "spread": spread(rows),
         }
         writer.add_metadata("diffobs.summary", summary_record(summary))
-        writer.add_metadata("diffobs.mc", {"draws": json.dumps([r["overrides"] for r in rows])})
+        writer.add_metadata("diffobs.mc", mc_record(rows))
         writer.finish()
         self._stream.close()
         os.replace(self.part, self.path)
@@ -292,6 +292,18 @@ class StatisticsFile:
         with contextlib.suppress(OSError):
             self._stream.close()
         self.part.unlink(missing_ok=True)
+
+
+def mc_record(rows: list[dict]) -> dict[str, str]:
+    """``diffobs.mc``: in run order, every run's drawn values and noise seed (``draws``) and
+    its late RMS of each error signal (``late_rms``, ``{signal: [one value a run]}``, None for
+    a run without it), which a report plots against the draws."""
+    signals = dict.fromkeys(name for row in rows for name in row.get("metrics", {}))
+    late = {
+        name: [row.get("metrics", {}).get(name, {}).get("late_rms") for row in rows]
+        for name in signals
+    }
+    return {"draws": json.dumps([r["overrides"] for r in rows]), "late_rms": json.dumps(late)}
 
 
 def spread(rows: list[dict]) -> dict[str, dict[str, dict[str, float]]]:

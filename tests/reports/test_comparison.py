@@ -13,81 +13,10 @@ from diffobs.reports.figure_set import figures_for
 from diffobs.reports.figures import FIGURES
 from diffobs.reports.runfile import run_label
 from diffobs.reports.style import PAPER_RC
+from figure_geometry import drawn, problems
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PolyCollection
 from matplotlib.figure import Figure
-
-MIN_HEIGHT_IN = 0.75  # an axes lower than this reads as a strip
-SLACK_PX = 0.5  # rounding of the layout's pixel positions
-
-
-def _drawn(runs, key=None):
-    """Every figure of ``runs`` (or the one named ``key``), drawn: [(key, figure, renderer)]."""
-    names = [run_label(run, runs) for run in runs]
-    out = []
-    with matplotlib.rc_context(PAPER_RC):
-        for definition in figures_for(runs):
-            if key is not None and definition.key != key:
-                continue
-            fig = definition.build(runs, names)
-            FigureCanvasAgg(fig).draw()
-            out.append((definition.key, fig, fig.canvas.get_renderer()))
-    return out
-
-
-def _texts(fig: Figure):
-    """Every visible, non-empty text of ``fig``: tick labels, axis labels, titles, legends,
-    figure labels."""
-    texts = []
-    for ax in fig.axes:
-        texts += _shown(ax.get_xticklabels(), ax.get_xlim(), 0)
-        texts += _shown(ax.get_yticklabels(), ax.get_ylim(), 1)
-        texts += [ax.xaxis.label, ax.yaxis.label, ax.title, ax._left_title, ax._right_title]
-    for legend in fig.legends:
-        texts += legend.get_texts()
-    texts += fig.texts + [t for t in (fig._supxlabel, fig._supylabel, fig._suptitle) if t]
-    return [t for t in texts if t.get_visible() and t.get_text().strip()]
-
-
-def _shown(labels, limits, coordinate: int):
-    """The tick labels matplotlib draws: those of ticks inside the view (the locator also
-    returns one beyond each end, whose label is kept but never drawn)."""
-    low, high = sorted(limits)
-    span = 1e-9 * (high - low)
-    return [t for t in labels if low - span <= t.get_position()[coordinate] <= high + span]
-
-
-def problems(fig: Figure, renderer) -> list[str]:
-    """What makes ``fig`` hard to read: a legend over an axes, a text past the figure's
-    edge, an axes squashed to a strip, an axes with nothing in it."""
-    found = []
-    boxes = [(ax, ax.get_window_extent(renderer)) for ax in fig.axes]
-    legends = list(fig.legends) + [ax.get_legend() for ax in fig.axes if ax.get_legend()]
-    for legend in legends:
-        box = legend.get_window_extent(renderer)
-        for _ax, axes_box in boxes:
-            overlap_w = min(box.x1, axes_box.x1) - max(box.x0, axes_box.x0)
-            overlap_h = min(box.y1, axes_box.y1) - max(box.y0, axes_box.y0)
-            if overlap_w > SLACK_PX and overlap_h > SLACK_PX:
-                found.append(f"legend {legend.get_texts()[0].get_text()!r} over an axes")
-    edge = fig.bbox
-    for text in _texts(fig):
-        box = text.get_window_extent(renderer)
-        if (
-            box.x0 < edge.x0 - SLACK_PX
-            or box.y0 < edge.y0 - SLACK_PX
-            or box.x1 > edge.x1 + SLACK_PX
-            or box.y1 > edge.y1 + SLACK_PX
-        ):
-            found.append(f"text {text.get_text()!r} clipped at {box} (figure {edge})")
-    for ax, box in boxes:
-        if box.height / fig.dpi < MIN_HEIGHT_IN:
-            found.append(f"axes {ax.get_ylabel()!r} {box.height / fig.dpi:.2f} in tall")
-        if not ax.has_data():
-            found.append(f"axes {ax.get_ylabel()!r} is empty")
-    if not fig.axes:
-        found.append("no axes")
-    return found
 
 
 def test_the_checks_find_a_bad_figure():
@@ -111,15 +40,15 @@ def test_the_checks_find_a_bad_figure():
 @pytest.mark.parametrize("n", [2, 7, 20])
 def test_comparison_figures_are_legible(comparisons, n):
     runs = [open_run(path) for path in comparisons[n]]
-    drawn = _drawn(runs)
-    assert [key for key, *_ in drawn] == [
+    figures = drawn(runs)
+    assert [key for key, *_ in figures] == [
         "fig1_noise",
         "fig2_velocity_errors",
         "figA1_path",
         "figA2_log_errors",
         "figA3_lyapunov",
     ]
-    for key, fig, renderer in drawn:
+    for key, fig, renderer in figures:
         assert problems(fig, renderer) == [], key
         assert all(ax.get_legend() is None for ax in fig.axes), key  # one legend a figure
         assert len(fig.legends) == 1, key
@@ -130,7 +59,7 @@ def test_a_run_keeps_its_colour_in_every_figure(comparisons, n):
     runs = [open_run(path) for path in comparisons[n]]
     names = [run_label(run, runs) for run in runs]
     colours: dict[str, set[str]] = {name: set() for name in names}
-    for _, fig, _ in _drawn(runs):
+    for _, fig, _ in drawn(runs):
         for ax in fig.axes:
             for line in ax.get_lines():
                 if line.get_label() in colours:
@@ -144,12 +73,12 @@ def test_a_run_keeps_its_colour_in_every_figure(comparisons, n):
 def test_overlaid_up_to_a_handful_then_small_multiples(comparisons):
     for n, width in [(2, 3.5), (7, 7.0), (20, 7.0)]:
         runs = [open_run(path) for path in comparisons[n]]
-        ((_, fig, _),) = _drawn(runs, "fig2_velocity_errors")
+        ((_, fig, _),) = drawn(runs, "fig2_velocity_errors")
         assert fig.get_figwidth() == width, n
         assert len(fig.axes) == (2 if n <= OVERLAY_MAX else 2 * n), n
     # overlaid, the noisiest run is drawn first and thin, the observer over it
     runs = [open_run(path) for path in comparisons[2]]
-    ((_, fig, _),) = _drawn(runs, "fig2_velocity_errors")
+    ((_, fig, _),) = drawn(runs, "fig2_velocity_errors")
     fd, ii = fig.axes[0].get_lines()
     assert fd.get_label() == "finite-difference__noise.std=0.01"
     assert fd.get_zorder() < ii.get_zorder() and fd.get_linewidth() < ii.get_linewidth()
@@ -161,7 +90,7 @@ def test_runs_that_draw_the_same_are_drawn_once(comparisons):
     Fig. 1."""
     runs = [open_run(path) for path in comparisons[20]]
     for key, levels in [("fig1_noise", 4), ("figA1_path", 5)]:
-        ((_, fig, _),) = _drawn(runs, key)
+        ((_, fig, _),) = drawn(runs, key)
         titles = [ax.get_title().replace("\n", " ") for ax in fig.axes]
         assert len(titles) == levels, (key, titles)  # the noise levels, less 0 for Fig. 1
         assert all(t.startswith("base__noise.std=") for t in titles), titles
@@ -171,7 +100,7 @@ def test_runs_that_draw_the_same_are_drawn_once(comparisons):
 def test_figures_without_data_are_left_out(tmp_path, comparisons):
     quiet = [open_run(p) for p in comparisons[20] if p.stem.endswith("noise.std=0.0")]
     assert len(quiet) == 4
-    keys = [key for key, *_ in _drawn(quiet)]
+    keys = [key for key, *_ in drawn(quiet)]
     assert "fig1_noise" not in keys and "fig2_velocity_errors" in keys
     assert "fig1_noise" not in [f.key for f in figures_for(quiet[:1])]  # a single run too
     from diffobs.reports import render_report
@@ -183,9 +112,9 @@ def test_figures_without_data_are_left_out(tmp_path, comparisons):
 def test_a_monte_carlo_file_among_runs_is_drawn_as_its_bands(tmp_path, open_mc, comparisons):
     mc = open_run(open_mc)
     runs = [mc] + [open_run(path) for path in comparisons[2]]
-    figures = _drawn(runs)
-    drawn = {key: fig for key, fig, _ in figures}
-    assert list(drawn) == [
+    figures = drawn(runs)
+    by_key = {key: fig for key, fig, _ in figures}
+    assert list(by_key) == [
         "fig1_noise",
         "fig2_velocity_errors",
         "figA1_path",
@@ -193,7 +122,7 @@ def test_a_monte_carlo_file_among_runs_is_drawn_as_its_bands(tmp_path, open_mc, 
         "figA3_lyapunov",
     ]
     data = mc.signals("/mc/observer/error")
-    for ax, signal in zip(drawn["fig2_velocity_errors"].axes, ("v_bar", "omega_bar"), strict=True):
+    for ax, signal in zip(by_key["fig2_velocity_errors"].axes, ("v_bar", "omega_bar"), strict=True):
         (band,) = [c for c in ax.collections if isinstance(c, PolyCollection)]
         y = band.get_paths()[0].vertices[:, 1]
         assert y.min() == data[f"{signal}_p05"].min() and y.max() == data[f"{signal}_p95"].max()
@@ -201,7 +130,7 @@ def test_a_monte_carlo_file_among_runs_is_drawn_as_its_bands(tmp_path, open_mc, 
         np.testing.assert_array_equal(median.get_ydata(), data[f"{signal}_p50"])
         assert band.get_zorder() > max(line.get_zorder() for line in ax.get_lines()[:2])
     # the noise and the path have no Monte Carlo: its single runs only
-    assert all("mc-open" not in line.get_label() for line in drawn["figA1_path"].axes[0].lines)
+    assert all("mc-open" not in line.get_label() for line in by_key["figA1_path"].axes[0].lines)
     for key, fig, renderer in figures:
         assert problems(fig, renderer) == [], key
 

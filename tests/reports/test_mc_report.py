@@ -3,20 +3,26 @@ file's own samples, the final-tick statistics table, and ``diffobs info``."""
 
 from __future__ import annotations
 
+import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
 from click.testing import CliRunner
 from diffobs.cli.main import main
+from diffobs.core import load_experiment, run_monte_carlo
 from diffobs.reports import figures_mc, open_run, render_report
 from diffobs.reports.decimate import minmax_decimate
 from diffobs.reports.figure_set import figures_for
 from diffobs.reports.figures import FIGURES
 from diffobs.reports.figures_mc import MC_ERR, band_decimate
+from diffobs.reports.figures_mc_runs import drawn_values, late_rms
 from diffobs.reports.metrics import run_metrics, velocity_error_fit
+from figure_geometry import drawn, problems
 
 SINGLE_CAPTIONS = {f.number: f.caption for f in FIGURES}
+EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 
 
 def _band(ax) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -46,9 +52,9 @@ def _assert_inside(band, line) -> None:
 
 def test_mc_files_get_the_papers_figures_with_the_run_count(open_mc, closed_mc):
     opened = figures_for([open_run(open_mc)])
-    assert [f.number for f in opened] == ["2"]
+    assert [f.number for f in opened] == ["2", "A5", "A6", "A7"]
     closed = figures_for([open_run(closed_mc)])
-    assert [f.number for f in closed] == ["3", "4", "5", "6"]
+    assert [f.number for f in closed] == ["3", "4", "5", "6", "A5", "A6", "A7"]
     for figure, runs in [(f, 6) for f in opened] + [(f, 4) for f in closed]:
         assert figure.caption.endswith(f" — Monte Carlo over {runs} runs"), figure.caption
         if figure.paper:
@@ -121,7 +127,7 @@ def test_mc_page_has_the_bands_and_the_statistics_table(tmp_path, open_mc):
     run = open_run(open_mc)
     html = render_report([run], tmp_path / "mc.html").read_text(encoding="utf-8")
     assert "Fig. 2. Transient behavior of v̄ and ω̄ — Monte Carlo over 6 runs" in html
-    assert html.count("<svg") == 1
+    assert html.count("<svg") == 4  # Fig. 2, the other signals, the late RMS twice
     assert "6 runs, 0 failed; varied observer.a1 ~ uniform [5, 9]" in html
     assert 'id="metrics"' not in html  # no single-run metrics for an MC file
     table = re.search(r'<table class="mc-stats" id="mc-stats-1">(.*?)</table>', html, re.S)
@@ -156,3 +162,73 @@ def test_info_on_an_mc_file(open_mc):
     assert result.exit_code == 0, result.output
     assert "monte carlo 6 runs, 0 failed; varied observer.a1 ~ uniform [5, 9]" in result.output
     assert re.search(r"/mc/observer/error\s+2001 messages", result.output), result.output
+
+
+def test_the_statistics_file_records_each_runs_late_rms_and_draws(open_mc):
+    """``diffobs.mc`` holds, in run order, what index.json lists: each run's late RMS of
+    each error signal and its drawn a1."""
+    run = open_run(open_mc)
+    index = json.loads((open_mc.parent / "index.json").read_text())["runs"]
+    late = late_rms(run)
+    assert list(late) == ["v_bar", "omega_bar", "theta_bar", "r_v_bar", "z_v", "H_z"]
+    for name, values in late.items():
+        np.testing.assert_array_equal(values, [r["metrics"][name]["late_rms"] for r in index])
+    draws = drawn_values(run)
+    np.testing.assert_array_equal(
+        draws["observer.a1"], [r["overrides"]["observer.a1"] for r in index]
+    )
+
+
+def test_mc_page_shows_every_signal_its_spread_and_its_dependence(open_mc):
+    run = open_run(open_mc)
+    figures = {key: (fig, renderer) for key, fig, renderer in drawn([run])}
+    assert list(figures) == [
+        "fig2_velocity_errors_mc",
+        "figA5_mc_other_errors",
+        "figA6_mc_late_rms",
+        "figA7_mc_late_rms_vs_draws",
+    ]
+    for key, (fig, renderer) in figures.items():
+        assert problems(fig, renderer) == [], key
+    # the bands of every error signal of the file: Fig. 2's two, A5's others
+    shown = [ax.get_ylabel() for key in list(figures)[:2] for ax in figures[key][0].axes]
+    assert len(shown) == len([f for f in run.fields[MC_ERR] if f.endswith("_p50")]) == 6
+    assert figures["figA5_mc_other_errors"][0].axes[-1].get_yscale() == "log"  # H_z
+    late, draws = late_rms(run), drawn_values(run)["observer.a1"]
+    # A6: a histogram of each signal's late RMS over the 6 runs, a tick a run
+    a6 = figures["figA6_mc_late_rms"][0].axes
+    assert len(a6) == len(late)
+    for ax, (name, values) in zip(a6, late.items(), strict=True):
+        (filled,) = [p for p in ax.patches if p.get_fill()]
+        tops = {  # the histogram's bins: the outline's horizontal steps, (left, right): count
+            (a[0], b[0]): a[1]
+            for a, b in zip(filled.get_xy()[:-1], filled.get_xy()[1:], strict=True)
+            if a[1] == b[1] and b[0] > a[0]
+        }
+        assert sum(tops.values()) == 6, (name, tops)
+        (ticks,) = ax.get_lines()
+        np.testing.assert_array_equal(np.sort(ticks.get_xdata()), np.sort(values))
+    # A7: each signal's late RMS against a1, a dot a run
+    a7 = figures["figA7_mc_late_rms_vs_draws"][0].axes
+    assert len(a7) == len(late)
+    for ax, values in zip(a7, late.values(), strict=True):
+        assert ax.get_xlabel() == "observer.a1"
+        (dots,) = ax.get_lines()
+        np.testing.assert_array_equal(dots.get_xdata(), draws)
+        np.testing.assert_array_equal(dots.get_ydata(), values)
+
+
+def test_nothing_varied_leaves_out_the_dependence(tmp_path_factory):
+    """A Monte Carlo over noise seeds alone has no drawn values to plot against."""
+    folder = tmp_path_factory.mktemp("seeds")
+    spec = folder / "seeds.yaml"
+    spec.write_text(
+        f"extends: {EXPERIMENTS / 'paper_open_loop.yaml'}\n"
+        "name: seeds\nduration: 1\nintegrator: {method: rk4, dt: 1.0e-3}\nchecks: []\n"
+        "monte_carlo: {runs: 3, keep: 0}\n",
+        encoding="utf-8",
+    )
+    run_monte_carlo(load_experiment(spec), folder, workers=1)
+    run = open_run(folder / "seeds" / "seeds-mc.mcap")
+    numbers = [f.number for f in figures_for([run])]
+    assert numbers == ["2", "A5", "A6"]
