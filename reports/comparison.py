@@ -21,7 +21,6 @@ axes is at least ``MIN_PANEL`` (``MIN_CELL``) tall (:func:`~.figure_fit.fit_heig
 from __future__ import annotations
 
 import math
-import textwrap
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -235,7 +234,7 @@ def _multiples(
             _context(ax, panel, groups, columns)
             style = _style(group, styles)
             kinds |= _draw(ax, group, style, columns)
-            title = "\n".join(textwrap.wrap(group.label, wrap))
+            title = _wrapped(group.label, wrap)
             ax.set_title(title, color=style.colour, fontsize=7, pad=2)
             _look(ax, panel)
             if not panel.log:  # a small cell reads four ticks or so
@@ -265,6 +264,31 @@ def _multiples(
     )
     fit_heights(fig, MIN_CELL)
     return fig
+
+
+def _wrapped(label: str, width: int) -> str:
+    """``label`` in lines of at most ``width`` characters, broken after a ``__`` (between a
+    variant and its sweep point), a comma or a space, and within a longer name after a
+    hyphen."""
+    marked = label.replace("__", "__\0").replace(", ", ",\0").replace(" ", "\0")
+    words = [piece for word in marked.split("\0") for piece in _hyphenated(word, width)]
+    lines = [""]
+    for word in words:
+        sep = "" if not lines[-1] or lines[-1].endswith(("__", "-")) else " "
+        if lines[-1] and len(lines[-1]) + len(sep) + len(word) > width:
+            lines.append(word)
+        else:
+            lines[-1] += sep + word
+    return "\n".join(lines)
+
+
+def _hyphenated(word: str, width: int) -> list[str]:
+    """A name longer than ``width`` in pieces that each end at one of its hyphens."""
+    if len(word) <= width or "-" not in word:
+        return [word]
+    pieces = [part + "-" for part in word.split("-")]
+    pieces[-1] = pieces[-1][:-1]
+    return pieces
 
 
 def _same_limits(cells: list, which: str) -> None:

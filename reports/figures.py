@@ -281,7 +281,10 @@ FIGURES: tuple[FigureDef, ...] = (
         "A1",
         "Path in the plane (start ●, target ×)",
         ("/robot/state",),
-        compared(_path, lambda runs: [Panel("$y$ [m]", path, plane=True, xlabel="$x$ [m]")]),
+        compared(
+            _path,
+            lambda runs: [Panel("$y$ [m]", path, plane=True, xlabel="$x$ [m]", overlay=False)],
+        ),
         paper=False,
     ),
     FigureDef(

@@ -163,7 +163,8 @@ MC_FIGURES: tuple[FigureDef, ...] = (
     FigureDef(
         "figA5_mc_other_errors",
         "A5",
-        "The other error signals over the runs: 5–95 % band, median, mean and max |·|",
+        "The other error signals over the runs: the 5–95 % band and the median (of one file "
+        "also the mean and max |·|)",
         (MC_ERR,),
         _mc_panels(other_signals),
         paper=False,

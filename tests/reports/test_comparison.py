@@ -139,3 +139,15 @@ def test_every_figure_is_one_a_comparison_can_draw():
     """Every figure of a single run is drawn for several too (none is single-run only)."""
     for definition in FIGURES:
         assert definition.build.__qualname__.startswith("compared"), definition.key
+
+
+def test_a_long_name_is_wrapped_between_its_parts():
+    from diffobs.reports.comparison import _wrapped
+
+    assert (
+        _wrapped("finite-difference__noise.std=0.01", 25) == "finite-difference__\nnoise.std=0.01"
+    )
+    assert _wrapped("kinematic-ekf-noise-free-large-initial", 25) == (
+        "kinematic-ekf-noise-free-\nlarge-initial"
+    )
+    assert _wrapped("base", 25) == "base"
