@@ -27,7 +27,7 @@ PAPER_RC = {
     "axes.grid": True,
     "legend.frameon": False,
     "savefig.bbox": "tight",
-    "savefig.pad_inches": 0.02,
+    "savefig.pad_inches": 0.05,  # room for a browser's font, whose boxes differ from STIX's
     "svg.fonttype": "none",  # text stays text in the HTML page (searchable, small)
     "svg.hashsalt": "diffobs",  # stable ids: the same run gives the same SVG
     "pdf.fonttype": 42,
