@@ -31,14 +31,8 @@ def info(run_file: Path) -> None:
     from diffobs.reports import describe_run, open_run
     from diffobs.reports.describe import describe_recording
 
-    if run_file.is_file() and "diffobs.spec" in (_metadata(run_file, metadata_of) or {}):
-        click.echo(describe_run(open_run(run_file)))
-    else:
-        click.echo(describe_recording(run_file))
-
-
-def _metadata(path: Path, metadata_of) -> dict | None:
     try:
-        return metadata_of(path)
-    except OSError:
-        return None  # unreadable: describe_recording names why
+        is_run = run_file.is_file() and "diffobs.spec" in (metadata_of(run_file) or {})
+    except OSError:  # unreadable: describe_recording says why
+        is_run = False
+    click.echo(describe_run(open_run(run_file)) if is_run else describe_recording(run_file))

@@ -203,17 +203,13 @@ def _rosbags_part(path: Path, ros1: bool, decompress_messages: bool = False) -> 
     """A sqlite3 or ROS 1 file, opened with rosbags."""
     if ros1:
         from rosbags.rosbag1 import Reader
-        from rosbags.rosbag1 import ReaderError as Refused
     else:
         from rosbags.rosbag2 import Reader
-        from rosbags.rosbag2 import ReaderError as Refused
     what = "ROS 1 bag" if ros1 else "sqlite3 bag"
     try:
         reader = Reader(path)
         reader.open()
-    except (Refused, OSError, ValueError, KeyError) as exc:
-        raise InputFileError(str(path), f"not a readable {what} ({exc})") from None
-    except Exception as exc:  # sqlite's own errors (apsw, sqlite3) for a broken database
+    except Exception as exc:  # the library's errors, sqlite's (apsw) for a broken database
         raise InputFileError(str(path), f"not a readable {what} ({exc})") from None
     connections: dict[str, Connection] = {}
     for c in reader.connections:

@@ -23,26 +23,9 @@ from .folder_lock import folder_lock
 INDEX = "index.json"
 
 
-def owned_files(folder: Path) -> set[str]:
-    """The names of the result files ``folder``'s index lists (none without an index, or
-    with one that cannot be read)."""
-    try:
-        document = json.loads((folder / INDEX).read_text(encoding="utf-8"))
-        rows = document["runs"]
-        names = {str(row["file"]) for row in rows if isinstance(row, dict) and row.get("file")}
-        if document.get("statistics"):
-            names.add(str(document["statistics"]))
-    except (OSError, ValueError, KeyError, TypeError):
-        return set()
-    names = {n for n in names if Path(n).name == n}  # a name in the folder, no path
-    return names | {str(Path(n).with_suffix(".html")) for n in names}
-
-
-def listed_runs(folder: Path) -> list[Path] | None:
-    """The run files ``folder``'s index lists that exist, in its order, the Monte Carlo's
-    statistics file last; None if the folder has no index."""
-    if not (folder / INDEX).is_file():
-        return None
+def _listed(folder: Path) -> list[str] | None:
+    """The result files ``folder``'s index names (its runs' in order, then the Monte Carlo's
+    statistics file), each a name in the folder; None without a readable index."""
     try:
         document = json.loads((folder / INDEX).read_text(encoding="utf-8"))
         names = [str(row["file"]) for row in document["runs"] if row.get("file")]
@@ -50,7 +33,23 @@ def listed_runs(folder: Path) -> list[Path] | None:
             names.append(str(document["statistics"]))
     except (OSError, ValueError, KeyError, TypeError, AttributeError):
         return None
-    return [folder / n for n in dict.fromkeys(names) if (folder / n).is_file()]
+    return [n for n in dict.fromkeys(names) if Path(n).name == n]
+
+
+def owned_files(folder: Path) -> set[str]:
+    """The names of the result files ``folder``'s index lists and the report page beside
+    each (none without an index, or with one that cannot be read)."""
+    names = set(_listed(folder) or ())
+    return names | {str(Path(n).with_suffix(".html")) for n in names}
+
+
+def listed_runs(folder: Path) -> list[Path] | None:
+    """The run files ``folder``'s index lists that exist, in its order, the Monte Carlo's
+    statistics file last; None if the folder has no index."""
+    names = _listed(folder)
+    if names is None:
+        return None
+    return [folder / n for n in names if (folder / n).is_file()]
 
 
 @contextlib.contextmanager

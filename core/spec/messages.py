@@ -11,6 +11,7 @@ import difflib
 import math
 import typing
 from collections.abc import Iterable
+from dataclasses import dataclass
 from typing import Any
 
 from pydantic import BaseModel, ValidationError
@@ -32,13 +33,27 @@ def spec_error(exc: ValidationError, data: Any, origins: dict, filename: str) ->
     errors = meant or errors
     problems = [_problem(e, data, origins, filename) for e in errors]
     problems = _missing_together(_typos_first(problems, data))
-    unique = list({(p.where, p.key, p.reason): p for p in problems}.values())
-    first, *more = unique
+    said = {(p.where, p.key, p.reason): None for p in problems}  # once each, in order
+    first, *more = (SpecError(*k) for k in said)
     first.more = more
     return first
 
 
-def _problem(error: dict, data: Any, origins: dict, filename: str) -> SpecError:
+@dataclass
+class _Problem:
+    """One problem of a spec, before it is said: where, the YAML path, pydantic's type."""
+
+    where: str
+    path: tuple
+    kind: str
+    reason: str
+
+    @property
+    def key(self) -> str | None:
+        return ".".join(str(p) for p in self.path) or None
+
+
+def _problem(error: dict, data: Any, origins: dict, filename: str) -> _Problem:
     path = _data_path(error["loc"], data)
     if error["type"] == "observer_initial":  # the key the observer needs, under initial
         path = (*path, error["ctx"]["key"])
@@ -48,16 +63,14 @@ def _problem(error: dict, data: Any, origins: dict, filename: str) -> SpecError:
         _at(data, path), dict
     ):
         path = (*path, "kind")
-    key = ".".join(str(p) for p in path) or None
-    problem = SpecError(origin_of(origins, path, filename), key, _reason(error, path, data))
-    problem.path, problem.kind = path, error["type"]
-    return problem
+    where = origin_of(origins, path, filename)
+    return _Problem(where, path, error["type"], _reason(error, path, data))
 
 
-def _typos_first(problems: list[SpecError], data: Any) -> list[SpecError]:
+def _typos_first(problems: list[_Problem], data: Any) -> list[_Problem]:
     """Unknown keys first, each naming the accepted key it most resembles; a required key
     reported missing beside the unknown key that resembles it is folded into that one."""
-    missing = {p.path: p for p in problems if p.kind == "missing"}
+    missing = {p.path for p in problems if p.kind == "missing"}
     unknown = [p for p in problems if p.kind == "extra_forbidden"]
     folded: set[tuple] = set()
     for p in unknown:
@@ -70,31 +83,30 @@ def _typos_first(problems: list[SpecError], data: Any) -> list[SpecError]:
         if (*parent, guess) in missing:
             p.reason += f" ({guess} is required and missing)"
             folded.add((*parent, guess))
-        p.args = (f"{p.where}: {p.key}: {p.reason}",)
     rest = [p for p in problems if p.kind != "extra_forbidden" and p.path not in folded]
     return unknown + rest
 
 
-def _missing_together(problems: list[SpecError]) -> list[SpecError]:
+def _missing_together(problems: list[_Problem]) -> list[_Problem]:
     """The required keys missing from one mapping said in one line, where the first is."""
-    out: list[SpecError] = []
-    groups: dict[tuple, SpecError] = {}
+    out: list[_Problem] = []
+    names: dict[tuple, list[str]] = {}  # a mapping's path → the keys missing from it
     for p in problems:
         if p.kind != "missing" or not p.path:
             out.append(p)
             continue
         parent = p.path[:-1]
-        group = groups.get(parent)
-        if group is None:
-            groups[parent] = p
-            p.names = [str(p.path[-1])]
-            out.append(p)
-            continue
-        group.names.append(str(p.path[-1]))
-        where = ".".join(map(str, parent))
-        group.key = where or None
-        group.reason = f"required keys are missing: {', '.join(group.names)}"
-        group.args = (f"{group.where}: " + (f"{group.key}: " if group.key else "") + group.reason,)
+        if parent not in names:
+            names[parent] = []
+            out.append(_Problem(p.where, parent, "missing", ""))
+        names[parent].append(str(p.path[-1]))
+    for p in out:
+        if p.kind == "missing" and p.path in names:
+            keys = names.pop(p.path)
+            if len(keys) == 1:  # said as the key itself
+                p.path, p.reason = (*p.path, keys[0]), "required key is missing"
+            else:
+                p.reason = f"required keys are missing: {', '.join(keys)}"
     return out
 
 

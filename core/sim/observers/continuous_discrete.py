@@ -39,6 +39,7 @@ from pydantic import Field
 from ...signals import ROW
 from ...spec.fields import Model, ObserverSpec, num
 from ..numba_jit import jit
+from .base import Observer
 
 N_MEAN, N_COV = 5, 15
 NIS = N_MEAN + N_COV  # index of the held NIS in the state tuple
@@ -85,6 +86,11 @@ class InitialStd(Model):
 # robot's speeds; updates as often as the paper's noise is drawn.
 INITIAL_STD = InitialStd(x=0.1, y=0.1, theta=0.1, v=1.0, omega=1.0)
 UPDATE_HZ = 1000.0
+
+
+def process_noise_field(default: ProcessNoise):
+    """The ``process_noise`` key of a filter, its default chosen by the filter."""
+    return Field(default, description="Q_c = diag(0, 0, 0, q_v, q_ω), chosen")
 
 
 class FilterSpec(ObserverSpec):
@@ -354,3 +360,19 @@ def log(p, o, aux, m, v_hat, w_hat, truth, row):
     row[ROW.x_est] = o[0]
     row[ROW.y_est] = o[1]
     row[ROW.theta_est] = o[2]
+
+
+def noise_params(spec) -> tuple[float, ...]:
+    """q_v, q_ω and R's six entries (:func:`measurement_covariance`), the end of every
+    filter's parameters."""
+    q = spec.observer.process_noise
+    return (float(q.v), float(q.omega), *measurement_covariance(*measurement_sigma(spec)))
+
+
+def filter_observer(**own) -> Observer:
+    """The declaration of a continuous-discrete filter: its states, fields, start, update,
+    log and checks are this module's; ``own`` gives the rest (kind, spec, params, rates)."""
+    return Observer(
+        states=STATES, fields=FIELDS, start=start, prepare=prepare, estimate=estimate,
+        log=log, update=update, update_hz=update_hz, check=check, **own,
+    )  # fmt: skip

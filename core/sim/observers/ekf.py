@@ -23,22 +23,13 @@ from pydantic import Field
 
 from ...spec.fields import FrictionBelief, belief_field
 from ..numba_jit import jit
-from .base import Observer
 from .continuous_discrete import (
-    FIELDS,
-    STATES,
     FilterSpec,
     ProcessNoise,
-    check,
     covariance_rate,
-    estimate,
-    log,
-    measurement_covariance,
-    measurement_sigma,
-    prepare,
-    start,
-    update,
-    update_hz,
+    filter_observer,
+    noise_params,
+    process_noise_field,
 )
 
 KIND = "ekf"
@@ -52,9 +43,7 @@ class EkfSpec(FilterSpec):
 
     kind: Literal["ekf"] = Field(description="an EKF on eqs. (3)-(4), the torques as input")
     friction: FrictionBelief = belief_field()
-    process_noise: ProcessNoise = Field(
-        PROCESS_NOISE, description="Q_c = diag(0, 0, 0, q_v, q_ω), chosen"
-    )
+    process_noise: ProcessNoise = process_noise_field(PROCESS_NOISE)
 
 
 EkfParams = namedtuple(
@@ -67,10 +56,9 @@ EkfParams = namedtuple(
 
 
 def params(spec) -> EkfParams:
-    b, q = spec.observer_friction, spec.observer.process_noise
-    r = measurement_covariance(*measurement_sigma(spec))
+    b = spec.observer_friction
     friction = (b.fv1, b.fv2, b.alpha1, b.fw1, b.fw2, b.alpha2)
-    return EkfParams(*map(float, friction), float(q.v), float(q.omega), *r)
+    return EkfParams(*map(float, friction), *noise_params(spec))
 
 
 @jit
@@ -87,22 +75,13 @@ def rates(p, o, aux, m, v_hat, w_hat, tv_hat, tw_hat, u1, u2):
     return (c * v, s * v, w, dv, dw) + d_cov + (0.0,)
 
 
-OBSERVER = Observer(
+OBSERVER = filter_observer(
     kind=KIND,
     colour="#D55E00",  # Okabe-Ito
     spec=EkfSpec,
     summary="an extended Kalman filter on the paper's model, torques in, pose measured",
-    states=STATES,
-    fields=FIELDS,
     params_type=EkfParams,
     params=params,
-    start=start,
-    prepare=prepare,
-    estimate=estimate,
     rates=rates,
-    log=log,
-    update=update,
-    update_hz=update_hz,
     uses_hat_tanh=lambda spec: True,
-    check=check,
 )

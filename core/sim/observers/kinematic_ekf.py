@@ -18,22 +18,13 @@ from typing import Literal
 from pydantic import Field
 
 from ..numba_jit import jit
-from .base import Observer
 from .continuous_discrete import (
-    FIELDS,
-    STATES,
     FilterSpec,
     ProcessNoise,
-    check,
     covariance_rate,
-    estimate,
-    log,
-    measurement_covariance,
-    measurement_sigma,
-    prepare,
-    start,
-    update,
-    update_hz,
+    filter_observer,
+    noise_params,
+    process_noise_field,
 )
 
 KIND = "kinematic-ekf"
@@ -48,9 +39,7 @@ class KinematicEkfSpec(FilterSpec):
     kind: Literal["kinematic-ekf"] = Field(
         description="an EKF whose velocities are a random walk (no model, no torques)"
     )
-    process_noise: ProcessNoise = Field(
-        PROCESS_NOISE, description="Q_c = diag(0, 0, 0, q_v, q_ω), chosen"
-    )
+    process_noise: ProcessNoise = process_noise_field(PROCESS_NOISE)
 
 
 KinematicEkfParams = namedtuple(
@@ -59,9 +48,7 @@ KinematicEkfParams = namedtuple(
 
 
 def params(spec) -> KinematicEkfParams:
-    q = spec.observer.process_noise
-    r = measurement_covariance(*measurement_sigma(spec))
-    return KinematicEkfParams(float(q.v), float(q.omega), *r)
+    return KinematicEkfParams(*noise_params(spec))
 
 
 @jit
@@ -73,21 +60,12 @@ def rates(p, o, aux, m, v_hat, w_hat, tv_hat, tw_hat, u1, u2):
     return (c * v, s * v, w, 0.0, 0.0) + d_cov + (0.0,)
 
 
-OBSERVER = Observer(
+OBSERVER = filter_observer(
     kind=KIND,
     colour="#009E73",  # Okabe-Ito
     spec=KinematicEkfSpec,
     summary="the kinematic (constant-velocity) EKF, robot_localization's model",
-    states=STATES,
-    fields=FIELDS,
     params_type=KinematicEkfParams,
     params=params,
-    start=start,
-    prepare=prepare,
-    estimate=estimate,
     rates=rates,
-    log=log,
-    update=update,
-    update_hz=update_hz,
-    check=check,
 )
