@@ -33,7 +33,22 @@ def _pip(*args: str) -> subprocess.CompletedProcess:
 def wheel(tmp_path_factory) -> Path:
     """The wheel ``pip wheel .`` builds from the working tree."""
     dist = tmp_path_factory.mktemp("dist")
-    build = _pip("wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(dist), str(REPO))
+    # From a copy without build/ (setuptools would take a stale build/lib as it found it),
+    # environments or outputs: the wheel a fresh clone builds.
+    tree = tmp_path_factory.mktemp("tree") / "diffobs"
+
+    def skip(folder: str, names: list[str]) -> list[str]:
+        top = Path(folder) == REPO
+        return [
+            n
+            for n in names
+            if n in ("node_modules", "__pycache__")
+            or n.endswith(".egg-info")
+            or (top and (n.startswith((".git", ".venv")) or n in ("build", "runs")))
+        ]
+
+    shutil.copytree(REPO, tree, ignore=skip, symlinks=True)
+    build = _pip("wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(dist), str(tree))
     # setuptools' deprecation and configuration warnings (a license table, a data folder
     # taken for a package) are printed at every install: pyproject.toml gives none.
     assert "Warning" not in build.stdout + build.stderr, build.stdout + build.stderr
@@ -67,6 +82,23 @@ def test_wheel_installs_only_the_diffobs_package(wheel, site, tmp_path):
     assert out.stdout.strip() == (
         "[] ['diffobs.core', 'diffobs.cli', 'diffobs.reports', 'diffobs.experiments']"
     ), out.stdout + out.stderr
+
+
+def test_the_wheel_holds_every_module_of_the_tree(wheel):
+    """Every .py of the folders installed as diffobs is in the wheel: a new subpackage that
+    pyproject.toml's ``packages`` does not list would be missing from every `pip install .`
+    (the editable install the tests run in finds it anyway)."""
+    names = set(zipfile.ZipFile(wheel).namelist())
+    folders = {"api": "diffobs", "core": "diffobs/core", "cli": "diffobs/cli",
+               "reports": "diffobs/reports", "experiments": "diffobs/experiments"}  # fmt: skip
+    missing = [
+        f"{target}/{path.relative_to(REPO / folder)}"
+        for folder, target in folders.items()
+        for path in sorted((REPO / folder).rglob("*.py"))
+        if "__pycache__" not in path.parts
+        and f"{target}/{path.relative_to(REPO / folder).as_posix()}" not in names
+    ]
+    assert not missing, missing
 
 
 def test_editable_install_exposes_only_diffobs(tmp_path):
