@@ -38,6 +38,7 @@ from pathlib import Path
 
 from numba import njit
 from numba.core import caching
+from numba.core.runtime import rtsys
 from numba.extending import overload
 
 _FOLDER = Path(__file__).resolve().parent
@@ -77,9 +78,30 @@ class _PackageCache(caching.FunctionCache):
         if _foreign(sig):
             return None
         try:
-            return super().load_overload(sig, target_context)
+            return _load_compiled(self, sig, target_context)
         except _UNREADABLE:
             return None  # an index another version wrote: compile, and write it anew
+
+
+def _load_compiled(cache: caching.Cache, sig, target_context):
+    """The cached machine code of ``sig``, or None, loaded without numba's compiler.
+
+    numba's own ``load_overload`` first refreshes the target context, which imports every
+    registry of implementations its compiler could need (linear algebra, random, typed
+    containers…; with scipy installed, ``scipy.linalg`` for BLAS): a third of a second of a
+    run's start-up, and none of it used by code that is already compiled. Loading needs only
+    numba's runtime (NRT) initialised. Should a function have to be compiled after all,
+    numba's compiler refreshes the context itself then. If numba's internals differ from
+    these (another version), the function is loaded as numba loads it.
+    """
+    try:
+        initialize, load = rtsys.initialize, cache._load_overload
+        guard = cache._guard_against_spurious_io_errors
+    except AttributeError:
+        return caching.Cache.load_overload(cache, sig, target_context)
+    initialize(target_context)
+    with guard():
+        return load(sig, target_context)
 
 
 def _cached(dispatcher):
