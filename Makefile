@@ -15,10 +15,10 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 test: $(STAMP)  ## the suite without the slow marker
-	$(BIN)/pytest -q -m "not slow"
+	$(BIN)/pytest -q -m "not slow" --durations=15
 
 test-all: $(STAMP)  ## everything, the slow marker included (what .ci/run runs)
-	$(BIN)/pytest -q
+	$(BIN)/pytest -q --durations=15
 
 # The paper's section IV, its noise-free claims, the ablations and a noise sweep: every run,
 # every report, a comparison page, then the table of claims; fails if one does not hold.
@@ -49,13 +49,13 @@ reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/, checked
 	$(BIN)/python docs/readme_claims.py $(PAPER) || status=1; \
 	exit $$status
 
-# The bench measures diffobs as a user installs it (pip install .): an environment of its own,
-# without the test extras, the working tree installed afresh each time.
+# The bench measures diffobs as a user installs it (pip install '.[dask]': the extra its cluster
+# row needs): an environment of its own, without the test extras, the tree installed afresh.
 BENCH_VENV := .venv-bench
 $(BENCH_VENV)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(BENCH_VENV)
 	$(BENCH_VENV)/bin/pip install --quiet --upgrade pip
-	$(BENCH_VENV)/bin/pip install --quiet .
+	$(BENCH_VENV)/bin/pip install --quiet '.[dask]'
 	touch $@
 
 bench: $(BENCH_VENV)/.installed  ## every speed target as a ratio measured in one process (docs/performance.md)

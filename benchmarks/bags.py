@@ -16,7 +16,7 @@ from pathlib import Path
 from diffobs.reports.runfile import open_run
 
 from . import robot_bag
-from .measure import DIFFOBS, OPEN_LOOP, command, median_of_turns, peak_rss_mb, run
+from .measure import DIFFOBS, OPEN_LOOP, command, take_turns, peak_rss_mb, run
 from .targets import Side, Target
 
 TIME_LIMIT = 1.5  # the estimate over the camera bag / over the bag without it
@@ -58,8 +58,8 @@ def measure(tmp: Path, quick: bool, rounds: int = 5) -> list[Target]:
     argv = {name: _argv(bag, tmp / f"{name}-estimate.mcap") for name, bag in bags.items()}
     run(argv["no-camera"])  # numba's cache of the offline observer
     n = 1 if quick else rounds
-    seconds = median_of_turns({name: command(a) for name, a in argv.items()}, n)
-    memory = median_of_turns({name: (lambda a=a: peak_rss_mb(a)) for name, a in argv.items()}, n)
+    seconds = take_turns({name: command(a) for name, a in argv.items()}, n)
+    memory = take_turns({name: (lambda a=a: peak_rss_mb(a)) for name, a in argv.items()}, n)
     sizes = {name: robot_bag.size_mb(bag) for name, bag in bags.items()}
     note = (f"bags of {sizes['camera']:.0f} MB and {sizes['no-camera']:.0f} MB, uncompressed "
             "chunks; median of rounds")  # fmt: skip

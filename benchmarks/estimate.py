@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .measure import OPEN_LOOP, command, diffobs_run, median_of_turns, run
+from .measure import OPEN_LOOP, command, diffobs_run, take_turns, run
 from .targets import Side, Target
 
 LIMIT = 1.5  # the estimate / the run
@@ -27,14 +27,14 @@ def measure(tmp: Path, quick: bool, rounds: int = 5) -> Target:
         "--set", f"duration={duration}", "--set", "checks=[]", "-q", "-o", str(tmp / "est.mcap"),
     ]  # fmt: skip
     run(estimate_argv)  # numba's cache of the offline observer
-    best = median_of_turns(
+    median = take_turns(
         {"estimate": command(estimate_argv), "run": command(run_argv)}, 1 if quick else rounds
     )
     return Target(
         f"diffobs estimate of a {duration:g} s log at 1 kHz / diffobs run of it",
         LIMIT,
-        Side("diffobs estimate", best["estimate"], "s"),
-        Side("diffobs run", best["run"], "s"),
+        Side("diffobs estimate", median["estimate"], "s"),
+        Side("diffobs run", median["run"], "s"),
         "same spec, duration and step (dt = 1e-4); the estimate reads the run's own file; "
         "median of rounds",
     )

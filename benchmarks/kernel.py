@@ -85,7 +85,7 @@ def measure(quick: bool, rounds: int = 7) -> Target:
             f"the kernel and the C reference log different rows ({difference:.2g} of a "
             f"column's size > {AGREEMENT:g}): the ratio would compare two computations"
         )
-    best = take_turns(
+    median = take_turns(
         {"kernel": wall(call), "c": lambda: time_simulate(spec, noise, repeats=2)[0]},
         3 if quick else rounds,
     )
@@ -93,8 +93,8 @@ def measure(quick: bool, rounds: int = 7) -> Target:
     return Target(
         "kernel time per RK4 step / C, recording at 1 kHz",
         LIMIT,
-        Side("kernel", best["kernel"] / steps * 1e6, "µs/step"),
-        Side("C", best["c"] / steps * 1e6, "µs/step"),
+        Side("kernel", median["kernel"] / steps * 1e6, "µs/step"),
+        Side("C", median["c"] / steps * 1e6, "µs/step"),
         f"{spec.name}, {spec.duration:g} s at dt {spec.integrator.dt:g} ({steps:,} steps),"
         f" logged at {spec.log.rate_hz:g} Hz, one run_ticks call against the C call",
     )

@@ -2,8 +2,8 @@
 
 The long run is the paper's open loop (``experiments/paper_open_loop.yaml``, dt = 1e-4, its
 noise drawn at 1 kHz) logged at 1 Hz and without its checks (they need samples after 10 s,
-which the short run has not). Its marginal cost is the best of ``diffobs run`` of 201 s
-less the best of ``diffobs run`` of 1 s: what 2 M more steps cost the whole command, its
+which the short run has not). Its marginal cost is the median of ``diffobs run`` of 201 s
+less the median of ``diffobs run`` of 1 s: what 2 M more steps cost the whole command, its
 start-up, imports and files cancelling out. The C reference runs the same spec for 200 s
 (the same 2 M steps, its rows logged at 1 Hz) with the project's noise rows; the C call
 alone is timed. The three take turns within each round.
@@ -37,7 +37,7 @@ def measure(tmp: Path, quick: bool, rounds: int = 5) -> Target:
     }
     time_simulate(spec, noise, repeats=1)  # warm-ups: the C library builds or loads,
     command(runs["short"])()  # numba loads its cache or compiles
-    best = take_turns(
+    median = take_turns(
         {
             "long": command(runs["long"]),
             "short": command(runs["short"]),
@@ -49,9 +49,9 @@ def measure(tmp: Path, quick: bool, rounds: int = 5) -> Target:
     return Target(
         f"long run: marginal {marginal:g} s / C for its {steps / 1e6:g} M steps",
         LIMIT,
-        Side(f"{long:g} s − {SHORT:g} s run", best["long"] - best["short"], "s"),
-        Side("C", best["c"], "s"),
-        f"diffobs run {long:g} s took {best['long']:.3g} s and {SHORT:g} s {best['short']:.3g} s"
+        Side(f"{long:g} s − {SHORT:g} s run", median["long"] - median["short"], "s"),
+        Side("C", median["c"], "s"),
+        f"diffobs run {long:g} s took {median['long']:.3g} s and {SHORT:g} s {median['short']:.3g} s"
         f" (dt {spec.integrator.dt:g}, logged at 1 Hz, noise at {spec.noise.rate_hz:g} Hz,"
         " no checks)",
     )

@@ -1,5 +1,5 @@
-"""How the bench times things: the sides of a ratio take turns within each round, best of
-the rounds; commands run as subprocesses of the installed ``diffobs``; peak memory is a
+"""How the bench times things: the sides of a ratio take turns within each round, the
+median of the rounds; commands run as subprocesses of the installed ``diffobs``; peak memory is a
 child's maximum resident set size."""
 
 from __future__ import annotations
@@ -24,20 +24,10 @@ peak memory), smaller being better."""
 
 
 def take_turns(timers: Mapping[str, Timer], rounds: int) -> dict[str, float]:
-    """The best (smallest) value of each timer over ``rounds`` rounds, every timer running
-    once per round in turn: the two sides of a ratio are then measured seconds apart, so a
-    machine whose speed wanders between phases moves both alike."""
-    best = dict.fromkeys(timers, float("inf"))
-    for _ in range(max(rounds, 1)):
-        for name, timer in timers.items():
-            best[name] = min(best[name], timer())
-    return best
-
-
-def median_of_turns(timers: Mapping[str, Timer], rounds: int) -> dict[str, float]:
-    """The median value of each timer over ``rounds`` rounds, taken in turns as
-    :func:`take_turns` takes them: for a target judged on what a user typically sees, not on
-    the best case."""
+    """The median value of each timer over ``rounds`` rounds, every timer running once per
+    round in turn: the two sides of a ratio are then measured seconds apart, so a machine
+    whose speed wanders between phases moves both alike, and the median is what a user
+    typically sees, neither the luckiest round nor the busiest."""
     seen: dict[str, list[float]] = {name: [] for name in timers}
     for _ in range(max(rounds, 1)):
         for name, timer in timers.items():

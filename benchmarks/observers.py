@@ -20,11 +20,11 @@ def measure(tmp: Path, quick: bool, rounds: int = 3) -> Target:
     ekf = diffobs_run(OPEN_LOOP, tmp / "ekf.mcap", [*sets, "checks=[]", "observer={kind: ekf}"])
     for argv in (paper, ekf):
         run(argv)  # numba's caches
-    best = take_turns({"ekf": command(ekf), "paper": command(paper)}, 1 if quick else rounds)
+    median = take_turns({"ekf": command(ekf), "paper": command(paper)}, 1 if quick else rounds)
     return Target(
         "diffobs run with the EKF / with the paper's observer",
         LIMIT,
-        Side("EKF", best["ekf"], "s"),
-        Side("I&I", best["paper"], "s"),
+        Side("EKF", median["ekf"], "s"),
+        Side("I&I", median["paper"], "s"),
         "paper_open_loop.yaml (20 s at dt = 1e-4, its noise, logged at 1 kHz), no checks",
     )

@@ -62,7 +62,7 @@ def run_against_floor(tmp: Path, quick: bool, rounds: int = 5) -> Target:
     argv = diffobs_run(OPEN_LOOP, out, ["duration=2", "checks=[]"] if quick else [])
     run(argv)  # the warm-up (numba's cache), and the messages for the floor to write
     summary, messages = read_messages(out)
-    best = take_turns(
+    median = take_turns(
         {
             "run": command(argv),
             "startup": command([PYTHON, "-c", "import mcap.writer"]),
@@ -70,18 +70,18 @@ def run_against_floor(tmp: Path, quick: bool, rounds: int = 5) -> Target:
         },
         1 if quick else rounds,
     )
-    floor = best["startup"] + best["write"]
+    floor = median["startup"] + median["write"]
     return Target(
         "whole run of the open loop / writing floor",
         RUN_LIMIT,
-        Side("diffobs run", best["run"], "s"),
+        Side("diffobs run", median["run"], "s"),
         Side("floor", floor, "s"),
-        f"floor = start-up {best['startup']:.3g} s + mcap Writer {best['write']:.3g} s for the"
+        f"floor = start-up {median['startup']:.3g} s + mcap Writer {median['write']:.3g} s for the"
         f" run's {len(messages):,} messages",
     )
 
 
-def memory(tmp: Path, quick: bool, rounds: int = 2) -> Target:
+def memory(tmp: Path, quick: bool, rounds: int = 3) -> Target:
     """Peak RSS of a 200 s run / a 20 s run (20 s / 2 s with ``quick``), the smaller of
     ``rounds`` each."""
     long, short = (d / 10 for d in MEMORY_DURATIONS) if quick else MEMORY_DURATIONS

@@ -109,11 +109,11 @@ def measure(tmp: Path, quick: bool, rounds: int = 5) -> Target:
     bare = [PYTHON, str(script), str(described), str(points), str(tmp / "bare")]
     report = [DIFFOBS, "report", str(mcap), "-o", str(tmp / "report.html")]
     n_figures = len(json.loads(described.read_text(encoding="utf-8"))["figures"])
-    best = take_turns({"report": command(report), "bare": command(bare)}, 1 if quick else rounds)
+    median = take_turns({"report": command(report), "bare": command(bare)}, 1 if quick else rounds)
     return Target(
         f"report of a {duration:g} s closed-loop run / bare matplotlib",
         LIMIT,
-        Side("diffobs report", best["report"], "s"),
-        Side("bare script", best["bare"], "s"),
+        Side("diffobs report", median["report"], "s"),
+        Side("bare script", median["bare"], "s"),
         f"the script draws and saves the report's {n_figures} figures from their points",
     )

@@ -2,7 +2,7 @@
 [--quick] [--json FILE]`` from the repository root (``make bench``), diffobs installed.
 
 Each row is a target: the ratio measured, its limit, met or NOT MET, and the two
-measurements the ratio came from, each the best of its rounds, the two sides taking turns
+measurements the ratio came from, each the median of its rounds, the two sides taking turns
 within every round. The machine follows (processor, cores, load when the bench started,
 compiler, Python, numpy, numba), then the list of targets not met. ``--quick`` shortens
 every workload to smoke-test the bench itself; its ratios are not the targets'.
@@ -83,8 +83,8 @@ def main(argv: list[str] | None = None) -> int:
     start = time.perf_counter()
     results = measure_all(args.quick)
     seconds = time.perf_counter() - start
-    header = "diffobs bench: each target a ratio of two measurements taken in turns, best of"
-    header += " their rounds (the estimate rows: their median)"
+    header = "diffobs bench: each target a ratio of two measurements taken in turns, median of"
+    header += " their rounds"
     if args.quick:
         header += " (--quick: short workloads, NOT the targets' ratios)"
     print(table(results, [*lines(where), f"bench time: {seconds:.0f} s"], header))

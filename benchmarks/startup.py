@@ -16,15 +16,15 @@ LIMIT = 2.0  # diffobs --help / python -c "import click"
 
 
 def measure(quick: bool, rounds: int = 20) -> Target:
-    """``diffobs --help`` / ``python -c "import click"``, best of ``rounds`` each (3 with
+    """``diffobs --help`` / ``python -c "import click"``, median of ``rounds`` each (3 with
     ``quick``)."""
-    best = take_turns(
+    median = take_turns(
         {"help": command([DIFFOBS, "--help"]), "bare": command([PYTHON, "-c", "import click"])},
         3 if quick else rounds,
     )
     return Target(
         "diffobs --help / import click",
         LIMIT,
-        Side("--help", best["help"] * 1e3, "ms"),
-        Side("import click", best["bare"] * 1e3, "ms"),
+        Side("--help", median["help"] * 1e3, "ms"),
+        Side("import click", median["bare"] * 1e3, "ms"),
     )

@@ -1,5 +1,5 @@
 """The bench's measuring helpers (benchmarks/measure.py, benchmarks/kernel.py,
-benchmarks/monte_carlo.py): sides taking turns, best of the rounds; failed commands named;
+benchmarks/monte_carlo.py): sides taking turns, the median of the rounds; failed commands named;
 peak memory of a child; the agreement of two runs' rows; the Monte Carlo's index check."""
 
 from __future__ import annotations
@@ -18,9 +18,9 @@ from benchmarks.measure import CommandFailed, peak_rss_mb, run, take_turns  # no
 from benchmarks.monte_carlo import check_index  # noqa: E402
 
 
-def test_take_turns_alternates_within_rounds_and_keeps_the_best():
+def test_take_turns_alternates_within_rounds_and_keeps_the_median():
     calls = []
-    times = {"a": iter([3.0, 1.0, 2.0]), "b": iter([5.0, 6.0, 4.0])}
+    times = {"a": iter([3.0, 1.0, 2.0]), "b": iter([5.0, 9.0, 4.0])}
 
     def timer(name):
         def measure():
@@ -29,9 +29,9 @@ def test_take_turns_alternates_within_rounds_and_keeps_the_best():
 
         return measure
 
-    best = take_turns({"a": timer("a"), "b": timer("b")}, 3)
+    median = take_turns({"a": timer("a"), "b": timer("b")}, 3)
     assert calls == ["a", "b", "a", "b", "a", "b"]
-    assert best == {"a": 1.0, "b": 4.0}
+    assert median == {"a": 2.0, "b": 5.0}
 
 
 def test_take_turns_runs_at_least_one_round():

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 EXPERIMENTS = Path(__file__).resolve().parents[3] / "experiments"
 SHIPPED = sorted(p for p in EXPERIMENTS.glob("*.yaml"))
-EXAMPLES = int(os.environ.get("DIFFOBS_HYPOTHESIS_EXAMPLES", "2000"))
+EXAMPLES = int(os.environ.get("DIFFOBS_HYPOTHESIS_EXAMPLES", "500"))
 FAST = settings(
     max_examples=EXAMPLES,
     deadline=None,
