@@ -14,11 +14,15 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m compileall -q api core cli reports experiments  # .pyc even under PYTHONDONTWRITEBYTECODE
 	touch $(STAMP)
 
+# In parallel, a worker per core (at most 4), after one process per worker has compiled every
+# observer into numba's cache (tests/warm_cache.py); the slowest tests are printed at the end.
+PYTEST := $(BIN)/pytest -q -n auto --maxprocesses=4 --durations=15
+
 test: $(STAMP)  ## the suite without the slow marker
-	$(BIN)/pytest -q -m "not slow" --durations=15
+	$(PYTEST) -m "not slow"
 
 test-all: $(STAMP)  ## everything, the slow marker included (what .ci/run runs)
-	$(BIN)/pytest -q --durations=15
+	$(PYTEST)
 
 # The paper's section IV, its noise-free claims, the ablations and a noise sweep: every run,
 # every report, a comparison page, then the table of claims; fails if one does not hold.

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import subprocess
 import sys
 from pathlib import Path
 
@@ -12,6 +13,16 @@ from diffobs.core import load_spec, run_spec
 TESTS = Path(__file__).resolve().parent
 EXPERIMENTS = TESTS.parent / "experiments"
 sys.path.insert(0, str(TESTS))  # reference.py (the independent solution), plain_build.py
+
+
+def pytest_configure(config) -> None:
+    """In a parallel session's controller (pytest-xdist's ``-n``), before its workers start:
+    every shipped observer compiled once into numba's cache (tests/warm_cache.py), so that
+    no two workers compile the same kernel."""
+    workers = getattr(config.option, "numprocesses", None)
+    if workers and not hasattr(config, "workerinput"):
+        jobs = str(min(int(workers), 4)) if str(workers).isdigit() else "2"
+        subprocess.run([sys.executable, str(TESTS / "warm_cache.py"), "--jobs", jobs], check=True)
 
 
 @pytest.fixture
