@@ -16,7 +16,7 @@ from pathlib import Path
 from diffobs.reports.runfile import open_run
 
 from . import robot_bag
-from .measure import DIFFOBS, OPEN_LOOP, command, take_turns, peak_rss_mb, run
+from .measure import DIFFOBS, OPEN_LOOP, command, peak_rss_mb, run, take_turns
 from .targets import Side, Target
 
 TIME_LIMIT = 1.5  # the estimate over the camera bag / over the bag without it

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .measure import OPEN_LOOP, command, diffobs_run, take_turns, run
+from .measure import OPEN_LOOP, command, diffobs_run, run, take_turns
 from .targets import Side, Target
 
 LIMIT = 1.5  # the estimate / the run

@@ -51,7 +51,7 @@ def measure(tmp: Path, quick: bool, rounds: int = 5) -> Target:
         LIMIT,
         Side(f"{long:g} s − {SHORT:g} s run", median["long"] - median["short"], "s"),
         Side("C", median["c"], "s"),
-        f"diffobs run {long:g} s took {median['long']:.3g} s and {SHORT:g} s {median['short']:.3g} s"
-        f" (dt {spec.integrator.dt:g}, logged at 1 Hz, noise at {spec.noise.rate_hz:g} Hz,"
-        " no checks)",
+        f"diffobs run {long:g} s took {median['long']:.3g} s and {SHORT:g} s"
+        f" {median['short']:.3g} s (dt {spec.integrator.dt:g}, logged at 1 Hz,"
+        f" noise at {spec.noise.rate_hz:g} Hz, no checks)",
     )
