@@ -161,10 +161,13 @@ def test_same_bytes_as_mcap_writer(which, request):
 @pytest.mark.parametrize("which", ["synthetic", "real"])
 def test_readers_see_the_same_file(which, request):
     paths = request.getfixturevalue(which)
+    reference = paths["RunWriter"].read_bytes()
     ref = _read(paths["RunWriter"])
     header, summary, messages, in_time_order, by_topic, metadata, attachments = ref
     for name in paths:
-        got = _read(paths[name])
+        # A file of the reference's bytes reads as the reference does (mcap's reader is
+        # deterministic): only a file that differs is read again.
+        got = ref if paths[name].read_bytes() == reference else _read(paths[name])
         assert got[0] == header and header.profile == "" and header.library == "diffobs 0.0.test"
         stats, ref_stats = got[1].statistics, summary.statistics
         assert stats.message_count == ref_stats.message_count == len(messages), name
