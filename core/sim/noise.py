@@ -1,7 +1,8 @@
 """Measurement noise n(t): drawn at ``noise.rate_hz`` from a seeded numpy Generator, held.
 
 Draw j covers the steps ``j·steps_per_draw … (j+1)·steps_per_draw − 1``. Draws come in
-blocks as the run advances, so memory stays bounded; a block's rows are exactly those a
+blocks as the run advances, and the rows of a block are dropped once released, so memory
+stays bounded; a block's rows are exactly those a
 single up-front draw would give (numpy's Generator streams are sequential), whatever the
 block sizes. The generator is seeded from ``SeedSequence(seed)``'s first child, so the
 noise realisation depends on the seed alone: variants of one spec see the same n(t).
@@ -45,6 +46,14 @@ class NoiseSource:
             keep = rows
         self._start, self._rows = j_lo, keep
         return keep[: j_hi - j_lo + 1]
+
+    def release(self, j: int) -> None:
+        """Draws before ``j`` will not be asked for again: the rows held for them go (a Monte
+        Carlo's runs each hold only the draw a block shares with the next, not a block's)."""
+        j = min(j, self._start + len(self._rows))  # the generator is past the rows held
+        if j > self._start:
+            self._rows = self._rows[j - self._start :].copy()
+            self._start = j
 
     def _draw(self, out: np.ndarray) -> None:
         """The next ``len(out)`` draws into ``out``: numpy's ``standard_normal((n, width))·std``

@@ -84,6 +84,8 @@ class Simulation:
                 self.state, k0, n, steps_per_tick, n_steps, dt_ns, q, p, draws,
                 steps_per_draw, j0, steps_per_update, buffer,
             )  # fmt: skip
+            del draws  # the block's draws go while the rows are out: only one is held
+            noise.release(k_end // steps_per_draw)  # the draw the next block starts at
             first = self.ticks_done
             self.ticks_done += done
             if done:

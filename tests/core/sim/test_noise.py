@@ -22,6 +22,21 @@ def test_blocks_equal_one_draw():
     np.testing.assert_array_equal(blocks, expected)
 
 
+def test_released_rows_go_and_the_windows_stay_one_draw():
+    """A window after ``release`` starts where the last one ended (as a run's blocks do):
+    the source then holds one row, not a block's, and the rows are still one draw's."""
+    source = NoiseSource(_gaussian(shared=False), seed=7)
+    pieces = [source.window(0, 9)]
+    source.release(9)
+    assert source._rows.shape == (1, 3) and source._rows.base is None  # a copy, not a view
+    pieces.append(source.window(9, 30)[1:])
+    source.release(40)  # past what was drawn: the held rows end where the generator is
+    assert len(source._rows) == 0
+    pieces.append(source.window(31, 31))
+    expected = 0.01 * noise_generator(7).standard_normal((32, 3))
+    np.testing.assert_array_equal(np.concatenate(pieces), expected)
+
+
 def test_shared_noise_is_one_signal_and_targets_mask():
     rows = NoiseSource(_gaussian(targets=("x", "theta")), seed=3).window(0, 999)
     assert np.array_equal(rows[:, 0], rows[:, 2])
