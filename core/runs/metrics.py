@@ -31,14 +31,11 @@ class RunningStats:
     def add(self, rows: np.ndarray) -> None:
         if not len(rows):
             return
-        _accumulate_rows(
-            rows, self._cols, COL["t"], self._count == 0,
-            self._initial, self._final, self._sum_sq, self._peak, self._t_peak,
+        self._late_count += _accumulate_rows(
+            rows, self._cols, COL["t"], self._count == 0, self.late_from,
+            self._initial, self._final, self._sum_sq, self._late_sum_sq, self._peak, self._t_peak,
         )  # fmt: skip
         self._count += len(rows)
-        late = rows[np.searchsorted(rows[:, COL["t"]], self.late_from) :][:, self._cols]
-        self._late_count += len(late)
-        self._late_sum_sq += np.einsum("ij,ij->j", late, late)
 
     def result(self) -> dict[str, dict[str, float]]:
         """{signal: {initial, final, peak, t_peak, rms, late_rms}}; empty when nothing was
@@ -61,26 +58,40 @@ class RunningStats:
 
 
 @jit
-def _accumulate_rows(rows, cols, t_col, first, initial, final, sum_sq, peak, t_peak):
+def _accumulate_rows(rows, cols, t_col, first, late_from, initial, final, sum_sq, late_sum_sq,
+                     peak, t_peak):  # fmt: skip
     """One block into the running values of columns ``cols``: the first row's (if ``first``),
-    the last row's, Σ x², and the first largest |x| with its time (a later block must beat
-    it strictly)."""
+    the last row's, Σ x² and Σ x² from ``late_from`` [s] on, and the first largest |x| with
+    its time (a later block must beat it strictly); returns the block's rows from
+    ``late_from`` on. The sums run on from the previous block's, one row after another, so
+    they do not depend on where the blocks end: a run in a Monte Carlo's slabs and the same
+    run alone get the same metrics, bit for bit."""
     n = rows.shape[0]
+    late_rows = 0
+    for i in range(n):
+        if rows[i, t_col] >= late_from:
+            late_rows += 1
+    start = n - late_rows  # t increases along the rows
     for j in range(len(cols)):
         c = cols[j]
         if first:
             initial[j] = rows[0, c]
         final[j] = rows[n - 1, c]
-        total = 0.0
+        total = sum_sq[j]
+        late = late_sum_sq[j]
         best = peak[j]
         at = -1
         for i in range(n):
             x = rows[i, c]
             total += x * x
+            if i >= start:
+                late += x * x
             if abs(x) > best:
                 best = abs(x)
                 at = i
-        sum_sq[j] += total
+        sum_sq[j] = total
+        late_sum_sq[j] = late
         if at >= 0:
             peak[j] = best
             t_peak[j] = rows[at, t_col]
+    return late_rows

@@ -234,10 +234,8 @@ def test_monte_carlo_statistics_do_not_depend_on_slabs_threads_or_keep(tmp_path)
         for row, reference in zip(result.rows, whole.rows, strict=True):
             assert row["status"] == reference["status"] == "ok"
             assert row["t_end"] == reference["t_end"] == 2.0
-            for name, metrics in reference["metrics"].items():  # Σx² in another block order
-                for key in ("initial", "final", "peak", "t_peak"):
-                    assert row["metrics"][name][key] == metrics[key], (name, key)
-                assert row["metrics"][name]["rms"] == pytest.approx(metrics["rms"], rel=1e-12)
+            for name, metrics in reference["metrics"].items():  # in other blocks, bit for bit
+                assert row["metrics"][name] == metrics, name
 
 
 def test_monte_carlo_draws_are_reproducible(tmp_path):
