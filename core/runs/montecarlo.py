@@ -6,8 +6,9 @@ core (:mod:`~.slabs`); after each slab the threads compute the statistics of
 its ticks and this module writes them to ``<name>-mc.mcap``: per tick and per error signal
 the mean, the (population) std, the 5th, 50th and 95th percentiles (numpy's linear
 interpolation, bit for bit, by :func:`~.group_stats.group_statistics`) and
-max |·| over the runs, on ``/mc/<topic>``. The memory is two slab arrays of about
-``SLAB_BYTES`` each, whatever the duration.
+max |·| over the runs, on ``/mc/<topic>``. The memory is two slab arrays of at most
+``LOCAL_SLAB_BYTES`` each (up to 1365 runs of six signals; beyond, of ``MIN_SLAB_TICKS``),
+whatever the duration, and each run's own state (its spec, simulation and tally).
 
 The first K runs (``keep``) are also written whole as MCAPs, before the slabs start (their
 index rows are their files' summaries). If a run diverged, or the command was stopped,
@@ -45,7 +46,11 @@ from .slabs import SlabRunner
 from .warm_up import warm_up
 
 STATS = ("mean", "std", "p05", "p50", "p95", "max_abs")
-SLAB_BYTES = 128 * 2**20  # one slab array, every run's signals over its ticks; two alternate
+SLAB_BYTES = 128 * 2**20  # one slab array of a cluster's Monte Carlo (core/cluster)
+# One slab array here, every run's signals over its ticks; two alternate. 2 × 16 MiB keeps a
+# 1000-run Monte Carlo within 300 MiB (docs/performance.md §Monte Carlo memory) at no cost
+# in time: 58 slabs of 345 ticks take the CPU time of 8 of 2501.
+LOCAL_SLAB_BYTES = 16 * 2**20
 MIN_SLAB_TICKS = 256  # shorter slabs and the Python between a run's blocks would dominate
 MAX_SLAB_TICKS = 4096  # longer ones gain nothing, and each thread holds 8 runs' rows of one
 MAX_BYTES = 8 * 2**30  # both slab arrays; refused beyond
@@ -99,7 +104,9 @@ def run_monte_carlo(
         )
     (grid,) = grids
     signals = summary_signals(experiment.base.spec)
-    length = slab_ticks or slab_length(grid.n_ticks, len(signals), len(runs))
+    length = slab_ticks or slab_length(
+        grid.n_ticks, len(signals), len(runs), budget=LOCAL_SLAB_BYTES
+    )
     size = 2 * len(signals) * len(runs) * length * 8
     if size > MAX_BYTES:
         raise SpecError(
@@ -188,11 +195,12 @@ def _run_locked(
     return BatchResult(folder, rows, statistics_path)
 
 
-def slab_length(n_ticks: int, n_signals: int, n_runs: int) -> int:
-    """Ticks per slab: as many as fit ``SLAB_BYTES``, within ``MIN_SLAB_TICKS`` …
+def slab_length(n_ticks: int, n_signals: int, n_runs: int, budget: int = SLAB_BYTES) -> int:
+    """Ticks per slab: as many as fit ``budget`` bytes, within ``MIN_SLAB_TICKS`` …
     ``MAX_SLAB_TICKS``, spread evenly over the run (20 001 ticks of 1000 runs in 8 slabs of
-    2 501, not 7 of 2 796 and one of 429)."""
-    fit = min(MAX_SLAB_TICKS, max(MIN_SLAB_TICKS, SLAB_BYTES // (n_signals * n_runs * 8)))
+    2 501 in 128 MiB, not 7 of 2 796 and one of 429). Past ``budget / (n_signals · 8 ·
+    MIN_SLAB_TICKS)`` runs the slab grows with them."""
+    fit = min(MAX_SLAB_TICKS, max(MIN_SLAB_TICKS, budget // (n_signals * n_runs * 8)))
     slabs = -(-n_ticks // fit)
     return -(-n_ticks // slabs)
 
