@@ -25,7 +25,7 @@ from .kernel import noise_rows
 from .measure import DIFFOBS, OPEN_LOOP, command, run, take_turns
 from .targets import Side, Target
 
-LIMIT = 2.0  # the whole Monte Carlo command / the C reference on all cores
+LIMIT = 1.0  # the whole Monte Carlo command / the C reference on all cores (issue 27)
 RUNS = 1000
 DURATION = 20.0  # s
 WARM_UP_RUNS = 16
