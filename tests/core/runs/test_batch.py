@@ -14,8 +14,10 @@ from diffobs.core import (
     COL,
     SpecError,
     load_experiment,
+    load_spec,
     run_experiment,
     run_monte_carlo,
+    run_spec,
     simulate_arrays,
 )
 from diffobs.reports import open_run
@@ -236,6 +238,22 @@ def test_monte_carlo_statistics_do_not_depend_on_slabs_threads_or_keep(tmp_path)
             assert row["t_end"] == reference["t_end"] == 2.0
             for name, metrics in reference["metrics"].items():  # in other blocks, bit for bit
                 assert row["metrics"][name] == metrics, name
+
+
+def test_a_monte_carlo_run_replays_alone_to_its_index_row(tmp_path):
+    """Runs advanced in slabs of 300 ticks on 2 threads, none kept: each replayed alone from
+    the base spec with its overrides (``--set``, blocks of 1000 ticks) has its index row's
+    status, end and metrics, bit for bit."""
+    spec = MC.replace("keep: 5", "keep: 0").replace("runs: 5", "runs: 3")
+    result = run_monte_carlo(
+        load_experiment(_write(tmp_path, spec)), tmp_path / "out", workers=2, slab_ticks=300
+    )
+    base = _write(tmp_path, spec.split("monte_carlo:")[0], "base.yaml")
+    for i, row in enumerate(result.rows):
+        sets = [f"{key}={value!r}" for key, value in row["overrides"].items()]
+        alone = run_spec(load_spec(base, sets), tmp_path / f"alone-{i}.mcap").summary
+        assert row["status"] == alone["status"] == "ok"
+        assert row["t_end"] == alone["t_end"] and row["metrics"] == alone["metrics"], i
 
 
 def test_monte_carlo_draws_are_reproducible(tmp_path):
