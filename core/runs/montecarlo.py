@@ -48,8 +48,7 @@ from .warm_up import warm_up
 STATS = ("mean", "std", "p05", "p50", "p95", "max_abs")
 SLAB_BYTES = 128 * 2**20  # one slab array of a cluster's Monte Carlo (core/cluster)
 # One slab array here, every run's signals over its ticks; two alternate. 2 × 16 MiB keeps a
-# 1000-run Monte Carlo within 300 MiB (docs/performance.md §Monte Carlo memory) at no cost
-# in time: 58 slabs of 345 ticks take the CPU time of 8 of 2501.
+# 1000-run Monte Carlo under 300 MiB (docs/performance.md §Monte Carlo).
 LOCAL_SLAB_BYTES = 16 * 2**20
 MIN_SLAB_TICKS = 256  # shorter slabs and the Python between a run's blocks would dominate
 MAX_SLAB_TICKS = 4096  # longer ones gain nothing, and each thread holds 8 runs' rows of one

@@ -1,11 +1,11 @@
 """Measurement noise n(t): drawn at ``noise.rate_hz`` from a seeded numpy Generator, held.
 
 Draw j covers the steps ``j·steps_per_draw … (j+1)·steps_per_draw − 1``. Draws come in
-blocks as the run advances, and the rows of a block are dropped once released, so memory
-stays bounded; a block's rows are exactly those a
-single up-front draw would give (numpy's Generator streams are sequential), whatever the
-block sizes. The generator is seeded from ``SeedSequence(seed)``'s first child, so the
-noise realisation depends on the seed alone: variants of one spec see the same n(t).
+blocks as the run advances, and a block's rows go once released, so memory stays bounded; a
+block's rows are exactly those a single up-front draw would give (numpy's Generator streams
+are sequential), whatever the block sizes. The generator is seeded from
+``SeedSequence(seed)``'s first child, so the noise realisation depends on the seed alone:
+variants of one spec see the same n(t).
 """
 
 from __future__ import annotations

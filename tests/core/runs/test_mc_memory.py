@@ -1,5 +1,5 @@
 """A Monte Carlo's peak memory does not grow with its runs past their own state: 1000 runs
-peak within 40 MiB (40 KiB a run) of 250 (docs/performance.md §Monte Carlo memory).
+peak within 40 MiB (40 KiB a run) of 250 (docs/performance.md §Monte Carlo).
 
 Each run's spec, simulation and tally stay (about 20 KiB); its noise and rows do not (one
 noise draw is held between blocks), and both slab arrays fit ``LOCAL_SLAB_BYTES`` for the
