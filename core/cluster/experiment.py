@@ -1,7 +1,9 @@
 """An experiment of several runs on a Dask cluster: the same files, index and statistics as
 on this machine (:mod:`diffobs.core.runs.batch`, :mod:`diffobs.core.runs.montecarlo`).
 
-- The experiment is scattered to every worker once; tasks carry run indices only.
+- The experiment's source (its spec file as read and patched, and the ``--set`` options) is
+  scattered to every worker once; a task carries a range of run indices and plans those
+  runs itself, so what a worker receives does not grow with the number of runs.
 - Runs are grouped into about ``TASKS_PER_WORKER`` tasks a worker, so the scheduler's cost
   per task (a few ms) stays small beside the runs'.
 - Workers write run files into ``OUT_DIR/<name>/``, which every worker must see (a shared
@@ -109,14 +111,13 @@ class _Job:
         self.scheduler = client.scheduler.address if target.local is None else target.label
         self.stop_name = f"diffobs-stop-{secrets.token_hex(8)}"
         self.stop = Event(self.stop_name, client=client)
-        self.shared = client.scatter(experiment, broadcast=True, hash=False)
+        self.shared = client.scatter(source(experiment), broadcast=True, hash=False)
         self.n_workers = len(_workers(client))
         self.runs = list(experiment.runs)
         self.workers: dict[int, str] = {}  # run index → the worker that ran it
 
-    def chunks(self, indices: list[int]) -> list[list[int]]:
-        size = max(1, math.ceil(len(indices) / (TASKS_PER_WORKER * self.n_workers)))
-        return [indices[i : i + size] for i in range(0, len(indices), size)]
+    def chunks(self, n: int) -> list[range]:
+        return chunks(n, self.n_workers)
 
     def cluster_record(self) -> dict:
         return {
@@ -124,17 +125,28 @@ class _Job:
             "workers": {str(i): w for i, w in sorted(self.workers.items())},
         }
 
-    def _run_chunks(self, indices: list[int], on_row: Callable[[int, dict], None]) -> None:
-        """Every run of ``indices`` as chunk tasks, ``on_row(i, row)`` as they finish."""
+    def _check_plan(self, i: int, overrides: dict, variant: str | None = None) -> None:
+        """Refuse a run a worker planned otherwise than this client (another diffobs)."""
+        run = self.runs[i]
+        if overrides != run.overrides or variant not in (None, run.variant):
+            raise ClusterError(
+                f"a worker planned run {i} ({run.stem}) otherwise than this client: is the "
+                "same diffobs installed on every worker?",
+                exit_code=1,
+            )
+
+    def _run_chunks(self, n: int, on_row: Callable[[int, dict], None]) -> None:
+        """Runs 0 … n − 1 as chunk tasks, ``on_row(i, row)`` as they finish."""
         folder = str(self.folder.resolve())
         args = (folder, self.command, self.stop_name, self.scheduler)
         futures = [
             self.client.submit(tasks.run_chunk, self.shared, chunk, *args, pure=False)
-            for chunk in self.chunks(indices)
+            for chunk in self.chunks(n)
         ]
 
         def on_result(result: list) -> None:
             for i, row, worker in result:
+                self._check_plan(i, row["overrides"], row["variant"])
                 self.workers[i] = worker
                 on_row(i, row)
 
@@ -177,7 +189,7 @@ class _Job:
                 self.report(done, len(rows), row)
 
         try:
-            self._run_chunks(list(range(len(self.runs))), on_row)
+            self._run_chunks(len(self.runs), on_row)
         except _Lost as lost:
             done += self._from_files(rows)
             self._finish(rows)
@@ -218,12 +230,12 @@ class _Job:
         kept: dict[int, dict] = {}
         path = self.folder / f"{experiment.name}-mc.mcap"
         stats_file = StatisticsFile(path, experiment, signals, grid.tick_ns, self.command)
-        chunks = self.chunks(list(range(len(self.runs))))
+        chunks = self.chunks(len(self.runs))
         length = slab_length(grid.n_ticks, len(signals), len(self.runs))
         metas: dict[int, dict] = {}
         try:
             if experiment.monte_carlo.keep:
-                keep = list(range(experiment.monte_carlo.keep))
+                keep = experiment.monte_carlo.keep
                 self._run_chunks(keep, lambda i, row: kept.__setitem__(i, {**row, "kept": True}))
             submit = self.client.submit
             groups = [
@@ -233,6 +245,9 @@ class _Job:
             # only the groups' summaries come to the client; their values stay on the workers
             meta = [submit(tasks.group_meta, g, pure=False) for g in groups]
             self._collect(meta, lambda result: metas.__setitem__(result["first"], result))
+            for first, result in metas.items():
+                for i, drawn in enumerate(result["overrides"], start=first):
+                    self._check_plan(i, drawn)
             whole = not any(m["short"] for m in metas.values()) and not self.should_stop()
             if whole:
                 whole = self._statistics(groups, signals, grid, stats_file, progress)
@@ -296,6 +311,18 @@ class _Job:
                 row = not_run_row(run) if summary is None else index_row(run, "", summary)
                 rows.append({**row, "kept": False})
         return rows
+
+
+def source(experiment: Experiment) -> tuple:
+    """What a worker plans the experiment's runs from (:func:`.tasks.planned`): its spec
+    file as read and patched, and the ``--set`` options."""
+    return experiment.document, experiment.base.overrides
+
+
+def chunks(n: int, n_workers: int) -> list[range]:
+    """Runs 0 … n − 1 in about TASKS_PER_WORKER ranges a worker, in order."""
+    size = max(1, math.ceil(n / (TASKS_PER_WORKER * n_workers)))
+    return [range(i, min(i + size, n)) for i in range(0, n, size)]
 
 
 class _Lost(Exception):

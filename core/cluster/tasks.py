@@ -1,11 +1,12 @@
 """What a Dask worker runs for an experiment: a chunk of its runs, a Monte Carlo group's
 signals, the statistics of a range of ticks, the check that it can write the output folder.
 
-Every task gets the experiment as one shared future (shipped to each worker once, by
-``Client.scatter(broadcast=True)``) and the indices of its runs, so a task's arguments are
-a few numbers whatever the spec. A stop request is a ``distributed.Event``: a task runs no
-new run once it is set, and a running run ends ``interrupted`` between its blocks, as on a
-local pool.
+Every task gets the experiment as its source, one shared future (shipped to each worker
+once, by ``Client.scatter(broadcast=True)``): the spec file as read and patched, and its
+``--set`` options, a few kB whatever the number of runs. A task plans its own runs from it
+(:func:`planned`), given their indices as one ``range``. A stop request is a
+``distributed.Event``: a task runs no new run once it is set, and a running run ends
+``interrupted`` between its blocks, as on a local pool.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from ..runs.montecarlo import statistics, stats_messages
 from ..runs.tally import RunTally
 from ..signals import COL, N_COLUMNS
 from ..sim.simulate import Simulation
+from ..spec.experiment import PlannedRun, plan_experiment
 
 STOP_POLL_S = 0.5  # a worker asks the scheduler about the stop Event at most this often
 
@@ -47,14 +49,22 @@ def stop_flag(name: str):
     return should_stop
 
 
-def run_chunk(experiment, indices, folder: str, command, stop: str, scheduler: str) -> list:
-    """Runs ``indices`` of ``experiment`` into ``folder``: ``(index, row, worker)`` each."""
+def planned(source: tuple, indices: range) -> list[PlannedRun]:
+    """The runs ``indices`` of the experiment whose ``source`` is ``(document, overrides)``
+    (:func:`~diffobs.core.spec.experiment.plan_experiment`): those the client planned, the
+    same draws and seeds."""
+    document, overrides = source
+    return list(plan_experiment(document, overrides, indices).runs)
+
+
+def run_chunk(source, indices: range, folder: str, command, stop: str, scheduler: str) -> list:
+    """Runs ``indices`` of the experiment ``source`` into ``folder``: ``(index, row,
+    worker)`` each."""
     worker = _here()
     should_stop = stop_flag(stop)
     where = {"scheduler": scheduler, "worker": worker}
     out = []
-    for i in indices:
-        run = experiment.runs[i]
+    for i, run in zip(indices, planned(source, indices), strict=True):
         if should_stop():
             out.append((i, not_run_row(run), worker))
             continue
@@ -62,8 +72,9 @@ def run_chunk(experiment, indices, folder: str, command, stop: str, scheduler: s
     return out
 
 
-def mc_group(experiment, indices, signals, length: int, stop: str) -> dict:
-    """Runs ``indices`` of a Monte Carlo, whole: their summaries (None: never started) and
+def mc_group(source, indices: range, signals, length: int, stop: str) -> dict:
+    """Runs ``indices`` of a Monte Carlo, whole: their draws (``overrides``, for the client
+    to check against its plan), their summaries (None: never started) and
     their ``signals`` at every tick, (runs, ticks, signals) in plan order; ``short`` if one
     ended early (diverged or stopped), so there are no statistics over N runs. Blocks of
     ``length`` ticks, the local slabs', feed each run's tally: its metrics add up in the
@@ -73,9 +84,9 @@ def mc_group(experiment, indices, signals, length: int, stop: str) -> dict:
     columns = np.array([COL[s] for s in signals], dtype=np.int64)
     values = None
     buffer = np.zeros((length, N_COLUMNS))  # every run's blocks, in turn: no fresh pages a run
+    runs = planned(source, indices)
     summaries, short = [], False
-    for k, i in enumerate(indices):
-        run = experiment.runs[i]
+    for k, run in enumerate(runs):
         if should_stop():
             summaries.append(None)
             short = True
@@ -94,6 +105,7 @@ def mc_group(experiment, indices, signals, length: int, stop: str) -> dict:
         summaries.append(tally.of_simulation(sim)[1] if started else None)
     return {
         "first": indices[0],
+        "overrides": [run.overrides for run in runs],
         "summaries": summaries,
         "values": values,
         "short": short,

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import itertools
 import re
-from collections.abc import Sequence
+from collections.abc import Container, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -21,7 +21,7 @@ from pydantic import Field, ValidationError, model_validator
 from pydantic_core import PydanticCustomError
 
 from ..errors import SpecError
-from .load import LoadedSpec, deep_merge, patched, read_document, unused_notes, validate
+from .load import Document, LoadedSpec, deep_merge, patched, read_document, unused_notes, validate
 from .model import Model
 
 BASE = "base"
@@ -99,6 +99,8 @@ class Experiment:
     sweep: dict[str, list] = field(default_factory=dict)
     monte_carlo: MonteCarlo | None = None
     runs: tuple[PlannedRun, ...] = ()
+    # the file read and patched, which plans the same runs again (:func:`plan_experiment`)
+    document: Document | None = field(default=None, repr=False, compare=False)
 
     @property
     def name(self) -> str:
@@ -121,8 +123,19 @@ def format_value(value: Any) -> str:
 
 def load_experiment(path: str | Path, overrides: Sequence[str] = ()) -> Experiment:
     """Read an experiment file and plan every run it describes (each one validated)."""
-    document = read_document(path, overrides)
-    data, origins, filename = document.data, document.origins, str(document.path)
+    return plan_experiment(read_document(path, overrides), overrides)
+
+
+def plan_experiment(
+    document: Document, overrides: Sequence[str] = (), only: Container[int] | None = None
+) -> Experiment:
+    """The experiment ``document`` describes (the file as :func:`~.load.read_document` read
+    and patched it with ``overrides``): every run planned, or only the runs whose index is in
+    ``only`` (``Experiment.runs`` then holds those, in plan order, each with its index in the
+    whole plan). The same document plans the same runs, with the same draws and seeds,
+    wherever it is planned: a cluster's worker plans its own runs from it."""
+    data = dict(document.data)  # the document stays whole, to be planned from again
+    origins, filename = document.origins, str(document.path)
     plan = {key: data.pop(key) for key in ("variants", "sweep", "monte_carlo") if key in data}
     base_spec = validate(data, origins, filename)
 
@@ -142,13 +155,17 @@ def load_experiment(path: str | Path, overrides: Sequence[str] = ()) -> Experime
         )
     runs: list[PlannedRun] = []
     if monte_carlo is not None:
-        runs = _monte_carlo_runs(monte_carlo, data, origins, filename, loaded)
+        runs = _monte_carlo_runs(monte_carlo, data, origins, filename, loaded, only)
     else:
+        index = 0
         for variant, patch in [(BASE, {}), *variants.items()]:
             variant_data = deep_merge(data, patch)
             variant_origins = {**origins, **_prefixed(origins, ("variants", variant))}
             keys = list(sweep)
             for values in itertools.product(*(sweep[k] for k in keys)):  # () when no sweep
+                index += 1
+                if only is not None and index - 1 not in only:
+                    continue
                 run_data = variant_data
                 run_origins = dict(variant_origins)
                 for key, value in zip(keys, values, strict=True):
@@ -157,9 +174,10 @@ def load_experiment(path: str | Path, overrides: Sequence[str] = ()) -> Experime
                     run_origins[tuple(key.split("."))] = where
                 point = tuple(zip(keys, values, strict=True))
                 spec = _validate_as(run_data, run_origins, filename, variant, point)
-                run = PlannedRun(variant, loaded(spec, run_data), point, index=len(runs))
+                run = PlannedRun(variant, loaded(spec, run_data), point, index=index - 1)
                 runs.append(run)
-    return Experiment(loaded(base_spec, data), variants, sweep, monte_carlo, tuple(runs))
+    base = loaded(base_spec, data)
+    return Experiment(base, variants, sweep, monte_carlo, tuple(runs), document)
 
 
 def _prefixed(origins: dict[tuple, str], prefix: tuple) -> dict[tuple, str]:
@@ -242,14 +260,17 @@ def _monte_carlo(raw: Any, origins: dict, filename: str) -> MonteCarlo | None:
 
 
 def _monte_carlo_runs(
-    mc: MonteCarlo, data: dict, origins: dict, filename: str, loaded
+    mc: MonteCarlo, data: dict, origins: dict, filename: str, loaded, only
 ) -> list[PlannedRun]:
-    """N runs: draws from ``SeedSequence([seed, 1])``; run i's noise seed from ``[seed, 2, i]``."""
+    """N runs: draws from ``SeedSequence([seed, 1])``; run i's noise seed from ``[seed, 2, i]``.
+    Every run's values are drawn (in one call a key); only the runs in ``only`` are planned."""
     seed = data["seed"]
     rng = np.random.default_rng(np.random.SeedSequence([seed, 1]))
     columns = {key: draw.sample(rng, mc.runs) for key, draw in mc.vary.items()}
     runs = []
     for i in range(mc.runs):
+        if only is not None and i not in only:
+            continue
         draws = {key: float(values[i]) for key, values in columns.items()}
         draws["seed"] = int(np.random.SeedSequence([seed, 2, i]).generate_state(1)[0])
         run_data = data
