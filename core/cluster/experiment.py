@@ -232,16 +232,15 @@ class _Job:
         stats_file = StatisticsFile(path, experiment, signals, grid.tick_ns, self.command)
         chunks = self.chunks(len(self.runs))
         length = slab_length(grid.n_ticks, len(signals), len(self.runs))
+        ranges = self.tick_ranges(grid.n_ticks)
         metas: dict[int, dict] = {}
         try:
             if experiment.monte_carlo.keep:
                 keep = experiment.monte_carlo.keep
                 self._run_chunks(keep, lambda i, row: kept.__setitem__(i, {**row, "kept": True}))
             submit = self.client.submit
-            groups = [
-                submit(tasks.mc_group, self.shared, c, signals, length, self.stop_name, pure=False)
-                for c in chunks
-            ]
+            args = (signals, length, ranges, self.stop_name)
+            groups = [submit(tasks.mc_group, self.shared, c, *args, pure=False) for c in chunks]
             # only the groups' summaries come to the client; their values stay on the workers
             meta = [submit(tasks.group_meta, g, pure=False) for g in groups]
             self._collect(meta, lambda result: metas.__setitem__(result["first"], result))
@@ -250,7 +249,7 @@ class _Job:
                     self._check_plan(i, drawn)
             whole = not any(m["short"] for m in metas.values()) and not self.should_stop()
             if whole:
-                whole = self._statistics(groups, signals, grid, stats_file, progress)
+                whole = self._statistics(groups, ranges, signals, grid, stats_file, progress)
         except _Lost as lost:
             stats_file.discard()
             rows = self._mc_rows(chunks, metas, kept)
@@ -269,14 +268,18 @@ class _Job:
                 self.report(done, len(rows), row)
         return BatchResult(self.folder, rows, statistics_path)
 
-    def _statistics(self, groups, signals, grid, stats_file, progress) -> bool:
-        """The statistics file, range by range in tick order; False if stopped first."""
-        n_ticks, submit = grid.n_ticks, self.client.submit
+    def tick_ranges(self, n_ticks: int) -> list[tuple[int, int]]:
+        """The ranges of ticks of a Monte Carlo's statistics tasks, about TASKS_PER_WORKER a
+        worker and at most STATS_TICKS ticks each."""
         step = min(STATS_TICKS, math.ceil(n_ticks / (TASKS_PER_WORKER * self.n_workers)))
+        return [(lo, min(lo + step, n_ticks)) for lo in range(0, n_ticks, step)]
+
+    def _statistics(self, groups, ranges, signals, grid, stats_file, progress) -> bool:
+        """The statistics file, range by range in tick order; False if stopped first."""
+        submit = self.client.submit
         pending = []
-        for lo in range(0, n_ticks, step):
-            hi = min(lo + step, n_ticks)
-            parts = [submit(tasks.ticks_of, g, lo, hi, pure=False) for g in groups]
+        for r, (lo, hi) in enumerate(ranges):
+            parts = [submit(tasks.ticks_of, g, r, pure=False) for g in groups]
             task = submit(tasks.mc_statistics, lo, hi, signals, grid.tick_ns, *parts, pure=False)
             pending.append(task)
         del groups[:]  # a group's values are released once its slices are taken

@@ -72,17 +72,18 @@ def run_chunk(source, indices: range, folder: str, command, stop: str, scheduler
     return out
 
 
-def mc_group(source, indices: range, signals, length: int, stop: str) -> dict:
+def mc_group(source, indices: range, signals, length: int, ranges, stop: str) -> dict:
     """Runs ``indices`` of a Monte Carlo, whole: their draws (``overrides``, for the client
-    to check against its plan), their summaries (None: never started) and
-    their ``signals`` at every tick, (runs, ticks, signals) in plan order; ``short`` if one
-    ended early (diverged or stopped), so there are no statistics over N runs. Blocks of
-    ``length`` ticks, the local slabs', feed each run's tally: its metrics add up in the
-    same order, so its index row is the local one bit for bit."""
+    to check against its plan), their summaries (None: never started) and their ``signals``
+    at every tick, one array per range ``(lo, hi)`` of ``ranges``, (ticks, signals, runs) in
+    plan order, as the statistics take them; ``short`` if one ended early (diverged or
+    stopped), so there are no statistics over N runs. Blocks of ``length`` ticks, the local
+    slabs', feed each run's tally: its metrics add up in the same order, so its index row is
+    the local one bit for bit."""
     worker = _here()
     should_stop = stop_flag(stop)
     columns = np.array([COL[s] for s in signals], dtype=np.int64)
-    values = None
+    parts = [np.empty((hi - lo, len(signals), len(indices))) for lo, hi in ranges]
     buffer = np.zeros((length, N_COLUMNS))  # every run's blocks, in turn: no fresh pages a run
     runs = planned(source, indices)
     summaries, short = [], False
@@ -94,12 +95,10 @@ def mc_group(source, indices: range, signals, length: int, stop: str) -> dict:
         sim = Simulation(
             run.loaded.spec, block_ticks=length, should_stop=should_stop, buffer=buffer
         )
-        if values is None:
-            values = np.empty((len(indices), sim.grid.n_ticks, len(signals)))
         tally = RunTally(run.loaded.spec, run.variant)
         for first, rows in sim:
             tally.add(rows)
-            values[k, first : first + len(rows)] = rows[:, columns]  # a run's rows together
+            _scatter(rows[:, columns], first, k, ranges, parts)
         short = short or sim.ticks_done < sim.grid.n_ticks
         started = sim.ticks_done > 0 or sim.status != "interrupted"
         summaries.append(tally.of_simulation(sim)[1] if started else None)
@@ -107,21 +106,30 @@ def mc_group(source, indices: range, signals, length: int, stop: str) -> dict:
         "first": indices[0],
         "overrides": [run.overrides for run in runs],
         "summaries": summaries,
-        "values": values,
+        "parts": parts,
         "short": short,
         "worker": worker,
     }
 
 
+def _scatter(block: np.ndarray, first: int, k: int, ranges, parts: list[np.ndarray]) -> None:
+    """A run's ``block`` of ticks ``first …`` into its column ``k`` of the ranges' arrays."""
+    end = first + len(block)
+    for (lo, hi), part in zip(ranges, parts, strict=True):
+        a, b = max(lo, first), min(hi, end)
+        if a < b:
+            part[a - lo : b - lo, :, k] = block[a - first : b - first]
+
+
 def group_meta(group: dict) -> dict:
     """A group's result without its values: what the client needs for the index."""
-    return {k: v for k, v in group.items() if k != "values"}
+    return {k: v for k, v in group.items() if k != "parts"}
 
 
-def ticks_of(group: dict, lo: int, hi: int) -> np.ndarray:
-    """A group's values of ticks lo … hi − 1 as (ticks, signals, runs), on the worker that
-    holds the group."""
-    return np.ascontiguousarray(group["values"][:, lo:hi].transpose(1, 2, 0))
+def ticks_of(group: dict, r: int) -> np.ndarray:
+    """A group's values of its ``r``-th range of ticks, (ticks, signals, runs), on the worker
+    that holds the group (no copy: the group array is released with the group)."""
+    return group["parts"][r]
 
 
 def mc_statistics(lo: int, hi: int, signals, tick_ns: int, *parts: np.ndarray):
