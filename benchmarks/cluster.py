@@ -1,8 +1,10 @@
 """The statistics-only Monte Carlo of :mod:`.monte_carlo` on a local Dask cluster of two
 worker processes (``--scheduler local:2``) against the local threaded path on the same
 cores, both whole ``diffobs run`` commands taking turns; the cluster's start-up is in its
-time. The row's note carries the per-task overhead, measured on the same kind of cluster:
-the mean time of a trivial task, submitted and gathered in bulk.
+time. The row's note carries, beside the ratio, the LocalCluster's own start-up (the command's
+``connect`` to a local cluster of WORKERS processes until they are up, then its close, taking
+its turn with the two commands; best of the rounds) and the per-task overhead, measured on the
+same kind of cluster: the mean time of a trivial task, submitted and gathered in bulk.
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from .measure import DIFFOBS, command, run, take_turns
+from .measure import DIFFOBS, command, run, take_turns, wall
 from .monte_carlo import RUNS, write_spec
 from .targets import Side, Target
 
@@ -33,6 +35,19 @@ def task_overhead() -> float:
         return (time.perf_counter() - start) / TRIVIAL_TASKS
 
 
+def start_up() -> None:
+    """A local cluster of WORKERS processes started as the command starts it, every worker
+    up, then closed."""
+    from diffobs.core.cluster.connect import Target as Where
+    from diffobs.core.cluster.connect import close, connect
+
+    client = connect(Where(local=WORKERS))
+    try:
+        client.wait_for_workers(WORKERS, timeout=60)
+    finally:
+        close(client)
+
+
 def measure(tmp: Path, quick: bool, rounds: int = 3) -> Target:
     n = 50 if quick else RUNS
     spec = write_spec(tmp, n)
@@ -40,7 +55,8 @@ def measure(tmp: Path, quick: bool, rounds: int = 3) -> Target:
     cluster = [*local[:-1], str(tmp / "cluster"), "--scheduler", f"local:{WORKERS}"]
     run(local)  # numba's caches
     best = take_turns(
-        {"cluster": command(cluster), "local": command(local)}, 1 if quick else rounds
+        {"cluster": command(cluster), "local": command(local), "start-up": wall(start_up)},
+        1 if quick else rounds,
     )
     overhead = task_overhead()
     return Target(
@@ -48,6 +64,6 @@ def measure(tmp: Path, quick: bool, rounds: int = 3) -> Target:
         LIMIT,
         Side("--scheduler local:2", best["cluster"], "s"),
         Side("local threads", best["local"], "s"),
-        f"per-task overhead {overhead * 1e3:.2f} ms (mean of {TRIVIAL_TASKS} trivial tasks);"
-        " the cluster's start-up is in its time",
+        f"the LocalCluster's start-up {best['start-up']:.2f} s (in the cluster's time);"
+        f" per-task overhead {overhead * 1e3:.2f} ms (mean of {TRIVIAL_TASKS} trivial tasks)",
     )
