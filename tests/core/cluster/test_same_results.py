@@ -112,3 +112,23 @@ def test_a_bad_scheduler_is_refused(value):
 
     with pytest.raises(ClusterError):
         cluster_target(value, None)
+
+
+def test_a_worker_that_plans_other_runs_is_refused(tmp_path, cluster):
+    """The source a worker plans from gives other draws (another seed) than the client's
+    plan: the first run that comes back is refused, in one line, exit 1."""
+    import dataclasses
+
+    from diffobs.core.cluster.connect import ClusterError
+    from diffobs.core.spec.load import read_document
+
+    (tmp_path / "mc.yaml").write_text(f"extends: {EXPERIMENTS / 'paper_open_loop.yaml'}\n" + MC)
+    experiment = load_experiment(tmp_path / "mc.yaml")
+    other = read_document(tmp_path / "mc.yaml", ["seed=2"])
+    assert other.data["seed"] != experiment.base.spec.seed
+    tampered = dataclasses.replace(experiment, document=other)
+    with pytest.raises(ClusterError) as caught:
+        run_on_cluster(tampered, tmp_path / "remote", cluster_target(None, str(cluster.file)))
+    assert caught.value.exit_code == 1
+    assert str(caught.value).startswith("a worker planned run ")
+    assert "is the same diffobs installed on every worker?" in str(caught.value)
