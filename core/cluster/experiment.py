@@ -1,7 +1,9 @@
 """An experiment of several runs on a Dask cluster: the same files, index and statistics as
 on this machine (:mod:`diffobs.core.runs.batch`, :mod:`diffobs.core.runs.montecarlo`).
 
-- The experiment is scattered to every worker once; tasks carry run indices only.
+- The experiment's source (its spec file as read and patched, and the ``--set`` options) is
+  scattered to every worker once; a task carries a range of run indices and plans those
+  runs itself, so what a worker receives does not grow with the number of runs.
 - Runs are grouped into about ``TASKS_PER_WORKER`` tasks a worker, so the scheduler's cost
   per task (a few ms) stays small beside the runs'.
 - Workers write run files into ``OUT_DIR/<name>/``, which every worker must see (a shared
@@ -109,14 +111,13 @@ class _Job:
         self.scheduler = client.scheduler.address if target.local is None else target.label
         self.stop_name = f"diffobs-stop-{secrets.token_hex(8)}"
         self.stop = Event(self.stop_name, client=client)
-        self.shared = client.scatter(experiment, broadcast=True, hash=False)
+        self.shared = client.scatter(source(experiment), broadcast=True, hash=False)
         self.n_workers = len(_workers(client))
         self.runs = list(experiment.runs)
         self.workers: dict[int, str] = {}  # run index → the worker that ran it
 
-    def chunks(self, indices: list[int]) -> list[list[int]]:
-        size = max(1, math.ceil(len(indices) / (TASKS_PER_WORKER * self.n_workers)))
-        return [indices[i : i + size] for i in range(0, len(indices), size)]
+    def chunks(self, n: int) -> list[range]:
+        return chunks(n, self.n_workers)
 
     def cluster_record(self) -> dict:
         return {
@@ -124,17 +125,28 @@ class _Job:
             "workers": {str(i): w for i, w in sorted(self.workers.items())},
         }
 
-    def _run_chunks(self, indices: list[int], on_row: Callable[[int, dict], None]) -> None:
-        """Every run of ``indices`` as chunk tasks, ``on_row(i, row)`` as they finish."""
+    def _check_plan(self, i: int, overrides: dict, variant: str | None = None) -> None:
+        """Refuse a run a worker planned otherwise than this client (another diffobs)."""
+        run = self.runs[i]
+        if overrides != run.overrides or variant not in (None, run.variant):
+            raise ClusterError(
+                f"a worker planned run {i} ({run.stem}) otherwise than this client: is the "
+                "same diffobs installed on every worker?",
+                exit_code=1,
+            )
+
+    def _run_chunks(self, n: int, on_row: Callable[[int, dict], None]) -> None:
+        """Runs 0 … n − 1 as chunk tasks, ``on_row(i, row)`` as they finish."""
         folder = str(self.folder.resolve())
         args = (folder, self.command, self.stop_name, self.scheduler)
         futures = [
             self.client.submit(tasks.run_chunk, self.shared, chunk, *args, pure=False)
-            for chunk in self.chunks(indices)
+            for chunk in self.chunks(n)
         ]
 
         def on_result(result: list) -> None:
             for i, row, worker in result:
+                self._check_plan(i, row["overrides"], row["variant"])
                 self.workers[i] = worker
                 on_row(i, row)
 
@@ -177,7 +189,7 @@ class _Job:
                 self.report(done, len(rows), row)
 
         try:
-            self._run_chunks(list(range(len(self.runs))), on_row)
+            self._run_chunks(len(self.runs), on_row)
         except _Lost as lost:
             done += self._from_files(rows)
             self._finish(rows)
@@ -218,24 +230,26 @@ class _Job:
         kept: dict[int, dict] = {}
         path = self.folder / f"{experiment.name}-mc.mcap"
         stats_file = StatisticsFile(path, experiment, signals, grid.tick_ns, self.command)
-        chunks = self.chunks(list(range(len(self.runs))))
+        chunks = self.chunks(len(self.runs))
         length = slab_length(grid.n_ticks, len(signals), len(self.runs))
+        ranges = self.tick_ranges(grid.n_ticks)
         metas: dict[int, dict] = {}
         try:
             if experiment.monte_carlo.keep:
-                keep = list(range(experiment.monte_carlo.keep))
+                keep = experiment.monte_carlo.keep
                 self._run_chunks(keep, lambda i, row: kept.__setitem__(i, {**row, "kept": True}))
             submit = self.client.submit
-            groups = [
-                submit(tasks.mc_group, self.shared, c, signals, length, self.stop_name, pure=False)
-                for c in chunks
-            ]
+            args = (signals, length, ranges, self.stop_name)
+            groups = [submit(tasks.mc_group, self.shared, c, *args, pure=False) for c in chunks]
             # only the groups' summaries come to the client; their values stay on the workers
             meta = [submit(tasks.group_meta, g, pure=False) for g in groups]
             self._collect(meta, lambda result: metas.__setitem__(result["first"], result))
+            for first, result in metas.items():
+                for i, drawn in enumerate(result["overrides"], start=first):
+                    self._check_plan(i, drawn)
             whole = not any(m["short"] for m in metas.values()) and not self.should_stop()
             if whole:
-                whole = self._statistics(groups, signals, grid, stats_file, progress)
+                whole = self._statistics(groups, ranges, signals, grid, stats_file, progress)
         except _Lost as lost:
             stats_file.discard()
             rows = self._mc_rows(chunks, metas, kept)
@@ -254,14 +268,18 @@ class _Job:
                 self.report(done, len(rows), row)
         return BatchResult(self.folder, rows, statistics_path)
 
-    def _statistics(self, groups, signals, grid, stats_file, progress) -> bool:
-        """The statistics file, range by range in tick order; False if stopped first."""
-        n_ticks, submit = grid.n_ticks, self.client.submit
+    def tick_ranges(self, n_ticks: int) -> list[tuple[int, int]]:
+        """The ranges of ticks of a Monte Carlo's statistics tasks, about TASKS_PER_WORKER a
+        worker and at most STATS_TICKS ticks each."""
         step = min(STATS_TICKS, math.ceil(n_ticks / (TASKS_PER_WORKER * self.n_workers)))
+        return [(lo, min(lo + step, n_ticks)) for lo in range(0, n_ticks, step)]
+
+    def _statistics(self, groups, ranges, signals, grid, stats_file, progress) -> bool:
+        """The statistics file, range by range in tick order; False if stopped first."""
+        submit = self.client.submit
         pending = []
-        for lo in range(0, n_ticks, step):
-            hi = min(lo + step, n_ticks)
-            parts = [submit(tasks.ticks_of, g, lo, hi, pure=False) for g in groups]
+        for r, (lo, hi) in enumerate(ranges):
+            parts = [submit(tasks.ticks_of, g, r, pure=False) for g in groups]
             task = submit(tasks.mc_statistics, lo, hi, signals, grid.tick_ns, *parts, pure=False)
             pending.append(task)
         del groups[:]  # a group's values are released once its slices are taken
@@ -296,6 +314,18 @@ class _Job:
                 row = not_run_row(run) if summary is None else index_row(run, "", summary)
                 rows.append({**row, "kept": False})
         return rows
+
+
+def source(experiment: Experiment) -> tuple:
+    """What a worker plans the experiment's runs from (:func:`.tasks.planned`): its spec
+    file as read and patched, and the ``--set`` options."""
+    return experiment.document, experiment.base.overrides
+
+
+def chunks(n: int, n_workers: int) -> list[range]:
+    """Runs 0 … n − 1 in about TASKS_PER_WORKER ranges a worker, in order."""
+    size = max(1, math.ceil(n / (TASKS_PER_WORKER * n_workers)))
+    return [range(i, min(i + size, n)) for i in range(0, n, size)]
 
 
 class _Lost(Exception):
