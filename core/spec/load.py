@@ -96,7 +96,10 @@ def read_document(path: str | Path, overrides: Sequence[str] = (), _depth: int =
     if not isinstance(data, dict):
         reason = f"a spec is a YAML mapping of keys, not a {kind_of(data)}"
         raise SpecError(f"{path}:1", None, reason)
-    origins = {key: f"{path}:{line}" for key, line in lines.items()}
+    # One string per line, shared by the keys and list items on it: a flow list of a sweep's
+    # values is one line, and the document a cluster's workers receive holds it once.
+    at_line: dict[int, str] = {}
+    origins = {key: at_line.setdefault(line, f"{path}:{line}") for key, line in lines.items()}
     sources = [(path.name, text)]
     if "extends" in data:
         parent = data.pop("extends")
