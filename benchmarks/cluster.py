@@ -3,7 +3,7 @@ worker processes (``--scheduler local:2``) against the local threaded path on th
 cores, both whole ``diffobs run`` commands taking turns; the cluster's start-up is in its
 time. The row's note carries, beside the ratio, the LocalCluster's own start-up (the command's
 ``connect`` to a local cluster of WORKERS processes until they are up, then its close, taking
-its turn with the two commands; best of the rounds) and the per-task overhead, measured on the
+its turn with the two commands; the median of the rounds) and the per-task overhead, measured on the
 same kind of cluster: the mean time of a trivial task, submitted and gathered in bulk.
 """
 
@@ -54,7 +54,7 @@ def measure(tmp: Path, quick: bool, rounds: int = 3) -> Target:
     local = [DIFFOBS, "run", str(spec), "-q", "--out-dir", str(tmp / "local")]
     cluster = [*local[:-1], str(tmp / "cluster"), "--scheduler", f"local:{WORKERS}"]
     run(local)  # numba's caches
-    best = take_turns(
+    median = take_turns(
         {"cluster": command(cluster), "local": command(local), "start-up": wall(start_up)},
         1 if quick else rounds,
     )
@@ -62,8 +62,8 @@ def measure(tmp: Path, quick: bool, rounds: int = 3) -> Target:
     return Target(
         f"Monte Carlo {n} runs on a {WORKERS}-process local Dask cluster / local threads",
         LIMIT,
-        Side("--scheduler local:2", best["cluster"], "s"),
-        Side("local threads", best["local"], "s"),
-        f"the LocalCluster's start-up {best['start-up']:.2f} s (in the cluster's time);"
+        Side("--scheduler local:2", median["cluster"], "s"),
+        Side("local threads", median["local"], "s"),
+        f"the LocalCluster's start-up {median['start-up']:.2f} s (in the cluster's time);"
         f" per-task overhead {overhead * 1e3:.2f} ms (mean of {TRIVIAL_TASKS} trivial tasks)",
     )

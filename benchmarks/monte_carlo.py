@@ -77,7 +77,7 @@ def measure(tmp: Path, quick: bool, rounds: int = 3) -> Target:
     if not (done == grid.n_ticks).all():
         raise RuntimeError("a trajectory of the C reference's Monte Carlo diverged")
 
-    best = take_turns(
+    median = take_turns(
         {"diffobs": command(argv), "c": lambda: batch.time(threads, repeats=1)},
         1 if quick else rounds,
     )
@@ -85,8 +85,8 @@ def measure(tmp: Path, quick: bool, rounds: int = 3) -> Target:
     return Target(
         f"Monte Carlo {n} × {DURATION:g} s / C on {threads} threads",
         LIMIT,
-        Side("diffobs run", best["diffobs"], "s"),
-        Side("C", best["c"], "s"),
+        Side("diffobs run", median["diffobs"], "s"),
+        Side("C", median["c"], "s"),
         f"dt {grid.dt:g}, logged and noise at 1 kHz ({grid.n_steps:,} steps a run), keep 0,"
         f" a1 drawn; the C's {n} trajectories are the command's, same draws and noise",
     )
