@@ -162,8 +162,14 @@ def test_random_documents_many(tmp_path_factory, document):
     _random_document(tmp_path_factory, document)
 
 
+# The slow run's 20 000 mutations, a shard per shipped spec, so a parallel session spreads them
+# over its workers (one test of them all took a worker for nine minutes).
+PER_SPEC = settings(SLOW, max_examples=-(-SLOW.max_examples // len(SHIPPED)))
+
+
 @pytest.mark.slow
-@SLOW
-@given(base=st.sampled_from(SHIPPED), key=st.sampled_from(KEYS), value=documents)
+@pytest.mark.parametrize("base", SHIPPED, ids=[p.stem for p in SHIPPED])
+@PER_SPEC
+@given(key=st.sampled_from(KEYS), value=documents)
 def test_mutated_shipped_specs_many(tmp_path_factory, base, key, value):
     _mutated(tmp_path_factory, base, key, value)
