@@ -157,14 +157,14 @@ def plan_experiment(
     if monte_carlo is not None:
         runs = _monte_carlo_runs(monte_carlo, data, origins, filename, loaded, only)
     else:
-        index = 0
+        indices = itertools.count()  # every run's index in the whole plan
         for variant, patch in [(BASE, {}), *variants.items()]:
             variant_data = deep_merge(data, patch)
             variant_origins = {**origins, **_prefixed(origins, ("variants", variant))}
             keys = list(sweep)
             for values in itertools.product(*(sweep[k] for k in keys)):  # () when no sweep
-                index += 1
-                if only is not None and index - 1 not in only:
+                index = next(indices)
+                if only is not None and index not in only:
                     continue
                 run_data = variant_data
                 run_origins = dict(variant_origins)
@@ -174,7 +174,7 @@ def plan_experiment(
                     run_origins[tuple(key.split("."))] = where
                 point = tuple(zip(keys, values, strict=True))
                 spec = _validate_as(run_data, run_origins, filename, variant, point)
-                run = PlannedRun(variant, loaded(spec, run_data), point, index=index - 1)
+                run = PlannedRun(variant, loaded(spec, run_data), point, index=index)
                 runs.append(run)
     base = loaded(base_spec, data)
     return Experiment(base, variants, sweep, monte_carlo, tuple(runs), document)
