@@ -16,6 +16,7 @@ from .commands import (
     checks,
     estimate,
     examples,
+    identify,
     info,
     layout,
     recover,
@@ -66,6 +67,7 @@ def main() -> None:
 for command in (
     run.run,
     estimate.estimate,
+    identify.identify,
     report.report,
     validate.validate,
     info.info,

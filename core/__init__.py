@@ -64,6 +64,12 @@ _EXPORTS = {
     "TRUTH_TYPES": "estimate.sources",
     "DEFAULT_OBSERVER": "spec.model",
     "observer_colours": "sim.observers",
+    "plan_identify": "identify.plan",
+    "run_identify": "identify.plan",
+    "Identification": "identify.identify",
+    "identify_table": "identify.text",
+    "identify_diagnostics": "identify.text",
+    "identify_rows": "identify.text",
 }
 
 __all__ = sorted([*_EXPORTS, "Timing", "timing"])

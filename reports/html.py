@@ -26,7 +26,7 @@ from .run_styles import observer_kind
 from .runfile import RunFile, run_label
 from .style import COLUMN_WIDTH, PAPER_RC
 
-_SVG_HEAD = re.compile(r"^.*?(?=<svg)", re.S)
+SVG_HEAD = re.compile(r"^.*?(?=<svg)", re.S)
 
 
 @dataclass(frozen=True)
@@ -95,12 +95,12 @@ def _render(i: int) -> RenderedFigure | None:
         definition.number,
         definition.caption,
         definition.paper,
-        _SVG_HEAD.sub("", buffer.getvalue(), 1),
+        SVG_HEAD.sub("", buffer.getvalue(), 1),
         fig.get_figwidth() > COLUMN_WIDTH,
     )
 
 
-def _environment() -> Environment:
+def page_environment() -> Environment:
     env = Environment(
         loader=PackageLoader("diffobs.reports", "templates"),
         autoescape=select_autoescape(["html"], default=True),
@@ -159,7 +159,7 @@ def render_report(
         "comparison": len(runs) > 1,
         "monte_carlo": any(e["mc"] for e in entries),
     }
-    html = _environment().get_template("report.html").render(**context)
+    html = page_environment().get_template("report.html").render(**context)
     out.parent.mkdir(parents=True, exist_ok=True)
     part = out.with_name(out.name + ".part")
     part.write_text(html, encoding="utf-8")

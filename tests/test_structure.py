@@ -110,6 +110,11 @@ FORBIDDEN = [
     ("diffobs.core.spec", "diffobs.core.record"),
     ("diffobs.core.record", "diffobs.core.sim"),
     ("diffobs.core.record", "diffobs.core.runs"),
+    ("diffobs.core.estimate", "diffobs.core.identify"),
+    ("diffobs.core.sim", "diffobs.core.identify"),
+    ("diffobs.core.runs", "diffobs.core.identify"),
+    ("diffobs.core.spec", "diffobs.core.identify"),
+    ("diffobs.core.record", "diffobs.core.identify"),
     ("diffobs.core.signals", "diffobs.core."),
     ("diffobs.core.errors", "diffobs.core."),
 ]

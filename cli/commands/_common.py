@@ -22,3 +22,44 @@ def resolve_spec_path(path: Path) -> Path:
     from diffobs.core import example_path
 
     return example_path(path.name) or path
+
+
+def wheel_joints(ctx, param, value: str | None) -> tuple[str, str] | None:
+    """``--joints RIGHT,LEFT`` as the two names."""
+    if value is None:
+        return None
+    names = [n.strip() for n in value.split(",")]
+    if len(names) != 2 or not all(names):
+        raise click.BadParameter(f"{value!r}: give the two wheel joints as RIGHT,LEFT")
+    return names[0], names[1]
+
+
+def recording_options(command):
+    """--pose, --effort, --joints and --time: what to read of a recording (estimate, identify)."""
+    for option in reversed(
+        (
+            click.option(
+                "--pose", metavar="TOPIC", help="The measured pose; /tf:PARENT:CHILD for tf."
+            ),
+            click.option(
+                "--effort", metavar="TOPIC", help="The wheel torques (a JointState's effort)."
+            ),
+            click.option(
+                "--joints",
+                metavar="RIGHT,LEFT",
+                callback=wheel_joints,
+                help="The wheel joints' names.",
+            ),
+            click.option(
+                "--time",
+                "time_source",
+                type=click.Choice(["header", "log"]),
+                default="header",
+                show_default=True,
+                help="Sample times: the header stamps (messages without a header use their log "
+                "time) or the log times.",
+            ),
+        )
+    ):
+        command = option(command)
+    return command

@@ -7,18 +7,9 @@ from pathlib import Path
 
 import click
 
-from ._common import override_option, resolve_spec_path
+from ._common import override_option, recording_options, resolve_spec_path
 from ._compile import warm_up
 from .run import StopOnSignal, exit_as_result, progress_bar, summary_line
-
-
-def _joints(ctx, param, value: str | None) -> tuple[str, str] | None:
-    if value is None:
-        return None
-    names = [n.strip() for n in value.split(",")]
-    if len(names) != 2 or not all(names):
-        raise click.BadParameter(f"{value!r}: give the two wheel joints as RIGHT,LEFT")
-    return names[0], names[1]
 
 
 @click.command()
@@ -31,20 +22,9 @@ def _joints(ctx, param, value: str | None) -> tuple[str, str] | None:
     help="The robot, observer, its initial values, the RK4 step and the log rate.",
 )
 @override_option
-@click.option("--pose", metavar="TOPIC", help="The measured pose; /tf:PARENT:CHILD for tf.")
-@click.option("--effort", metavar="TOPIC", help="The wheel torques (a JointState's effort).")
-@click.option("--joints", metavar="RIGHT,LEFT", callback=_joints, help="The wheel joints' names.")
+@recording_options
 @click.option(
     "--truth", metavar="TOPIC", help="Odometry or /robot/state to compare; none: no truth."
-)
-@click.option(
-    "--time",
-    "time_source",
-    type=click.Choice(["header", "log"]),
-    default="header",
-    show_default=True,
-    help="Sample times: the header stamps (messages without a header use their log time) "
-    "or the log times.",
 )
 @click.option(
     "-o",

@@ -1,0 +1,1 @@
+"""Identification of the robot model from a log (docs/identify.md)."""

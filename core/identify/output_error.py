@@ -1,0 +1,96 @@
+"""Output error: the parameters whose simulated pose best fits the recorded one.
+
+The residuals are the pose's, each channel divided by its noise σ (:func:`.log.noise_sigma`),
+r = (z_m − ẑ(p))/σ at every pose sample, and p minimises Σ r² by Levenberg–Marquardt
+(scipy's ``least_squares``, MINPACK) with the exact Jacobian of the discrete trajectory
+(:mod:`.trajectory`'s sensitivities). The initial state is estimated with the rest.
+Any parameter may be held (``free`` false): it keeps its value and has no column.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from .log import Log
+from .trajectory import N_PARAMS, simulate
+
+
+@dataclass(frozen=True)
+class Fit:
+    p: np.ndarray  # every parameter, the held ones included
+    free: np.ndarray  # bool per parameter
+    residuals: np.ndarray  # (m, 3) weighted
+    jacobian: np.ndarray  # (3m, n_free) of the flattened weighted residuals
+    cost: float  # Σ r²
+    evaluations: int
+    converged: bool
+
+    @property
+    def dof(self) -> int:
+        return self.residuals.size - int(self.free.sum())
+
+    @property
+    def chi2_reduced(self) -> float:
+        return self.cost / max(self.dof, 1)
+
+
+class _Problem:
+    """The residuals and Jacobian of one log, the trajectory simulated once per p."""
+
+    def __init__(self, log: Log, p: np.ndarray, free: np.ndarray) -> None:
+        self.log, self.p0, self.free = log, p.copy(), free.copy()
+        self.weight = 1.0 / log.sigma
+        self._key: bytes | None = None
+        self._value: tuple[np.ndarray, np.ndarray] | None = None
+        self.simulations = 0
+
+    def full(self, x: np.ndarray) -> np.ndarray:
+        p = self.p0.copy()
+        p[self.free] = x
+        return p
+
+    def _evaluate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        key = x.tobytes()
+        if key != self._key:
+            self.simulations += 1
+            out = simulate(self.full(x), self.log.u, self.log.h)
+            if out is None:  # diverged: a large, flat residual turns the step back
+                m = len(self.log.pose)
+                r = np.full((m, 3), 1e6)
+                jac = np.zeros((3 * m, int(self.free.sum())))
+            else:
+                pose, sens = out
+                r = (self.log.pose - self.log.at_samples(pose[:, :3])) * self.weight
+                s = self.log.at_samples(sens)[:, :, self.free]
+                jac = -(s * self.weight[None, :, None]).reshape(-1, s.shape[2])
+            self._key, self._value = key, (r, jac)
+        return self._value
+
+    def residuals(self, x: np.ndarray) -> np.ndarray:
+        return self._evaluate(x)[0].ravel()
+
+    def jacobian(self, x: np.ndarray) -> np.ndarray:
+        return self._evaluate(x)[1]
+
+
+def fit(log: Log, p: np.ndarray, free: np.ndarray | None = None, max_nfev: int = 200) -> Fit:
+    """Levenberg–Marquardt from ``p`` over the ``free`` parameters (all by default)."""
+    free = np.ones(N_PARAMS, bool) if free is None else np.asarray(free, bool)
+    problem = _Problem(log, np.asarray(p, float), free)
+    result = least_squares(
+        problem.residuals, p[free], jac=problem.jacobian, method="lm", x_scale="jac",
+        max_nfev=max_nfev, xtol=1e-10, ftol=1e-12,
+    )  # fmt: skip
+    r, jac = problem._evaluate(result.x)
+    return Fit(
+        p=problem.full(result.x),
+        free=free,
+        residuals=r,
+        jacobian=jac,
+        cost=float(np.sum(r**2)),
+        evaluations=problem.simulations,
+        converged=bool(result.status > 0),
+    )

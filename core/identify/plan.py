@@ -1,0 +1,101 @@
+"""``diffobs identify`` end to end: read the log as ``estimate`` does, identify, write
+FIT.yaml whole (via a temporary file, renamed) and, if asked, the report."""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..errors import InputFileError, SpecError
+from ..estimate.estimate import Sources, plan_estimate
+from ..spec.examples import examples_dir
+from ..spec.load import LoadedSpec
+from .identify import FIXABLE, Geometry, Identification, identify
+from .log import Log, log_of
+from .text import fit_yaml
+
+POSITIVE = ("robot.mass", "robot.inertia", "friction.alpha1", "friction.alpha2")
+
+
+@dataclass(frozen=True)
+class IdentifyPlan:
+    loaded: LoadedSpec
+    recording: Path
+    log: Log
+    geometry: Geometry
+    fixed: dict[str, float]
+    record: dict  # what estimate's plan records of the recording (topics, files, …)
+    warnings: list[str]
+    notes: list[str]
+
+
+def parse_fixes(items: Sequence[str]) -> dict[str, float]:
+    """``["friction.alpha1=120"]`` → ``{"friction.alpha1": 120.0}``; bad input: exit 2."""
+    fixed = {}
+    for item in items:
+        key, sep, raw = item.partition("=")
+        key = key.strip()
+        where = f"--fix {item}"
+        if not sep or key not in FIXABLE:
+            accepted = ", ".join(FIXABLE)
+            raise SpecError(where, None, f"expected KEY=VALUE with KEY one of {accepted}")
+        try:
+            value = float(raw)
+        except ValueError:
+            raise SpecError(where, key, f"{raw!r} is not a number") from None
+        if not math.isfinite(value) or (key in POSITIVE and value <= 0):
+            need = "a positive number" if key in POSITIVE else "a finite number"
+            raise SpecError(where, key, f"{raw!r}: expected {need}")
+        fixed[key] = value
+    return fixed
+
+
+def plan_identify(
+    loaded: LoadedSpec, recording: str | Path, sources: Sources, fixes: Sequence[str] = ()
+) -> IdentifyPlan:
+    """Read ``recording``'s pose and torques (any log ``estimate`` reads) onto the spec's log
+    grid; the spec's wheel radius and half axle are the only robot values taken."""
+    fixed = parse_fixes(fixes)
+    plan = plan_estimate(loaded, recording, Sources(
+        pose=sources.pose, effort=sources.effort, truth="none", joints=sources.joints,
+        time=sources.time,
+    ))  # fmt: skip
+    log = log_of(plan.inputs)
+    if len(log.pose) < 50:
+        raise InputFileError(
+            str(recording),
+            f"{len(log.pose)} pose samples where the pose and the torques overlap: too few to "
+            "identify 13 parameters (a log of tens of seconds is needed, docs/identify.md)",
+        )
+    r = loaded.spec.robot
+    geometry = Geometry(float(r.wheel_radius), float(r.half_axle))
+    return IdentifyPlan(
+        loaded, Path(recording), log, geometry, fixed, plan.record, plan.warnings, plan.notes
+    )
+
+
+def extends_path(spec_path: Path, out: Path) -> str:
+    """How FIT.yaml at ``out`` names the spec: a shipped spec by its name, else its path
+    relative to FIT.yaml's folder (``extends`` resolves both)."""
+    spec_path = spec_path.resolve()
+    if spec_path.parent == examples_dir().resolve():
+        return spec_path.name
+    return Path(os.path.relpath(spec_path, out.resolve().parent)).as_posix()
+
+
+def run_identify(plan: IdentifyPlan, out: Path) -> Identification:
+    """Identify, then write FIT.yaml to ``out`` whole or not at all."""
+    result = identify(plan.log, plan.geometry, plan.fixed)
+    text = fit_yaml(result, extends_path(plan.loaded.path, out), plan.recording.name)
+    write_whole(out, text)
+    return result
+
+
+def write_whole(out: Path, text: str) -> None:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    part = out.with_name(out.name + ".part")
+    part.write_text(text, encoding="utf-8")
+    os.replace(part, out)
