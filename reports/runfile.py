@@ -66,7 +66,7 @@ class RunFile:
             expected = self.estimate.get("channels", [])
             return [t for t in expected if not self.has(t)]
         controller = self.spec.get("controller", {})
-        target = controller.get("kind", "position-feedback") != "position-feedback"
+        target = "target" in controller  # output- and state-feedback regulate to one
         expected = [t for t in CHANNELS if target or t != "/regulation/error"]
         return [t for t in expected if not self.has(t)]
 

@@ -13,6 +13,10 @@ q' = w_c (m - q), w_c = 2 pi cutoff_hz, whose output w_c (m - q) estimates m'; t
 v_hat = cos(theta) x' + sin(theta) y' and omega_hat = theta'. The filter states q_x, q_y,
 q_theta take the v_I, omega_I, theta_hat places of the state, r_v is 1, and q starts at the
 first measurement (the initial pose, noise-free).
+
+``controller.kind: excitation`` is written from docs/design.md §Controllers: f0 = lo, u1 on
+the odd harmonics k·f0 ≤ hi, u2 on k = 2, 6, 10, …, amplitudes rms·sqrt(2/n), phases
+uniform on [0, 2 pi) from SeedSequence(seed).spawn(2)[1], u1's lines first.
 """
 
 from __future__ import annotations
@@ -31,6 +35,28 @@ def _observer_friction(spec: dict) -> dict:
     return {k: float(source[k]) for k in FRICTION_KEYS}
 
 
+def excitation_lines(spec: dict) -> tuple[list, list]:
+    """The excitation's lines as (frequency [Hz], amplitude, phase) triples, u1's and u2's."""
+    c = spec["controller"]
+    lo, hi = c["band_hz"]
+    k1 = [k for k in range(1, int(hi / lo) + 2, 2) if k * lo <= hi * (1 + 1e-9)]
+    k2 = [k for k in range(2, int(hi / lo) + 2, 4) if k * lo <= hi * (1 + 1e-9)]
+    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(spec["seed"]).spawn(2)[1]))
+    phases = rng.uniform(0.0, 2.0 * np.pi, len(k1) + len(k2))
+    a1 = c["rms"]["u1"] * np.sqrt(2.0 / len(k1))
+    a2 = c["rms"]["u2"] * np.sqrt(2.0 / len(k2))
+    u1 = [(k * lo, a1, phases[i]) for i, k in enumerate(k1)]
+    u2 = [(k * lo, a2, phases[len(k1) + i]) for i, k in enumerate(k2)]
+    return u1, u2
+
+
+def _multisine(t, spec: dict):
+    u1_lines, u2_lines = excitation_lines(spec)
+    u1 = sum(a * np.sin(2.0 * np.pi * f * t + p) for f, a, p in u1_lines)
+    u2 = sum(a * np.sin(2.0 * np.pi * f * t + p) for f, a, p in u2_lines)
+    return u1, u2
+
+
 def _control(t, x, y, th, v_fb, w_fb, spec: dict):
     """u1, u2 of the spec's controller (works on scalars and on numpy arrays).
 
@@ -42,6 +68,8 @@ def _control(t, x, y, th, v_fb, w_fb, spec: dict):
         u1 = -c["kx"] * (np.cos(th) * x + np.sin(th) * y)
         u2 = -c["kc"] * th
         return u1, u2
+    if c["kind"] == "excitation":  # open loop
+        return _multisine(t, spec)
     g, e, tgt = c["gains"], c["excitation"], c["target"]
     of = _observer_friction(spec)  # controller friction = observer's belief, full model
     comp = 1.0 if c["friction_compensation"] else 0.0

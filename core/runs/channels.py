@@ -38,7 +38,9 @@ class Layout:
 
 
 def has_target(spec: Spec) -> bool:
-    return spec.controller.kind != "position-feedback"
+    """The controller regulates to a target (output- and state-feedback; not the position
+    feedback nor the open-loop excitation)."""
+    return hasattr(spec.controller, "target")
 
 
 def run_layout(spec: Spec) -> Layout:

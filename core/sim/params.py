@@ -3,7 +3,11 @@ tuple of scalars, :class:`Model`, and the observer's in a tuple of its own
 (``core/sim/observers/``).
 
 The tuples are passed to the compiled kernel whole; numba keeps them in registers, so naming
-a parameter (``q.kx``) costs nothing. The friction belief ``ofv1`` … is the observer's
+a parameter (``q.kx``) costs nothing. One entry is not a scalar: ``lines``, the
+``excitation`` controller's multisine lines (:mod:`.multisine`), a C-contiguous float64
+array of rows [2π·f, amplitude, phase], u1's ``n_u1`` first; every other controller has the
+empty (0, 3) array, so the kernel is typed alike for all (one compiled kernel per observer,
+as before). The friction belief ``ofv1`` … is the observer's
 (``spec.observer_friction``), which the controllers' friction compensation uses
 (docs/design.md §Decisions).
 
@@ -18,6 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from . import multisine
 from .observers import observer_of
 
 if TYPE_CHECKING:
@@ -27,11 +32,12 @@ X, Y, TH, V, W = range(5)
 N_PLANT = 5
 
 # Values of Model.ctrl_kind.
-POSITION_FEEDBACK, OUTPUT_FEEDBACK, STATE_FEEDBACK = 0, 1, 2
+POSITION_FEEDBACK, OUTPUT_FEEDBACK, STATE_FEEDBACK, EXCITATION = 0, 1, 2, 3
 _CONTROLLERS = {
     "position-feedback": POSITION_FEEDBACK,
     "output-feedback": OUTPUT_FEEDBACK,
     "state-feedback": STATE_FEEDBACK,
+    "excitation": EXCITATION,
 }
 
 # tanh_u: the controller's friction compensation needs tanh(α̂1·v̂), tanh(α̂2·ω̂)
@@ -45,6 +51,7 @@ Model = namedtuple(
         "ctrl_kind", "kx", "kc", "x_d", "y_d", "theta_d",  # controller
         "p_v", "d_v", "p_w", "d_w", "k_i", "exc_a", "exc_w", "exc_phi", "fric_comp",
         "tanh_u", "tanh_rhs",
+        "lines", "n_u1",  # excitation: the multisine's lines, u1's first
     ),
 )  # fmt: skip
 
@@ -52,12 +59,17 @@ Model = namedtuple(
 def model_of(spec: Spec) -> Model:
     """The :class:`Model` of ``spec``: floats for numbers, bools for switches, an int kind."""
     r, f, b, c = spec.robot, spec.friction, spec.observer_friction, spec.controller
-    if c.kind == "position-feedback":
-        kx, kc = c.kx, c.kc
+    lines, n_u1 = multisine.NO_LINES, 0
+    if c.kind in ("position-feedback", "excitation"):
+        kx, kc = (c.kx, c.kc) if c.kind == "position-feedback" else (0.0, 0.0)
         target = (0.0,) * 3
         gains = (0.0,) * 5
         excitation = (0.0,) * 3
         fric_comp = False
+        if c.kind == "excitation":
+            (lo, hi), rms = c.band_hz, c.rms
+            lines = multisine.lines(lo, hi, rms.u1, rms.u2, spec.seed)
+            n_u1 = len(multisine.harmonics(lo, hi)[0])
     else:
         kx = kc = 0.0
         g, e = c.gains, c.excitation
@@ -74,7 +86,7 @@ def model_of(spec: Spec) -> Model:
         *map(float, numbers),
         kind, float(kx), float(kc), *map(float, target),
         *map(float, gains), *map(float, excitation), fric_comp,
-        tanh_u, tanh_u or observer_of(spec).uses_hat_tanh(spec),
+        tanh_u, tanh_u or observer_of(spec).uses_hat_tanh(spec), lines, n_u1,
     )  # fmt: skip
 
 

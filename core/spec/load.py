@@ -321,6 +321,27 @@ def check_timing(spec: Spec, origins: dict[tuple, str], filename: str) -> None:
         )
     if spec.duration / dt > 1e10:
         fail(("duration",), f"{spec.duration!r} s at dt = {dt!r} s is more than 1e10 steps")
+    if spec.controller.kind == "excitation":
+        hi = spec.controller.band_hz[1]
+        if not hi < spec.log.rate_hz / 2:
+            fail(
+                ("controller", "band_hz"),
+                f"hi = {hi!r} Hz must be below half the log rate ({spec.log.rate_hz!r} Hz) so "
+                "that the log resolves u1 and u2",
+            )
+        if not hi * dt <= EXCITATION_STEPS:
+            fail(
+                ("controller", "band_hz"),
+                f"hi = {hi!r} Hz must be well below 1/dt: at most {EXCITATION_STEPS!r}/dt = "
+                f"{EXCITATION_STEPS / dt:g} Hz (at least {1 / EXCITATION_STEPS:g} RK4 steps a "
+                "period of the fastest line)",
+            )
+
+
+# The excitation's fastest line has at least 1/EXCITATION_STEPS steps a period: RK4's relative
+# error on it, of the order (2π·hi·dt)⁴, stays below (2π/100)⁴ ≈ 2e-5 (docs/design.md
+# §Controllers).
+EXCITATION_STEPS = 0.01
 
 
 def _per_step(dt: float, rate_hz: float) -> float:

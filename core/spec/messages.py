@@ -124,6 +124,8 @@ def _data_path(loc: Iterable, data: Any) -> tuple:
     loc = list(loc)
     for i, part in enumerate(loc):
         last = i == len(loc) - 1
+        if isinstance(node, dict) and not last and part == node.get("kind") and _is_tag(part):
+            continue  # the tag of the mapping's own kind (``excitation``), not a key in it
         if isinstance(node, dict) and part in node:
             path.append(part)
             node = node[part]
@@ -137,7 +139,7 @@ def _data_path(loc: Iterable, data: Any) -> tuple:
     return tuple(path)
 
 
-_TAGS = {"gaussian", "uniform", "none", "sin", "Friction"}
+_TAGS = {"gaussian", "uniform", "none", "sin", "excitation", "Friction"}
 
 
 def _is_tag(part: str) -> bool:

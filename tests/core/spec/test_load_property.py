@@ -46,6 +46,7 @@ scalars = st.one_of(
             "none",
             "position-feedback",
             "output-feedback",
+            "excitation",
             ".nan",
             "{",
             "]",
@@ -108,6 +109,8 @@ KEYS = [
     "extends",
     "observer.kind",
     "controller.gains.K_I",
+    "controller.band_hz",
+    "controller.rms.u2",
 ]
 
 
