@@ -11,7 +11,9 @@
 #   - the noise: Gaussian, standard deviation 0.01 (1 cm, 0.01 rad), drawn at 1 kHz and held,
 #     independent on x, y and θ (`shared: false`, as a real pose sensor's);
 #   - the duration, the step and the log rate, the start at rest at the origin;
-#   - the check: the excursion from the start stays below 5 m (measured with seed 1: MEASURED).
+#   - the checks: the path stays within 2 m of the start on x and y (measured with seed 1:
+#     |x| ≤ 0.39 m, |y| ≤ 0.71 m, at most 0.73 m from the start; v in ±0.36 m/s, ω in
+#     −0.82 … 0.72 rad/s, |v| > 0.025 m/s for 40 % of the samples each way).
 name: identify-excitation
 description: Open-loop multisine excitation of u1 and u2 for identification, the observer beside it.
 duration: 60.0                                   # chosen
@@ -32,5 +34,5 @@ noise: {kind: gaussian, std: 0.01, rate_hz: 1000, targets: [x, y, theta], shared
 initial: {x: 0, y: 0, theta: 0, v: 0, omega: 0,                                # chosen
           v_I: 0.5, omega_I: 0.5, theta_hat: 0.6, r_v: 3}
 checks:
-  - {name: "the path stays within 5 m of the start", signal: robot_state.x, bounded: 5.0}
-  - {name: "the path stays within 5 m of the start (y)", signal: robot_state.y, bounded: 5.0}
+  - {name: "x stays within 2 m of the start", signal: robot_state.x, bounded: 2.0}
+  - {name: "y stays within 2 m of the start", signal: robot_state.y, bounded: 2.0}

@@ -35,6 +35,8 @@ def params_of(spec: Spec) -> Params:
     r, f, o = spec.robot, spec.friction, spec.observer
     b, c = spec.observer_friction, spec.controller
     fd = o.kind == "finite-difference"
+    if c.kind not in _CONTROLLERS:  # the open-loop excitation: not in reference.c
+        raise ValueError(f"the C reference has no {c.kind} controller")
     p = Params(
         mass=r.mass, inertia=r.inertia, wheel_r=r.wheel_radius, half_axle=r.half_axle,
         fv1=f.fv1, fv2=f.fv2, alpha1=f.alpha1, fw1=f.fw1, fw2=f.fw2, alpha2=f.alpha2,

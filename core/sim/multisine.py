@@ -65,17 +65,3 @@ def lines(lo: float, hi: float, rms_u1: float, rms_u2: float, seed: int) -> np.n
 
 NO_LINES = np.zeros((0, 3))  # the other controllers' (one array type for every kernel)
 
-
-def inputs(lines_: np.ndarray, n_u1: int, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """u1(t), u2(t) from ``lines_`` in numpy, for tests and reports (the kernel sums the same
-    terms in the same order, core/sim/controller.py: ``multisine``)."""
-    t = np.asarray(t, dtype=np.float64)
-    u1 = np.zeros_like(t)
-    u2 = np.zeros_like(t)
-    for i, (w, a, phi) in enumerate(lines_):
-        term = a * np.sin(w * t + phi)
-        if i < n_u1:
-            u1 += term
-        else:
-            u2 += term
-    return u1, u2

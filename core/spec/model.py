@@ -129,7 +129,8 @@ class ExcitationController(Model):
     rms: ExcitationRms
     band_hz: tuple[float, float] = Field(
         strict=False,  # a YAML list
-        description="[lo, hi]: lo is the fundamental f0 (period 1/lo), the lines lie in [lo, hi] [Hz]",
+        description="[lo, hi]: lo is the fundamental f0 (period 1/lo), the lines lie in [lo, hi]; "
+        "0 < 2·lo ≤ hi, at most 2000 lines, hi below log.rate_hz/2 and 0.01/dt [Hz]",
     )
 
     @field_validator("band_hz")
