@@ -64,4 +64,3 @@ def lines(lo: float, hi: float, rms_u1: float, rms_u2: float, seed: int) -> np.n
 
 
 NO_LINES = np.zeros((0, 3))  # the other controllers' (one array type for every kernel)
-

@@ -16,6 +16,7 @@ from mcap.writer import Writer
 
 EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 GOOD = (EXPERIMENTS / "paper_open_loop.yaml").read_text(encoding="utf-8")
+EXCITATION = (EXPERIMENTS / "identify_excitation.yaml").read_text(encoding="utf-8")
 
 
 def _spec(tmp: Path, text: str) -> Path:
@@ -173,6 +174,37 @@ CASES = {
         ),
         ["--out-dir", "OUT_DIR"],
         ["variants.base", "not 'base'"],
+    ),
+    # the excitation controller's band and rms (docs/design.md §Controllers)
+    "excitation-band-reversed": (
+        lambda t: _spec(t, EXCITATION.replace("band_hz: [0.05, 1.0]", "band_hz: [1.0, 0.05]")),
+        [],
+        ["spec.yaml:32", "controller.band_hz", "needs 0 < lo < hi"],
+    ),
+    "excitation-no-u2-line": (
+        lambda t: EXPERIMENTS / "identify_excitation.yaml",
+        ["--set", "controller.band_hz=[0.5, 0.9]"],
+        ["controller.band_hz", "u2's lines", "hi must be ≥ 2·lo"],
+    ),
+    "excitation-too-many-lines": (
+        lambda t: EXPERIMENTS / "identify_excitation.yaml",
+        ["--set", "controller.band_hz=[1.0e-4, 1.0]"],
+        ["controller.band_hz", "7500 lines", "more than 2000"],
+    ),
+    "excitation-above-half-the-log-rate": (
+        lambda t: EXPERIMENTS / "identify_excitation.yaml",
+        ["--set", "log.rate_hz=100", "--set", "controller.band_hz=[0.05, 60]"],
+        ["controller.band_hz", "below half the log rate"],
+    ),
+    "excitation-too-fast-for-dt": (
+        lambda t: EXPERIMENTS / "identify_excitation.yaml",
+        ["--set", "integrator.dt=1e-3", "--set", "controller.band_hz=[0.05, 20]"],
+        ["controller.band_hz", "well below 1/dt", "10 Hz"],
+    ),
+    "excitation-negative-rms": (
+        lambda t: EXPERIMENTS / "identify_excitation.yaml",
+        ["--set", "controller.rms.u2=-0.1"],
+        ["controller.rms.u2", "≥ 0"],
     ),
     # MCAP inputs of info and report
     "info-not-mcap": (_bytes(b"hello", "x.mcap"), ["info"], ["x.mcap", "not an MCAP"]),

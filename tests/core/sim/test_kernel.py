@@ -38,6 +38,7 @@ def test_plain_build_is_really_plain_python():
         # the finite-difference baseline, with the paper's noise and in the loop
         ("paper_open_loop.yaml", ["observer.kind=finite-difference", "observer.cutoff_hz=20"]),
         ("paper_closed_loop.yaml", ["observer.kind=finite-difference", "observer.cutoff_hz=20"]),
+        ("identify_excitation.yaml", []),  # the open-loop multisine
     ],
 )
 def test_compiled_and_plain_agree(experiments, scenario, overrides):
