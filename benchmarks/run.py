@@ -29,6 +29,7 @@ from benchmarks import (  # noqa: E402
     bags,
     cluster,
     estimate,
+    identify,
     kernel,
     long_run,
     monte_carlo,
@@ -56,6 +57,7 @@ TARGETS: list[tuple[str, float, Measurement]] = [
     ("Monte Carlo on a local Dask cluster / threads", cluster.LIMIT, cluster.measure),
     ("run with the EKF / with the paper's observer", observers.LIMIT, observers.measure),
     ("estimate over a bag with a camera / without", bags.TIME_LIMIT, bags.measure),
+    ("identify of a log / run of it", identify.LIMIT, identify.measure),
 ]
 
 
