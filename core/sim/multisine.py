@@ -16,7 +16,7 @@ core/sim/noise.py), which therefore draws what it drew before this controller ex
 same seed gives the same phases.
 
 This module is plain numpy (the kernel evaluates the lines, core/sim/controller.py); the
-spec's validation counts lines with :func:`harmonics` too.
+spec counts the lines to validate ``band_hz`` (core/spec/excitation.py: ``top_harmonic``).
 """
 
 from __future__ import annotations
@@ -25,18 +25,7 @@ import math
 
 import numpy as np
 
-MAX_LINES = 2000  # u1's and u2's lines together (the spec refuses more)
-
-# k·f0 ≤ hi is judged to this relative tolerance, so that hi = 1.0 with lo = 0.05 keeps k = 20
-# whatever 0.05's binary rounding does to the quotient.
-_EDGE = 1e-9
-
-
-def top_harmonic(lo: float, hi: float) -> float:
-    """The largest harmonic number K with K·lo ≤ hi (to a relative 1e-9), as a float: it may be
-    huge, and the spec checks it against the cap before anything counts to it."""
-    quotient = hi / lo * (1.0 + _EDGE)
-    return float(math.floor(quotient)) if quotient < 1e15 else quotient
+from ..spec.excitation import top_harmonic
 
 
 def harmonics(lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:

@@ -7,7 +7,6 @@ the field constraints; the timing rules that involve several keys by ``spec.load
 
 from __future__ import annotations
 
-import math
 import typing
 from typing import Annotated, Any, Literal, Union
 
@@ -24,8 +23,8 @@ from pydantic.fields import FieldInfo
 from pydantic_core import PydanticCustomError
 
 from ..signals import CHANNELS
-from ..sim import multisine
 from ..sim.observers import DEFAULT_KIND, OBSERVERS, observer_of, on_register
+from .excitation import ExcitationController
 from .fields import Angle, Friction, Model, ObserverSpec
 from .fields import num as _num
 
@@ -108,51 +107,6 @@ class TargetFeedback(Model):
     friction_compensation: bool = Field(
         True, description="add the friction terms of eqs. 29–30 (with the observer's belief)"
     )
-
-
-class ExcitationRms(Model):
-    u1: float = _num("rms of u1 over a period [m/s²]", ge=0)
-    u2: float = _num("rms of u2 over a period [rad/s²]", ge=0)
-
-
-class ExcitationController(Model):
-    """Open loop, no feedback: zero-mean random-phase multisines on u1 and u2 for system
-    identification. f0 = lo, the period T = 1/lo; u1 = Σ A1·sin(2π·k·f0·t + φ_k) over the odd
-    harmonics k = 1, 3, 5, …, u2 = Σ A2·sin(2π·k·f0·t + φ_k) over k = 2, 6, 10, … (k ≡ 2
-    mod 4), each k·f0 ≤ hi; flat amplitudes A_c = rms_c·√(2/n_c) over the n_c lines of a
-    channel, so the rms over a period is ``rms`` exactly. The phases are uniform on [0, 2π)
-    from the spec's seed (a stream of their own: the noise is unchanged; the same seed gives
-    the same phases). u1(t + T/2) = −u1(t) and u2(t + T/4) = −u2(t): in steady state v and ω
-    reverse every period and the path closes (docs/design.md §Controllers)."""
-
-    kind: Literal["excitation"]
-    rms: ExcitationRms
-    band_hz: tuple[float, float] = Field(
-        strict=False,  # a YAML list
-        description="[lo, hi]: lo is the fundamental f0 (period 1/lo), the lines lie in [lo, hi]; "
-        "0 < 2·lo ≤ hi, at most 2000 lines, hi below log.rate_hz/2 and 0.01/dt [Hz]",
-    )
-
-    @field_validator("band_hz")
-    @classmethod
-    def _band(cls, band: tuple[float, float]) -> tuple[float, float]:
-        lo, hi = band
-        if not 0 < lo < hi:
-            raise ValueError(f"needs 0 < lo < hi, got [{lo!r}, {hi!r}]")
-        if hi < 2 * lo * (1 - 1e-9):
-            raise ValueError(
-                f"u2's lines are the harmonics k = 2, 6, 10, … of lo: hi must be ≥ 2·lo for "
-                f"one, got [{lo!r}, {hi!r}]"
-            )
-        top = multisine.top_harmonic(lo, hi)
-        lines = (top + 1) // 2 + (top + 2) // 4
-        if not lines <= multisine.MAX_LINES:  # also a quotient that overflowed
-            count = f"{lines:.0f}" if math.isfinite(lines) else "too many"
-            raise ValueError(
-                f"[{lo!r}, {hi!r}] has {count} lines on u1 and u2 together (hi/lo = "
-                f"{hi / lo:.4g}), more than {multisine.MAX_LINES}: raise lo or lower hi"
-            )
-        return band
 
 
 Controller = Annotated[
