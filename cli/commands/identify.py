@@ -84,9 +84,8 @@ def identify(
     \b
     Examples:
       diffobs run identify_excitation.yaml
-      diffobs identify runs/identify-excitation.mcap --spec identify_excitation.yaml \\
-          -o fit.yaml --report fit.html
-      diffobs estimate runs/identify-excitation.mcap --spec fit.yaml
+      diffobs identify runs/identify-excitation.mcap --spec identify_excitation.yaml -o runs/fit.yml
+      diffobs estimate runs/identify-excitation.mcap --spec runs/fit.yml
     """
     from diffobs.core import InputFileError, Sources, load_spec, plan_identify, run_identify
 

@@ -6,7 +6,7 @@ gives the wheel radius and half axle only, to turn k1, k2 into a mass and an ine
 mass, inertia and friction are not read, so the result cannot depend on them.
 
 A parameter the log cannot determine is held and listed with the reason, never given a
-number (docs/identify.md §Diagnostics):
+number (docs/identify.md §Diagnostics, and what is left out):
 
 - a channel whose speed never reverses through the tanh's zone (±3/α): its α (the Coulomb
   term is then a constant offset);

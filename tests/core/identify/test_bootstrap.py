@@ -8,7 +8,6 @@ import dataclasses
 
 import numpy as np
 import pytest
-
 from diffobs.core.identify.identify import Geometry, identify
 from diffobs.core.identify.log import log_of
 from diffobs.core.identify.output_error import fit
