@@ -17,6 +17,9 @@ from mcap.writer import Writer
 EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 GOOD = (EXPERIMENTS / "paper_open_loop.yaml").read_text(encoding="utf-8")
 EXCITATION = (EXPERIMENTS / "identify_excitation.yaml").read_text(encoding="utf-8")
+CONTROLLER_LINE = 1 + next(
+    i for i, line in enumerate(EXCITATION.splitlines()) if line.startswith("controller:")
+)
 
 
 def _spec(tmp: Path, text: str) -> Path:
@@ -179,7 +182,7 @@ CASES = {
     "excitation-band-reversed": (
         lambda t: _spec(t, EXCITATION.replace("band_hz: [0.05, 1.0]", "band_hz: [1.0, 0.05]")),
         [],
-        ["spec.yaml:32", "controller.band_hz", "needs 0 < lo < hi"],
+        [f"spec.yaml:{CONTROLLER_LINE}", "controller.band_hz", "needs 0 < lo < hi"],
     ),
     "excitation-no-u2-line": (
         lambda t: EXPERIMENTS / "identify_excitation.yaml",

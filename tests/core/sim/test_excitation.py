@@ -52,8 +52,9 @@ def test_lines_lie_in_the_band_with_the_designed_counts(experiments):
         f = lines[:, 0] / (2 * math.pi)
         np.testing.assert_allclose(f, band[0] * np.array([*k1, *k2]), rtol=1e-15)
         assert f.min() >= band[0] and f.max() <= band[1] * (1 + 1e-9)
-        np.testing.assert_allclose(lines[:n1, 1], 0.3 * math.sqrt(2 / len(k1)), rtol=1e-15)
-        np.testing.assert_allclose(lines[n1:, 1], 0.6 * math.sqrt(2 / len(k2)), rtol=1e-15)
+        rms = spec.controller.rms
+        np.testing.assert_allclose(lines[:n1, 1], rms.u1 * math.sqrt(2 / len(k1)), rtol=1e-15)
+        np.testing.assert_allclose(lines[n1:, 1], rms.u2 * math.sqrt(2 / len(k2)), rtol=1e-15)
         assert ((lines[:, 2] >= 0) & (lines[:, 2] < 2 * math.pi)).all()
     # the other controllers carry no lines
     other = model_of(_spec(experiments, "controller={kind: position-feedback, kx: 4, kc: 3.75}"))
@@ -104,8 +105,9 @@ def test_plant_under_excitation_matches_dop853_at_order_four(experiments):
     order 3 gives 8 and order 5, 32); at the shipped dt = 1e-4 s, the error is below the
     error at 1e-3 s (which order 4 puts 10⁴ higher, the rest being the reference's own) and
     u, τ agree to rounding. v is left out of the order: at dt/2 its error (~1.5e-11) is
-    already the reference's own."""
-    base = ["noise={kind: none}", "duration=20"]
+    already the reference's own. u2's rms is 0.6 rad/s² here (the shipped spec's is 0.3),
+    so that ω's error at dt/2 stands above the reference's too."""
+    base = ["noise={kind: none}", "duration=20", "controller.rms.u2=0.6"]
     coarse = _plant_errors(_spec(experiments, *base, "integrator.dt=1e-3"))
     half = _plant_errors(_spec(experiments, *base, "integrator.dt=5e-4"))
     shipped = _plant_errors(_spec(experiments, *base))
