@@ -101,9 +101,14 @@ def identify(
     if not quiet:
         for note in plan.notes:
             click.echo(f"note: {note}", err=True)
-        click.echo(f"identifying from {len(plan.log.pose)} pose samples "
-                   f"({plan.log.duration:g} s) …", err=True)  # fmt: skip
-    result = run_identify(plan, out)
+        samples = f"{len(plan.log.pose)} pose samples ({plan.log.duration:g} s)"
+        click.echo(f"identifying from {samples}", err=True)
+
+    def progress(stage: str) -> None:
+        if not quiet:
+            click.echo(f"  {stage} …", err=True)
+
+    result = run_identify(plan, out, progress)
     if report_path is not None:
         from diffobs.reports import render_identify
 

@@ -20,6 +20,7 @@ number (docs/identify.md §Diagnostics, and what is left out):
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -120,15 +121,23 @@ class Identification:
         return self.result.chi2_reduced
 
 
-def identify(log: Log, geometry: Geometry, fixed: dict[str, float] | None = None) -> Identification:
-    """Identify the model on ``log``; ``fixed`` holds spec keys at values (``--fix``)."""
+def identify(
+    log: Log,
+    geometry: Geometry,
+    fixed: dict[str, float] | None = None,
+    progress: Callable[[str], None] = lambda stage: None,
+) -> Identification:
+    """Identify the model on ``log``; ``fixed`` holds spec keys at values (``--fix``);
+    ``progress`` is told each stage as it starts."""
     fixed = dict(fixed or {})
+    progress("equation error (the start)")
     start = equation_error.start(log)
     free = np.ones(len(NAMES), bool)
     p = start.copy()
     for key, value in fixed.items():
         p[FIXABLE[key]] = geometry.to_parameter(key, value)
         free[FIXABLE[key]] = False
+    progress("output error")
     result = fit(log, p, free)
     out: dict[int, str] = {}  # parameter index → why it is not identified
     linear = []  # channels inside the linear zone: f₁ carries f₁ + f₂·α, with f₂ = 0 held
@@ -155,6 +164,7 @@ def identify(log: Log, geometry: Geometry, fixed: dict[str, float] | None = None
         first = spread(result, NAMES)
         step = first.se(NAMES[la]) if NAMES[la] in first.names else np.nan
         step = step if np.isfinite(step) and 1e-4 < step < 1.0 else np.log(1.5)
+        progress(f"the profile of {keys[2]}")
         prof = profile(log, result, la, NAMES[la], step)
         profiles.append(prof)
         if prof.low is None or prof.high is None:
@@ -184,6 +194,11 @@ def identify(log: Log, geometry: Geometry, fixed: dict[str, float] | None = None
                 warnings.append(pair)
     if any(result.free[i] for i in out if not _carries(i, linear)):  # more to hold: refit
         result, sp = _refit(log, result, free, out, linear)
+    if not result.converged:
+        warnings.insert(0, (
+            f"output error stopped after {result.evaluations} simulations without meeting its "
+            "tolerances: the values are its last iterate"
+        ))  # fmt: skip
     combinations = []
     for name in linear:
         idx, keys, _ = CHANNELS[name]

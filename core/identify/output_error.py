@@ -56,16 +56,18 @@ class _Problem:
         key = x.tobytes()
         if key != self._key:
             self.simulations += 1
-            out = simulate(self.full(x), self.log.u, self.log.h)
+            log = self.log
+            out = simulate(self.full(x), log.u, log.h, True, log.at, log.frac)
             if out is None:  # diverged: a large, flat residual turns the step back
-                m = len(self.log.pose)
+                m = len(log.pose)
                 r = np.full((m, 3), 1e6)
                 jac = np.zeros((3 * m, int(self.free.sum())))
             else:
-                pose, sens = out
-                r = (self.log.pose - self.log.at_samples(pose[:, :3])) * self.weight
-                s = self.log.at_samples(sens)[:, :, self.free]
-                jac = -(s * self.weight[None, :, None]).reshape(-1, s.shape[2])
+                states, sens = out
+                r = (log.pose - states[:, :3]) * self.weight
+                sens = sens[:, :, self.free] if not self.free.all() else sens
+                sens *= -self.weight[None, :, None]
+                jac = sens.reshape(-1, sens.shape[2])
             self._key, self._value = key, (r, jac)
         return self._value
 

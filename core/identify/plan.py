@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -86,9 +86,11 @@ def extends_path(spec_path: Path, out: Path) -> str:
     return Path(os.path.relpath(spec_path, out.resolve().parent)).as_posix()
 
 
-def run_identify(plan: IdentifyPlan, out: Path) -> Identification:
+def run_identify(
+    plan: IdentifyPlan, out: Path, progress: Callable[[str], None] = lambda stage: None
+) -> Identification:
     """Identify, then write FIT.yaml to ``out`` whole or not at all."""
-    result = identify(plan.log, plan.geometry, plan.fixed)
+    result = identify(plan.log, plan.geometry, plan.fixed, progress)
     text = fit_yaml(result, extends_path(plan.loaded.path, out), plan.recording.name)
     write_whole(out, text)
     return result

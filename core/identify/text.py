@@ -3,6 +3,8 @@ spec patch whose every value carries its uncertainty in a comment on its line.""
 
 from __future__ import annotations
 
+import textwrap
+
 from .identify import Identification, Value
 
 FRICTION_NOTE = (
@@ -84,8 +86,9 @@ def fit_yaml(result: Identification, extends: str, source: str) -> str:
         f"--set {k}={_g(v.value)}" for k, v in by_key.items()
         if v.status == "identified" and not k.startswith("initial.")
     ]  # fmt: skip
-    head += [f"#   {' '.join(sets[i : i + 4])}" for i in range(0, len(sets), 4)]
-    head.append(f"# The friction: {FRICTION_NOTE}.")
+    head += [f"#   {' '.join(sets[i : i + 2])}" for i in range(0, len(sets), 2)]
+    note = f"The friction: {FRICTION_NOTE}."
+    head += textwrap.wrap(note, 90, initial_indent="# ", subsequent_indent="# ")
     body = [f"extends: {extends}"]
     for section in ("robot", "friction"):
         rows = [v for k, v in by_key.items() if k.startswith(section + ".") and v.value is not None]

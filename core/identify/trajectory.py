@@ -71,15 +71,18 @@ def _rates(y, u1, u2, p, dy):
 
 
 @jit
-def _integrate(p, u, h, n_steps, with_sensitivities, pose, sens):
-    """RK4 over n_steps steps of h from s(0) = p[8:13]; pose[k] = (x, y, θ, v, ω) at step k and,
-    if ``with_sensitivities``, sens[k] = their rows of S. False if the state went
+def _integrate(p, u, h, n_steps, with_sensitivities, at, frac, states, sens):
+    """RK4 over n_steps steps of h from s(0) = p[8:13]. At each sample i, at time
+    (at[i] + frac[i])·h (``at`` increasing), states[i] = (x, y, θ, v, ω) and, if
+    ``with_sensitivities``, sens[i] = their first three rows of S, interpolated linearly
+    between the steps around it: nothing grid-sized is kept. False if the state went
     non-finite (the parameters are then far from any that fit)."""
     width = 5 * 14 if with_sensitivities else 5
     y = np.zeros(5 * 14)
     for i in range(5):
         y[i] = p[8 + i]
         y[5 + 13 * i + 8 + i] = 1.0
+    nxt = y.copy()
     k1 = np.zeros(5 * 14)
     k2 = np.zeros(5 * 14)
     k3 = np.zeros(5 * 14)
@@ -87,32 +90,38 @@ def _integrate(p, u, h, n_steps, with_sensitivities, pose, sens):
     tmp = np.zeros(5 * 14)
     half = 0.5 * h
     sixth = h / 6.0
+    sample = 0
+    m = len(at)
     for k in range(n_steps + 1):
-        for i in range(5):
-            pose[k, i] = y[i]
-        if with_sensitivities:
-            for r in range(3):
-                for j in range(13):
-                    sens[k, r, j] = y[5 + 13 * r + j]
         if not (abs(y[3]) < 1e9 and abs(y[4]) < 1e9):
             return False
-        if k == n_steps:
-            break
-        ua1, ua2 = u[2 * k, 0], u[2 * k, 1]
-        um1, um2 = u[2 * k + 1, 0], u[2 * k + 1, 1]
-        ub1, ub2 = u[2 * k + 2, 0], u[2 * k + 2, 1]
-        _stage(y, ua1, ua2, p, k1, width)
-        for i in range(width):
-            tmp[i] = y[i] + half * k1[i]
-        _stage(tmp, um1, um2, p, k2, width)
-        for i in range(width):
-            tmp[i] = y[i] + half * k2[i]
-        _stage(tmp, um1, um2, p, k3, width)
-        for i in range(width):
-            tmp[i] = y[i] + h * k3[i]
-        _stage(tmp, ub1, ub2, p, k4, width)
-        for i in range(width):
-            y[i] += sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        if k < n_steps:  # y(k + 1) into nxt
+            ua1, ua2 = u[2 * k, 0], u[2 * k, 1]
+            um1, um2 = u[2 * k + 1, 0], u[2 * k + 1, 1]
+            ub1, ub2 = u[2 * k + 2, 0], u[2 * k + 2, 1]
+            _stage(y, ua1, ua2, p, k1, width)
+            for i in range(width):
+                tmp[i] = y[i] + half * k1[i]
+            _stage(tmp, um1, um2, p, k2, width)
+            for i in range(width):
+                tmp[i] = y[i] + half * k2[i]
+            _stage(tmp, um1, um2, p, k3, width)
+            for i in range(width):
+                tmp[i] = y[i] + h * k3[i]
+            _stage(tmp, ub1, ub2, p, k4, width)
+            for i in range(width):
+                nxt[i] = y[i] + sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+        while sample < m and at[sample] == k:
+            w = frac[sample]
+            for i in range(5):
+                states[sample, i] = y[i] + w * (nxt[i] - y[i]) if w != 0.0 else y[i]
+            if with_sensitivities:
+                for r in range(3):
+                    for j in range(13):
+                        c = 5 + 13 * r + j
+                        sens[sample, r, j] = y[c] + w * (nxt[c] - y[c]) if w != 0.0 else y[c]
+            sample += 1
+        y, nxt = nxt, y
     return True
 
 
@@ -130,15 +139,24 @@ def _stage(y, u1, u2, p, dy, width):
 
 
 def simulate(
-    p: np.ndarray, u: np.ndarray, h: float, sensitivities: bool = True
+    p: np.ndarray,
+    u: np.ndarray,
+    h: float,
+    sensitivities: bool = True,
+    at: np.ndarray | None = None,
+    frac: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray | None] | None:
-    """The state x, y, θ, v, ω (n + 1, 5) on the grid of n steps of h and, if asked, the
-    pose's sensitivities (n + 1, 3, 13); None if the trajectory diverged. ``u`` is
-    (2n + 1, 2): U1, U2 at t = 0, h/2, h, …"""
+    """The state x, y, θ, v, ω at the samples (at[i] + frac[i])·h, every grid point if not
+    given, and, if asked, the pose's sensitivities there (m, 3, 13); None if the trajectory
+    diverged. ``u`` is (2n + 1, 2): U1, U2 at t = 0, h/2, h, …"""
     n = (len(u) - 1) // 2
-    pose = np.empty((n + 1, 5))
-    sens = np.empty((n + 1, 3, N_PARAMS) if sensitivities else (1, 3, N_PARAMS))
-    ok = _integrate(np.ascontiguousarray(p, dtype=float), u, float(h), n, sensitivities, pose, sens)
+    if at is None:
+        at, frac = np.arange(n + 1), np.zeros(n + 1)
+    m = len(at)
+    states = np.empty((m, 5))
+    sens = np.empty((m, 3, N_PARAMS) if sensitivities else (1, 3, N_PARAMS))
+    p = np.ascontiguousarray(p, dtype=float)
+    ok = _integrate(p, u, float(h), n, sensitivities, at, frac, states, sens)
     if not ok:
         return None
-    return pose, (sens if sensitivities else None)
+    return states, (sens if sensitivities else None)

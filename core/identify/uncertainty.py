@@ -2,8 +2,9 @@
 covariance scaled by χ²ᵣ, the correlations, and α's profile interval.
 
 - **Rank first.** The weighted Jacobian's columns are scaled to unit length and its singular
-  values taken; a parameter with a large share of a direction whose singular value is below
-  ``RANK_TOL`` of the largest is not determined, and no standard error is formed with it.
+  values taken (from its QR factor R); a parameter with the largest share of a direction
+  whose singular value is below ``RANK_TOL`` of the largest is not determined, and no
+  standard error is formed with it.
 - **Covariance** of the rest: C = χ²ᵣ·(JᵀJ)⁻¹, the other parameters held at their estimate
   (a conditional covariance). χ²ᵣ = Σr²/(N − p) scales it, so a misfit (χ²ᵣ > 1) widens every
   error rather than being ignored; the tests check it against a parametric bootstrap.
@@ -50,14 +51,16 @@ class Spread:
 def spread(result: Fit, names: tuple[str, ...]) -> Spread:
     """The rank, condition and χ²ᵣ-scaled covariance of ``result``'s free parameters.
 
-    While the column-scaled Jacobian of the parameters kept has a singular value below
-    ``RANK_TOL`` of its largest, the parameter with the largest share of that direction is
-    set aside as undetermined; the covariance covers the rest."""
+    J = Q·R (Householder, only R kept), so J's singular values and (JᵀJ)⁻¹ come from the
+    p × p factor R, whatever the log's length. While R with its columns scaled to unit
+    length has a singular value below ``RANK_TOL`` of its largest, the parameter with the
+    largest share of that direction is set aside as undetermined; the covariance covers the
+    rest (J's columns ``keep`` are Q·R[:, keep]: the same Q)."""
     free = tuple(n for n, f in zip(names, result.free, strict=True) if f)
-    jac = result.jacobian
-    norms = np.linalg.norm(jac, axis=0)
+    r = np.nan_to_num(np.linalg.qr(result.jacobian, mode="r"))
+    norms = np.linalg.norm(r, axis=0)
     norms[~(norms > 0)] = 1.0
-    scaled = np.nan_to_num(jac / norms)
+    scaled = r / norms
     sv_all = np.linalg.svd(scaled, compute_uv=False)
     keep = list(range(len(free)))
     undetermined = []

@@ -70,3 +70,21 @@ def test_rk4_converges_at_order_four(h):
         errors.append(np.abs(state[-1] - ref).max())
     ratios = [errors[0] / errors[1], errors[1] / errors[2]]
     assert all(12 < r < 20 for r in ratios), (errors, ratios)
+
+
+def test_values_at_samples_are_the_grids_interpolated():
+    """Samples between grid points get the linear interpolation of the two around them,
+    sensitivities included, as the grid's own output gives it."""
+    h, n = 1e-3, 2000
+    u = _torques(n, h)
+    grid_states, grid_sens = simulate(P, u, h)
+    t = np.sort(np.random.default_rng(2).uniform(0, n * h, 700))
+    at = np.minimum((t / h).astype(np.int64), n - 1)
+    frac = t / h - at
+    states, sens = simulate(P, u, h, True, at, frac)
+    w = frac[:, None]
+    expected = grid_states[at] + w * (grid_states[at + 1] - grid_states[at])
+    np.testing.assert_allclose(states, expected, rtol=0, atol=1e-15)
+    w3 = frac[:, None, None]
+    expected = grid_sens[at] + w3 * (grid_sens[at + 1] - grid_sens[at])
+    np.testing.assert_allclose(sens, expected, rtol=0, atol=1e-14)
