@@ -5,6 +5,7 @@
     run = diffobs.load("runs/paper-open-loop.mcap")                # a file diffobs run wrote
     run.channel("/observer/error")["v_bar"]                        # a numpy array
     sweep = diffobs.load_experiment("runs/noise-sweep")            # an experiment's index
+    fit = diffobs.identify("runs/robot.mcap", "robot.yaml")        # the robot's model
 
 This file makes ``diffobs`` a regular package (pyproject.toml maps ``api/`` to it), so an
 installed diffobs is found before a ``diffobs/`` folder in the current directory, such as a
@@ -21,6 +22,8 @@ _EXPORTS = {
     "Run": "_run",
     "load": "_load",
     "simulate": "_simulate",
+    "Fit": "_identify",
+    "identify": "_identify",
     "ExperimentIndex": "_index",
     "load_experiment": "_index",
     "DiffobsError": "core",

@@ -87,12 +87,13 @@ def extends_path(spec_path: Path, out: Path) -> str:
 
 
 def run_identify(
-    plan: IdentifyPlan, out: Path, progress: Callable[[str], None] = lambda stage: None
+    plan: IdentifyPlan, out: Path | None, progress: Callable[[str], None] = lambda stage: None
 ) -> Identification:
-    """Identify, then write FIT.yaml to ``out`` whole or not at all."""
+    """Identify, then write FIT.yaml to ``out`` (if given) whole or not at all."""
     result = identify(plan.log, plan.geometry, plan.fixed, progress)
-    text = fit_yaml(result, extends_path(plan.loaded.path, out), plan.recording.name)
-    write_whole(out, text)
+    if out is not None:
+        text = fit_yaml(result, extends_path(plan.loaded.path, out), plan.recording.name)
+        write_whole(out, text)
     return result
 
 
