@@ -160,3 +160,37 @@ def test_a_fixed_value_is_written_as_held(run, tmp_path):
     assert result.exit_code == 0, result.output
     line = next(x for x in out.read_text().splitlines() if x.strip().startswith("alpha1:"))
     assert "120" in line and "held (--fix)" in line
+
+
+@pytest.mark.slow
+def test_friction_half_and_one_and_a_half_of_the_papers_is_recovered(tmp_path):
+    """The run's friction at ×1.5 and ×0.5 of the paper's, coefficient by coefficient, the
+    spec's own (the paper's) only a guess: every value within 3 SE of the truth, the mass
+    and inertia within 1 %. Halving fv2 and fω1 weakens what this excitation tells of α1 and
+    fω1 (their SE is ~10 % and ~15 % here, against ~2.5 % at the paper's friction), so the
+    per-cent bars of the paper's case are asserted only where the SE allows them: the
+    errors are honest, not small (tests/core/identify/test_identify.py meets all the bars
+    on an independent log with this friction)."""
+    changed = {"fv1": 0.225, "fv2": 0.07, "alpha1": 180.0, "fw1": 0.065, "fw2": 0.225,
+               "alpha2": 55.0}  # fmt: skip
+    sets = [a for k, v in changed.items() for a in ("--set", f"friction.{k}={v}")]
+    log, out = tmp_path / "changed.mcap", tmp_path / "fit.yaml"
+    assert invoke("run", SPEC, *sets, "-q", "-o", log).exit_code == 0
+    result = invoke("identify", log, "--spec", SPEC, "-q", "-o", out)
+    assert result.exit_code == 0, result.output
+    truth = {**{f"robot.{k}": v for k, v in TRUTH["robot"].items()},
+             **{f"friction.{k}": v for k, v in changed.items()}}  # fmt: skip
+    values = _values(out)
+    assert values.keys() == truth.keys(), values
+    for key in ("robot.mass", "robot.inertia"):
+        assert abs(values[key] / truth[key] - 1) <= 0.01, (key, values[key])
+    for line in out.read_text().splitlines():
+        if line.startswith("  ") and "±" in line:
+            key = line.split(":")[0].strip()
+            full = next(k for k in truth if k.endswith("." + key))
+            se = float(line.split("±")[1].split()[0])
+            got = values[full]
+            assert abs(got - truth[full]) <= 3 * se, (full, got, truth[full], se)
+            bar = 0.01 if full.startswith("robot.") else 0.10 if "alpha" in full else 0.05
+            if 3 * se <= bar * truth[full]:  # the bar is within what the log determines
+                assert abs(got / truth[full] - 1) <= bar, (full, got, truth[full])
