@@ -14,6 +14,14 @@ override_option = click.option(
     help="Patch a spec key, e.g. --set noise.std=0 --set observer.coulomb=false (repeatable).",
 )
 
+out_dir_option = click.option(
+    "--out-dir",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=Path("runs"),
+    show_default=True,
+    help="Folder for the output when -o is not given.",
+)
+
 
 def resolve_spec_path(path: Path) -> Path:
     """``path`` itself, or a shipped example of that name when no such file exists."""

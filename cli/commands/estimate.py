@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from ._common import override_option, recording_options, resolve_spec_path
+from ._common import out_dir_option, override_option, recording_options, resolve_spec_path
 from ._compile import warm_up
 from .run import StopOnSignal, exit_as_result, progress_bar, summary_line
 
@@ -32,13 +32,7 @@ from .run import StopOnSignal, exit_as_result, progress_bar, summary_line
     type=click.Path(dir_okay=False, path_type=Path),
     help="The MCAP to write (default: OUT_DIR/<recording>-estimate-<observer kind>.mcap).",
 )
-@click.option(
-    "--out-dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=Path("runs"),
-    show_default=True,
-    help="Folder for the output when -o is not given.",
-)
+@out_dir_option
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar, no notes, no summary line.")
 def estimate(
     recording: Path,

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from ._common import override_option, recording_options, resolve_spec_path
+from ._common import out_dir_option, override_option, recording_options, resolve_spec_path
 
 
 @click.command()
@@ -34,13 +34,7 @@ from ._common import override_option, recording_options, resolve_spec_path
     type=click.Path(dir_okay=False, path_type=Path),
     help="FIT.yaml to write (default: OUT_DIR/<recording>-fit.yaml).",
 )
-@click.option(
-    "--out-dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=Path("runs"),
-    show_default=True,
-    help="Folder for the output when -o is not given.",
-)
+@out_dir_option
 @click.option(
     "--report",
     "report_path",

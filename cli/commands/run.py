@@ -8,7 +8,7 @@ from pathlib import Path
 
 import click
 
-from ._common import override_option, resolve_spec_path
+from ._common import out_dir_option, override_option, resolve_spec_path
 from ._compile import warm_up
 
 EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}  # 128 + signal number, as shells do
@@ -24,13 +24,7 @@ EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}  # 128 + signal number, 
     type=click.Path(dir_okay=False, path_type=Path),
     help="The MCAP file to write (default: OUT_DIR/<spec name>.mcap).",
 )
-@click.option(
-    "--out-dir",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=Path("runs"),
-    show_default=True,
-    help="Folder for the output when -o is not given.",
-)
+@out_dir_option
 @click.option(
     "--scheduler",
     metavar="ADDRESS",

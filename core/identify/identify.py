@@ -166,6 +166,9 @@ def identify(
         step = step if np.isfinite(step) and 1e-4 < step < 1.0 else np.log(1.5)
         progress(f"the profile of {keys[2]}")
         prof = profile(log, result, la, NAMES[la], step)
+        if prof.lower is not None:  # the fit had stopped short of the minimum: go on from there
+            result = fit(log, prof.lower.p, result.free)
+            prof = profile(log, result, la, NAMES[la], step)
         profiles.append(prof)
         if prof.low is None or prof.high is None:
             side = "0" if prof.low is None else "∞"

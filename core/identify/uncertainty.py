@@ -85,6 +85,7 @@ class Profile:
     points: list[tuple[float, float]]  # (ln α, ΔS)
     low: float | None  # the interval's ends [α]; None: open on that side
     high: float | None
+    lower: Fit | None = None  # a refit with a lower S than the fit profiled: a better start
 
 
 def profile(log: Log, best: Fit, index: int, name: str, step: float) -> Profile:
@@ -97,6 +98,7 @@ def profile(log: Log, best: Fit, index: int, name: str, step: float) -> Profile:
     free = best.free.copy()
     free[index] = False
     span = np.log(PROFILE_SPAN)
+    lower = None
     for sign in (-1.0, 1.0):
         p = best.p.copy()
         last = (0.0, 0.0)  # (offset, signed root)
@@ -108,6 +110,8 @@ def profile(log: Log, best: Fit, index: int, name: str, step: float) -> Profile:
             p[index] = centre + offset
             refit = fit(log, p, free, max_nfev=60)
             p = refit.p.copy()
+            if refit.cost < best.cost - 1e-6 * scale and (lower is None or refit.cost < lower.cost):
+                lower = refit
             delta = max(refit.cost - best.cost, 0.0) / scale
             points.append((centre + offset, delta))
             root = np.sqrt(delta)
@@ -121,4 +125,4 @@ def profile(log: Log, best: Fit, index: int, name: str, step: float) -> Profile:
                 break
         ends.append(None if end is None else float(np.exp(end)))
     points.sort()
-    return Profile(name, points, ends[0], ends[1])
+    return Profile(name, points, ends[0], ends[1], lower)
