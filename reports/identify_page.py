@@ -44,7 +44,7 @@ def figures(result: Identification) -> list[tuple[str, str]]:
             ax.plot(t, measured[:, k], color="#999999", lw=0.5, label="measured")
             ax.plot(t, predicted[:, k], color="#0072B2", label="predicted (identified model)")
             ax.set_ylabel(f"{name} [{unit}]")
-        axes[0].legend(loc="upper right")
+        axes[0].legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2)
         axes[-1].set_xlabel("t [s]")
         out.append(("The measured pose and the pose the identified model predicts from the "
                     "torques alone (output error).", _svg(fig)))  # fmt: skip
@@ -61,13 +61,18 @@ def figures(result: Identification) -> list[tuple[str, str]]:
             fig, axes = plt.subplots(1, len(result.profiles), figsize=(2 * COLUMN_WIDTH, 1.6))
             for ax, prof in zip(np.atleast_1d(axes), result.profiles, strict=True):
                 a, d = np.array(prof.points).T
-                ax.plot(np.exp(a), d, "o-", ms=2.5, color="#009E73")
+                alpha = np.exp(a)
+                ax.plot(alpha, d, "o-", ms=2.5, color="#009E73")
                 ax.axhline(3.84, color="#000000", lw=0.6, ls="--")
-                ax.set_xscale("log")
+                for end in (prof.low, prof.high):
+                    if end is not None:
+                        ax.axvline(end, color="#000000", lw=0.6, ls=":")
+                if alpha.max() > 10 * alpha.min():  # a wide search: in equal ratios
+                    ax.set_xscale("log")
                 ax.set_xlabel(prof.name.replace("ln_alpha", "α") + " [held]")
                 ax.set_ylabel(r"$\Delta S/\chi^2_r$")
             out.append(("α's profiles: ΔS with α held and the rest refitted; the 95 % interval "
-                        "is where ΔS < 3.84 (dashed).", _svg(fig)))  # fmt: skip
+                        "(dotted) is where ΔS < 3.84 (dashed).", _svg(fig)))  # fmt: skip
     return out
 
 
