@@ -51,7 +51,7 @@ def identify(
     too. Bad input raises ``SpecError`` or ``InputFileError``, as the command exits 2."""
     loaded = core.load_spec(spec_path(spec), overrides)
     sources = core.Sources(pose=pose, effort=effort, joints=joints, time=time)
-    fixes = [f"{key}={value!r}" for key, value in (fix or {}).items()]
+    fixes = [f"{key}={value}" for key, value in (fix or {}).items()]  # as --fix reads them
     plan = core.plan_identify(loaded, recording, sources, fixes)
     result = core.run_identify(plan, None if out is None else Path(out))
     found = [v for v in result.values if v.status == "identified"]

@@ -8,8 +8,8 @@
 #     1 Hz (u1 on the odd harmonics, 10 lines; u2 on k = 2, 6, 10, …, 5 lines), rms 0.3 m/s²
 #     on u1 and 0.3 rad/s² on u2: v and ω sweep well beyond the Coulomb knees 3/α1 = 0.025
 #     m/s and 3/α2 ≈ 0.027 rad/s in both directions, the path closes every period. With
-#     0.6 rad/s² on u2, ω crosses its knee too fast for `diffobs identify` to find α2 (its
-#     profile is flat towards ∞); at 0.3 it finds α2 within 10 % (docs/identify.md);
+#     seed 1's phases and 0.6 rad/s² on u2, ω crosses its knee too fast for `diffobs
+#     identify` to find α2 (its profile is flat towards ∞); at 0.3 it finds α2 within 10 %;
 #   - the noise: Gaussian, standard deviation 0.01 (1 cm, 0.01 rad), drawn at 1 kHz and held,
 #     independent on x, y and θ (`shared: false`, as a real pose sensor's);
 #   - the duration, the step and the log rate, the start at rest at the origin;

@@ -5,12 +5,11 @@ diagnostics, as one self-contained HTML file."""
 from __future__ import annotations
 
 import io
-import os
 from pathlib import Path
 
 import matplotlib
 import numpy as np
-from diffobs.core import Identification, identify_diagnostics, identify_rows
+from diffobs.core import Identification, identify_diagnostics, identify_rows, write_whole
 
 from .html import SVG_HEAD, page_environment
 from .style import COLUMN_WIDTH, PANEL_HEIGHT, PAPER_RC
@@ -94,8 +93,5 @@ def render_identify(result: Identification, out: Path, title: str) -> Path:
             figures=figures(result),
         )
     )
-    out.parent.mkdir(parents=True, exist_ok=True)
-    part = out.with_name(out.name + ".part")
-    part.write_text(html, encoding="utf-8")
-    os.replace(part, out)
+    write_whole(out, html)
     return out

@@ -90,6 +90,8 @@ def identify(
     for path in (out, report_path):
         if path is not None and path.resolve() == recording.resolve():
             raise InputFileError(str(path), "is the recording itself; give another path")
+    if report_path is not None and report_path.resolve() == out.resolve():
+        raise InputFileError(str(report_path), "is FIT.yaml's path too; give --report another")
     for warning in plan.warnings:
         click.echo(f"warning: {warning}", err=True)
     if not quiet:

@@ -25,11 +25,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..errors import DiffobsError
 from . import equation_error
 from .log import Log
 from .output_error import Fit, fit
 from .trajectory import NAMES, simulate
-from .uncertainty import CORR_OUT, CORR_WARN, Profile, Spread, profile, spread
+from .uncertainty import CORR_OUT, CORR_WARN, PROFILE_SPAN, Profile, Spread, profile, spread
 
 N_MODEL = 8  # NAMES[:8] are the model's; the rest, the initial state, are the log's
 LINEAR_SHARE = 0.02  # below this share of samples beyond ±3/α: inside the linear zone
@@ -53,6 +54,13 @@ UNITS = {
     "friction.fw2": "rad/s²", "friction.alpha2": "s/rad", "initial.x": "m", "initial.y": "m",
     "initial.theta": "rad", "initial.v": "m/s", "initial.omega": "rad/s",
 }  # fmt: skip
+
+
+class FitFailed(DiffobsError):
+    """Output error found no parameters whose model can be simulated over the log: the
+    identification's failure, not its input's (exit 1, as a diverged run)."""
+
+    exit_code = 1
 
 
 @dataclass(frozen=True)
@@ -139,6 +147,12 @@ def identify(
         free[FIXABLE[key]] = False
     progress("output error")
     result = fit(log, p, free)
+    if result.diverged:
+        raise FitFailed(
+            "output error found no fit: the model's pose went non-finite from the equation-"
+            f"error start ({log.duration:g} s of log; is it of this model, torques in N·m and "
+            "the pose in m and rad?)"
+        )
     out: dict[int, str] = {}  # parameter index → why it is not identified
     linear = []  # channels inside the linear zone: f₁ carries f₁ + f₂·α, with f₂ = 0 held
     for d, (name, (idx, keys, _)) in zip(_diagnostics(log, result), CHANNELS.items(), strict=True):
@@ -156,47 +170,20 @@ def identify(
                 f"{name} reverses {d.reversals} time(s) through ±3/α: without reversals the "
                 "Coulomb term is a constant offset"
             )
-    profiles = []
-    for idx, keys, _ in CHANNELS.values():
-        la = idx[3]
-        if not free[la] or la in out:
-            continue
-        first = spread(result, NAMES)
-        step = first.se(NAMES[la]) if NAMES[la] in first.names else np.nan
-        step = step if np.isfinite(step) and 1e-4 < step < 1.0 else np.log(1.5)
-        progress(f"the profile of {keys[2]}")
-        prof = profile(log, result, la, NAMES[la], step)
-        if prof.lower is not None:  # the fit had stopped short of the minimum: go on from there
-            result = fit(log, prof.lower.p, result.free)
-            prof = profile(log, result, la, NAMES[la], step)
-        profiles.append(prof)
-        if prof.low is None or prof.high is None:
-            side = "0" if prof.low is None else "∞"
-            why = f"its profile is flat towards {side}: ΔS < 3.84 up to a factor {100:g}"
-            out[la] = why
-            if prof.low is None:
-                out.update({i: f"{keys[2]} is not determined ({why})" for i in idx[1:3] if free[i]})
-    result, sp = _refit(log, result, free, out, linear)
-    for name in sp.undetermined:
-        out[NAMES.index(name)] = (
-            f"the Jacobian's rank is {sp.rank} of {sp.columns}: the log does not see it"
+    result, profiles = _profiles(log, result, free, out, progress)
+    result, sp, warnings = _settle(log, result, free, out, linear)
+    if result.diverged:
+        raise FitFailed(
+            f"output error lost the fit: the model's pose went non-finite ({log.duration:g} s "
+            "of log: identification needs tens of seconds, docs/identify.md)"
         )
-    warnings = []
-    corr = sp.correlation()
-    model = [i for i, n in enumerate(sp.names) if NAMES.index(n) < N_MODEL]
-    for a, i in enumerate(model):
-        for j in model[a + 1 :]:
-            c = corr[i, j]
-            if not np.isfinite(c):
-                continue
-            pair = f"corr({sp.names[i]}, {sp.names[j]}) = {c:+.4f}"
-            if abs(c) >= CORR_OUT:
-                for n in (sp.names[i], sp.names[j]):
-                    out.setdefault(NAMES.index(n), f"{pair}: not separately determined")
-            elif abs(c) >= CORR_WARN:
-                warnings.append(pair)
-    if any(result.free[i] for i in out if not _carries(i, linear)):  # more to hold: refit
-        result, sp = _refit(log, result, free, out, linear)
+    quiet = [c for c, floored in zip(("x", "y", "θ"), log.floored, strict=True) if floored]
+    if quiet:
+        warnings.append(
+            f"the pose's {', '.join(quiet)} shows no noise (its second differences are zero): "
+            "its weight rests on a floor, and χ²ᵣ and the standard errors on the model's "
+            "numerical error alone"
+        )
     if not result.converged:
         warnings.insert(0, (
             f"output error stopped after {result.evaluations} simulations without meeting its "
@@ -207,7 +194,7 @@ def identify(
         idx, keys, _ = CHANNELS[name]
         se = sp.se(NAMES[idx[1]]) if NAMES[idx[1]] in sp.names else np.nan
         what, value = f"{keys[0]} + {keys[1]}·{keys[2]}", float(result.p[idx[1]])
-        if np.isfinite(se) and se < 0.5 * abs(value):  # else not determined either
+        if np.isfinite(se) and 0 < se < 0.5 * value:  # else not determined either
             combinations.append((what, value, float(se)))
     values = _values(result, sp, geometry, fixed, out, profiles)
     states = simulate(result.p, log.u, log.h, sensitivities=False)
@@ -215,6 +202,79 @@ def identify(
         log, geometry, start, result, sp, values, _diagnostics(log, result), profiles,
         combinations, warnings, None if states is None else states[0],
     )  # fmt: skip
+
+
+def _profiles(log, result, free, out, progress):
+    """α's profiles (:func:`.uncertainty.profile`) of the channels that leave α to them; a
+    flat one puts α (and, flat towards 0, f₁ and f₂) in ``out``. A profile that finds a lower
+    S restarts the fit there, and the profiles are taken again around the new fit."""
+    for _ in range(3):
+        profiles, restarted = [], False
+        for idx, keys, _ in CHANNELS.values():
+            la = idx[3]
+            if not free[la] or la in out:
+                continue
+            first = spread(result, NAMES)
+            step = first.se(NAMES[la]) if NAMES[la] in first.names else np.nan
+            step = step if np.isfinite(step) and 1e-4 < step < 1.0 else np.log(1.5)
+            progress(f"the profile of {keys[2]}")
+            prof = profile(log, result, la, NAMES[la], step)
+            if prof.lower is not None:  # the fit stopped short of the minimum: go on there
+                result, restarted = fit(log, prof.lower.p, result.free), True
+                break
+            profiles.append(prof)
+        if not restarted:
+            break
+    for prof in profiles:
+        la = NAMES.index(prof.name)
+        idx, keys, _ = next(c for c in CHANNELS.values() if c[0][3] == la)
+        if prof.low is None or prof.high is None:
+            side = "0" if prof.low is None else "∞"
+            why = f"its profile is flat towards {side}: ΔS < 3.84 up to a factor {PROFILE_SPAN:g}"
+            out[la] = why
+            if prof.low is None:
+                out.update({i: f"{keys[2]} is not determined ({why})" for i in idx[1:3] if free[i]})
+    return result, profiles
+
+
+def _settle(log, result, free, out, linear):
+    """Refit with ``out`` held, then hold what that fit shows undetermined (rank, |corr| ≥
+    0.999 with any other parameter, a gain ≤ 0 or a negative friction coefficient), until
+    nothing new is held; the fit, its spread and the correlation warnings."""
+    for _ in range(len(NAMES)):
+        result, sp = _refit(log, result, free, out, linear)
+        new = {NAMES.index(n): f"the Jacobian's rank is {sp.rank} of {sp.columns}: the log "
+               "does not see it" for n in sp.undetermined}  # fmt: skip
+        corr = sp.correlation()
+        warnings = []
+        for i, a in enumerate(sp.names):
+            for j in range(i + 1, len(sp.names)):
+                b, c = sp.names[j], corr[i, j]
+                model = [n for n in (a, b) if NAMES.index(n) < N_MODEL]
+                if not model or not np.isfinite(c):
+                    continue
+                pair = f"corr({a}, {b}) = {c:+.4f}"
+                if abs(c) >= CORR_OUT:
+                    new.update(
+                        {NAMES.index(n): f"{pair}: not separately determined" for n in model}
+                    )
+                elif abs(c) >= CORR_WARN and len(model) == 2:
+                    warnings.append(f"{pair} (|corr| ≥ {CORR_WARN}: the two trade off)")
+        for i in range(N_MODEL):
+            if i in out or i in new or not result.free[i] or _carries(i, linear):
+                continue
+            value, se = result.p[i], sp.se(NAMES[i])
+            gain = i in (0, 4)
+            if (value <= 0 if gain else value < 0) and NAMES[i] not in ("ln_alpha1", "ln_alpha2"):
+                new[i] = (
+                    f"the fit gives {NAMES[i]} = {value:.3g} ± {se:.2g}, "
+                    f"{'not positive' if gain else 'negative'}: not a physical value"
+                )
+        new = {i: why for i, why in new.items() if i not in out}
+        if not new:
+            return result, sp, warnings
+        out.update(new)
+    return result, sp, warnings
 
 
 def _carries(i: int, linear: list[str]) -> bool:
@@ -249,7 +309,7 @@ def _values(result, sp, geometry, fixed, out, profiles) -> list[Value]:
         value = geometry.to_spec(key, result.p[i])
         se_p = sp.se(NAMES[i])
         if key.startswith("robot."):
-            se = value * se_p / abs(result.p[i])  # m = 1/(k1·r): δm/m = δk1/k1
+            se = abs(value * se_p / result.p[i])  # m = 1/(k1·r): δm/m = δk1/k1
         elif key.startswith("friction.alpha"):
             se = value * se_p  # α = e^{ln α}
         else:

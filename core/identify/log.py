@@ -27,6 +27,7 @@ class Log:
     at: np.ndarray  # (m,) grid index left of each pose sample
     frac: np.ndarray  # (m,) its weight on the next grid point
     sigma: np.ndarray  # (3,) each pose channel's noise, from its second differences
+    floored: tuple[bool, bool, bool] = (False, False, False)  # a channel without noise
 
     @property
     def duration(self) -> float:
@@ -58,16 +59,19 @@ def log_of(inputs: Inputs) -> Log:
     t, pose = t[keep], inputs.pose[keep]
     at = np.minimum((inputs.pose_t[keep] // inputs.tick_ns).astype(np.int64), max(n - 1, 0))
     frac = t / h - at
-    return Log(h, n, np.ascontiguousarray(u), t, pose, at, frac, noise_sigma(pose))
+    sigma, floored = noise_sigma(pose)
+    return Log(h, n, np.ascontiguousarray(u), t, pose, at, frac, sigma, floored)
 
 
-def noise_sigma(pose: np.ndarray) -> np.ndarray:
+def noise_sigma(pose: np.ndarray) -> tuple[np.ndarray, tuple[bool, bool, bool]]:
     """Each channel's noise σ from its second differences: white noise n gives
     Var(Δ²n) = 6σ², while a smooth motion's Δ²z is h²·z̈, far below it at a pose sensor's rate.
     The median absolute deviation (×1.4826) keeps outliers out. The level sets the channels'
-    relative weights only: the covariance is scaled by χ²ᵣ."""
+    relative weights only: the covariance is scaled by χ²ᵣ. A channel without noise (a
+    simulation's, a quantised sensor's) is floored at 10⁻⁹ of its span, and said so."""
     d2 = pose[2:] - 2.0 * pose[1:-1] + pose[:-2]
     mad = np.median(np.abs(d2 - np.median(d2, axis=0)), axis=0)
     sigma = 1.4826 * mad / np.sqrt(6.0)
-    span = np.ptp(pose, axis=0)
-    return np.maximum(sigma, 1e-9 * np.maximum(span, 1.0))
+    floor = 1e-9 * np.maximum(np.ptp(pose, axis=0), 1.0)
+    floored = tuple(bool(x) for x in sigma < floor)
+    return np.maximum(sigma, floor), floored

@@ -27,6 +27,7 @@ class Fit:
     cost: float  # Σ r²
     evaluations: int
     converged: bool
+    diverged: bool = False  # the simulation at p went non-finite
 
     @property
     def dof(self) -> int:
@@ -46,6 +47,7 @@ class _Problem:
         self._key: bytes | None = None
         self._value: tuple[np.ndarray, np.ndarray] | None = None
         self.simulations = 0
+        self.diverged = False
 
     def full(self, x: np.ndarray) -> np.ndarray:
         p = self.p0.copy()
@@ -58,6 +60,7 @@ class _Problem:
             self.simulations += 1
             log = self.log
             out = simulate(self.full(x), log.u, log.h, True, log.at, log.frac)
+            self.diverged = out is None
             if out is None:  # diverged: a large, flat residual turns the step back
                 m = len(log.pose)
                 r = np.full((m, 3), 1e6)
@@ -87,6 +90,7 @@ def fit(log: Log, p: np.ndarray, free: np.ndarray | None = None, max_nfev: int =
         max_nfev=max_nfev, xtol=1e-10, ftol=1e-12,
     )  # fmt: skip
     r, jac = problem._evaluate(result.x)
+    diverged = problem.diverged  # the trajectory at the result went non-finite: no fit
     return Fit(
         p=problem.full(result.x),
         free=free,
@@ -94,5 +98,6 @@ def fit(log: Log, p: np.ndarray, free: np.ndarray | None = None, max_nfev: int =
         jacobian=jac,
         cost=float(np.sum(r**2)),
         evaluations=problem.simulations,
-        converged=bool(result.status > 0),
+        converged=bool(result.status > 0) and not diverged,
+        diverged=diverged,
     )

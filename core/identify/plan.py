@@ -9,7 +9,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..errors import InputFileError, SpecError
+import numpy as np
+
+from ..errors import InputFileError, SpecError, cannot_create
 from ..estimate.estimate import Sources, plan_estimate
 from ..spec.examples import examples_dir
 from ..spec.load import LoadedSpec
@@ -70,11 +72,24 @@ def plan_identify(
             f"{len(log.pose)} pose samples where the pose and the torques overlap: too few to "
             "identify 13 parameters (a log of tens of seconds is needed, docs/identify.md)",
         )
+    _check_excited(str(recording), log)
     r = loaded.spec.robot
     geometry = Geometry(float(r.wheel_radius), float(r.half_axle))
     return IdentifyPlan(
         loaded, Path(recording), log, geometry, fixed, plan.record, plan.warnings, plan.notes
     )
+
+
+def _check_excited(path: str, log: Log) -> None:
+    """Refuse a log with nothing to identify from: torques that are zero throughout, or a
+    pose that moves no more than its noise."""
+    if not np.abs(log.u).max() > 0:
+        raise InputFileError(path, "the torques are zero throughout: nothing drives the robot")
+    moved = np.ptp(log.pose, axis=0) > 6.0 * log.sigma
+    if not moved.any():
+        raise InputFileError(
+            path, "the pose moves no more than its noise (x, y and θ): nothing to identify from"
+        )
 
 
 def extends_path(spec_path: Path, out: Path) -> str:
@@ -98,7 +113,13 @@ def run_identify(
 
 
 def write_whole(out: Path, text: str) -> None:
-    out.parent.mkdir(parents=True, exist_ok=True)
+    """``text`` into ``out`` via ``out.part``, renamed when whole; a file system that refuses
+    it is :func:`~diffobs.core.errors.cannot_create`'s error."""
     part = out.with_name(out.name + ".part")
-    part.write_text(text, encoding="utf-8")
-    os.replace(part, out)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        part.write_text(text, encoding="utf-8")
+        os.replace(part, out)
+    except OSError as exc:
+        part.unlink(missing_ok=True)
+        raise cannot_create(str(out), exc) from None

@@ -47,8 +47,7 @@ def identify_table(result: Identification) -> str:
     for what, value, se in result.combinations:
         lines.append(f"{what:<{width}}  {_g(value):>12}  ± {_g(se, 3)} (what the log determines)")
     lines += ["", "diagnostics:"] + ["  " + line for line in identify_diagnostics(result)]
-    for warning in result.warnings:
-        lines.append(f"warning: {warning} (|corr| ≥ 0.95: the two trade off)")
+    lines += [f"warning: {warning}" for warning in result.warnings]
     return "\n".join(lines)
 
 

@@ -57,16 +57,17 @@ def spread(result: Fit, names: tuple[str, ...]) -> Spread:
     largest share of that direction is set aside as undetermined; the covariance covers the
     rest (J's columns ``keep`` are Q·R[:, keep]: the same Q)."""
     free = tuple(n for n, f in zip(names, result.free, strict=True) if f)
-    r = np.nan_to_num(np.linalg.qr(result.jacobian, mode="r"))
+    r = np.nan_to_num(np.linalg.qr(np.nan_to_num(result.jacobian), mode="r"))
     norms = np.linalg.norm(r, axis=0)
-    norms[~(norms > 0)] = 1.0
+    blind = ~(norms > 0)  # a column of zeros: the log does not see the parameter at all
+    norms[blind] = 1.0
     scaled = r / norms
     sv_all = np.linalg.svd(scaled, compute_uv=False)
-    keep = list(range(len(free)))
-    undetermined = []
+    keep = [j for j in range(len(free)) if not blind[j]]
+    undetermined = [free[j] for j in range(len(free)) if blind[j]]
     while keep:
         _, sv, vt = np.linalg.svd(scaled[:, keep], full_matrices=False)
-        if sv[-1] >= RANK_TOL * sv[0]:
+        if sv[0] > 0 and sv[-1] >= RANK_TOL * sv[0]:
             break
         worst = keep[int(np.argmax(np.abs(vt[-1])))]
         undetermined.append(free[worst])
@@ -77,6 +78,15 @@ def spread(result: Fit, names: tuple[str, ...]) -> Spread:
         cov[np.ix_(keep, keep)] = result.chi2_reduced * inv / np.outer(norms[keep], norms[keep])
     cond = float(sv_all[0] / sv_all[-1]) if sv_all[-1] > 0 else float("inf")
     return Spread(free, cov, cond, len(keep), len(free), tuple(undetermined))
+
+
+def _multiples(last: float):
+    """1, 2, 3, 4.5, 7, … (each about 1.5 times the one before), up to ``last`` itself."""
+    m = 1.0
+    while m < last:
+        yield m
+        m = max(m + 1.0, round(1.5 * m))
+    yield last
 
 
 @dataclass(frozen=True)
@@ -103,10 +113,8 @@ def profile(log: Log, best: Fit, index: int, name: str, step: float) -> Profile:
         p = best.p.copy()
         last = (0.0, 0.0)  # (offset, signed root)
         end = None
-        for multiple in (1.0, 2.0, 3.0, 4.5, 7.0, 11.0, 17.0, 26.0, 40.0, 60.0, 90.0):
-            offset = sign * multiple * step
-            if abs(offset) > span:
-                offset = sign * span
+        for multiple in _multiples(span / step):
+            offset = sign * min(multiple * step, span)
             p[index] = centre + offset
             refit = fit(log, p, free, max_nfev=60)
             p = refit.p.copy()

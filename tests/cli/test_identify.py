@@ -194,3 +194,56 @@ def test_friction_half_and_one_and_a_half_of_the_papers_is_recovered(tmp_path):
             bar = 0.01 if full.startswith("robot.") else 0.10 if "alpha" in full else 0.05
             if 3 * se <= bar * truth[full]:  # the bar is within what the log determines
                 assert abs(got / truth[full] - 1) <= bar, (full, got, truth[full])
+
+
+def test_a_log_without_torques_is_refused(tmp_path):
+    log = tmp_path / "still.mcap"
+    still = ["--set", "controller.rms.u1=0", "--set", "controller.rms.u2=0"]
+    assert invoke("run", SPEC, "--set", "duration=2", *still, "-q", "-o", log).exit_code == 0
+    result = invoke("identify", log, "--spec", SPEC, "-o", tmp_path / "fit.yaml")
+    assert result.exit_code == 2 and "torques are zero" in result.output, result.output
+    assert result.output.count("Error:") == 1 and not (tmp_path / "fit.yaml").exists()
+
+
+def test_a_pose_that_does_not_move_is_refused(run, tmp_path):
+    c = open_run(run).signals("/control")
+    stamps = np.rint(c["t"][:3000] * 1e9).astype(np.int64)
+    messages = []
+    for i, stamp in enumerate(stamps):
+        stamp = int(stamp)
+        messages += [
+            ("/mocap/pose", "geometry_msgs/msg/PoseStamped", stamp, pose_stamped(stamp, 1, 2, 0.5)),
+            ("/joint_states", "sensor_msgs/msg/JointState", stamp,
+             joint_state(stamp, {JOINTS[0]: c["tau1"][i], JOINTS[1]: c["tau2"][i]})),
+        ]  # fmt: skip
+    bag = write_bag(tmp_path / "parked.mcap", messages)
+    result = invoke("identify", bag, "--spec", SPEC, "--pose", "/mocap/pose", "--effort",
+                    "/joint_states", "-o", tmp_path / "fit.yaml")  # fmt: skip
+    assert result.exit_code == 2 and "moves no more than its noise" in result.output, result.output
+
+
+def test_a_log_too_short_to_fit_fails_without_a_fit_yaml(tmp_path):
+    """0.2 s of log: output error finds no finite fit, and says so (exit 1, as a diverged
+    run), rather than writing numbers."""
+    log = tmp_path / "short.mcap"
+    assert invoke("run", SPEC, "--set", "duration=0.2", "-q", "-o", log).exit_code == 0
+    result = invoke("identify", log, "--spec", SPEC, "-q", "-o", tmp_path / "fit.yaml")
+    assert result.exit_code == 1 and "output error" in result.output, result.output
+    assert result.output.count("Error:") == 1 and not (tmp_path / "fit.yaml").exists()
+
+
+def test_the_report_may_not_overwrite_fit_yaml(run, tmp_path):
+    out = tmp_path / "fit.yaml"
+    result = invoke("identify", run, "--spec", SPEC, "-o", out, "--report", out)
+    assert result.exit_code == 2 and "FIT.yaml's path" in result.output, result.output
+
+
+@pytest.mark.slow
+def test_the_python_api_holds_numpy_values(run, tmp_path):
+    import diffobs
+
+    fit = diffobs.identify(run, SPEC, fix={"friction.alpha1": np.float64(120.0)},
+                           out=tmp_path / "fit.yaml")  # fmt: skip
+    assert fit.held == {"friction.alpha1": 120.0}
+    assert "friction.alpha1" not in fit.values and (tmp_path / "fit.yaml").exists()
+    assert abs(fit.values["robot.mass"] / 5.64 - 1) < 0.01

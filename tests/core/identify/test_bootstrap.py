@@ -27,9 +27,10 @@ def test_standard_errors_match_a_parametric_bootstrap():
     p = result.result.p
     predicted = log.at_samples(simulate(p, log.u, log.h, False)[0][:, :3])
     rng = np.random.default_rng(11)
+    sigma = log.sigma * np.sqrt(result.chi2_reduced)  # the noise the fit's residuals show
     estimates = []
     for _ in range(B):
-        pose = predicted + rng.standard_normal(predicted.shape) * log.sigma
+        pose = predicted + rng.standard_normal(predicted.shape) * sigma
         estimates.append(fit(dataclasses.replace(log, pose=pose), p).p)
     spread = np.std(estimates, axis=0, ddof=1)
     for i, name in enumerate(NAMES[:8]):

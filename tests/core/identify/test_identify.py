@@ -84,14 +84,15 @@ def test_speeds_inside_the_linear_zone_leave_alpha_out():
 
 @pytest.mark.slow
 def test_no_reversals_leave_alpha_out():
-    """A forward drift (u1 offset 0.1 m/s² against Coulomb's 0.14 plus the viscous term):
-    with the multisine's 0.1 rms v stays positive, so α1 only scales a constant offset."""
+    """A forward drift (u1 offset 0.2 m/s² against Coulomb's 0.14 and the viscous term),
+    a multisine of 0.05 rms on top: v stays positive after the start, so α1 only scales a
+    constant offset; the reversal rule leaves it out before any profile is taken."""
     inputs, p, states = make_log(rms=(0.05, 0.6), offset=(0.2, 0.0))
     assert states[2000:, 3].min() > 0.05  # the log's v never reverses after the start
     result = identify(log_of(inputs), GEOMETRY)
     alpha = result.value("friction.alpha1")
     assert alpha.status == "not identified"
-    assert "revers" in alpha.reason or "flat" in alpha.reason
+    assert "revers" in alpha.reason, alpha.reason
     assert result.value("friction.alpha2").status == "identified"
     mass = result.value("robot.mass")
     assert abs(mass.value / p["mass"] - 1) < 0.01
@@ -112,4 +113,7 @@ def test_a_channel_never_excited_is_not_identified():
     result = identify(log_of(inputs), GEOMETRY)
     inertia = result.value("robot.inertia")
     assert inertia.status == "not identified" and "rank" in inertia.reason
+    for key in ("fw1", "fw2", "alpha2"):
+        assert result.value(f"friction.{key}").status == "not identified", key
     assert result.value("robot.mass").status == "identified"
+    assert not any("fw1 + fw2" in what for what, _, _ in result.combinations)
