@@ -44,8 +44,10 @@ class Spread:
         return float(np.sqrt(self.covariance[i, i]))
 
     def correlation(self) -> np.ndarray:
+        """The correlations; NaN where a parameter has no variance (set aside)."""
         d = np.sqrt(np.diag(self.covariance))
-        return self.covariance / np.outer(d, d)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return self.covariance / np.outer(d, d)
 
 
 def spread(result: Fit, names: tuple[str, ...]) -> Spread:
