@@ -5,6 +5,11 @@ mean (dashed) and ±max |·| (dotted, thin), from the per-tick statistics of
 ``core/runs/montecarlo.py``. Open-loop files get Fig. 2, closed-loop ones Figs. 3–6, with the
 single-run captions and the number of runs.
 
+A filter's NEES panel (Fig. A5) also draws the 95 % band of the per-tick mean over the N runs,
+that of a mean of N χ²_2 samples (:func:`~.estimators.chi2_mean_band`), and its title gives
+the mean over the runs and the ticks of the second half against the band of runs × ticks
+samples, inside or outside (:func:`~.estimators.mc_nees`).
+
 Lines are min/max decimated like the single-run figures. The band is thinned on the same
 column grid with :func:`~.decimate.band_decimate`, which only ever widens it, so the
 decimated median line never leaves it and every plotted point sits at a logged tick.
@@ -21,6 +26,7 @@ from matplotlib.figure import Figure
 
 from .comparison import MIN_PANEL, compared
 from .decimate import band_decimate, minmax_decimate
+from .estimators import NEES_DOF, chi2_mean_band, mc_nees
 from .figure_fit import fit_heights
 from .figures import FIGURES, FigureDef, new_figure
 from .figures_mc_runs import LABELS, RUNS_FIGURES
@@ -46,6 +52,7 @@ LOG_SIGNALS = {"H_z"}  # never negative, over decades: drawn on a log axis
 BAND_ALPHA = 0.3
 THIN = 0.5  # linewidth of the mean and the ±max |·| lines
 MAX_GREY = "#555555"
+BAND_GREY = "#222222"
 
 
 def _line(ax, t, y, colour, style, label, **kwargs) -> None:
@@ -72,6 +79,25 @@ def _statistics(
         _line(ax, t, -largest, peak, ":", "_−max |·|", lw=THIN)
 
 
+def _nees_band(ax, run: RunFile) -> None:
+    """The 95 % band of the mean NEES over the file's runs at a tick, and in the title the
+    mean over its runs × the ticks of its second half against that mean's band."""
+    runs = run.summary.get("runs")
+    if not isinstance(runs, int) or runs < 1:
+        return
+    low, high = chi2_mean_band(NEES_DOF, runs)
+    for level, text in ((low, "95 % band of the mean"), (high, "_high")):
+        ax.axhline(level, color=BAND_GREY, ls="-.", lw=THIN, label=text)
+    late = mc_nees(run)
+    if late is not None:
+        verdict = "inside" if late.inside else "outside"
+        ax.set_title(
+            f"mean NEES, second half: {late.mean:.4g}, {verdict} "
+            f"[{late.band[0]:.4g}, {late.band[1]:.4g}]",
+            fontsize="small",
+        )
+
+
 def _mc_panels(
     panels: Callable[[Sequence[RunFile]], Sequence[MCSignal]],
 ) -> Callable[[Sequence[RunFile], Sequence[str]], Figure]:
@@ -89,8 +115,14 @@ def _mc_panels(
             ax.set_ylabel(f"{label} [{unit}]" if unit != "1" else label)
             if log:
                 ax.set_yscale("log")
+            if signal == "nees":
+                _nees_band(ax, run)
         # the same styles in every panel: one legend, above them, covering no data
-        fig.legend(*axes[0].get_legend_handles_labels(), loc="outside upper center", ncol=4)
+        legend = {}
+        for ax in axes:
+            for handle, text in zip(*ax.get_legend_handles_labels(), strict=True):
+                legend.setdefault(text, handle)
+        fig.legend(list(legend.values()), list(legend), loc="outside upper center", ncol=4)
         fit_heights(fig, MIN_PANEL)
         return fig
 

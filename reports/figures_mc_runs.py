@@ -43,8 +43,14 @@ MAX_BINS = 30
 HIST_ALPHA = 0.35
 
 
+# A filter's NEES is judged by its mean against a χ² band (Fig. A5, the page's table), not by
+# an RMS: it is left out of the late RMS figures.
+NOT_RMS = {"nees", "nis"}
+
+
 def late_rms(run: RunFile) -> dict[str, np.ndarray]:
-    """Each error signal's late RMS, one value a run (NaN where a run has none)."""
+    """Each error signal's late RMS, one value a run (NaN where a run has none); not the
+    NEES's (``NOT_RMS``)."""
     try:
         record = json.loads(run.mc_record.get("late_rms", "{}"))
     except ValueError:
@@ -52,7 +58,7 @@ def late_rms(run: RunFile) -> dict[str, np.ndarray]:
     out = {
         name: np.array([np.nan if v is None else v for v in values], dtype=float)
         for name, values in record.items()
-        if isinstance(values, list)
+        if isinstance(values, list) and name not in NOT_RMS
     }
     return dict(sorted(out.items(), key=lambda kv: ORDER.index(kv[0]) if kv[0] in ORDER else 99))
 

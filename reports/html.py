@@ -18,7 +18,7 @@ from jinja2 import Environment, PackageLoader, select_autoescape
 
 from .chosen import chosen_values, unused_keys
 from .describe import monte_carlo_plan
-from .estimators import estimator_rows, spread_rows
+from .estimators import estimator_rows, mc_consistency_rows, spread_rows
 from .figure_set import figures_for
 from .metrics import SignalMetrics, is_monte_carlo, mc_final_stats, run_metrics, velocity_error_fit
 from .notes import PAPER_SLIPS
@@ -145,11 +145,12 @@ def render_report(
     labels = [e["label"] for e in entries]
     singles = [(r, label) for r, label in zip(runs, labels, strict=True) if not is_monte_carlo(r)]
     several = [(r, label) for r, label in zip(runs, labels, strict=True) if is_monte_carlo(r)]
-    context = {
-        "estimators": estimator_rows(*zip(*singles, strict=True))
-        if len(runs) > 1 and singles
-        else [],
+    estimators = estimator_rows(*zip(*singles, strict=True)) if singles else []
+    filters = any(e.nis is not None or e.nees is not None for e in estimators)
+    context = {  # one run's page shows the estimators table for a filter's NIS and NEES
+        "estimators": estimators if len(runs) > 1 or filters else [],
         "spread": spread_rows(*zip(*several, strict=True)) if several else [],
+        "mc_consistency": mc_consistency_rows(*zip(*several, strict=True)) if several else [],
         "runs": entries,
         "metric_runs": measured,
         "figures": figures,

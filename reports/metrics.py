@@ -1,5 +1,11 @@
-"""The metrics table of a report: per error signal, peak, RMS after the transient, settling
-times to 2 % and 1e-6 of the start, and the fitted ρ, m of eq. (13).
+"""The metrics table of a report: per error signal, its start and peak, its late RMS (over
+the run's second half), its settling times to 2 % and 1e-6 of its start, and the fitted ρ, m
+of eq. (13). The late RMS and the settling time are those of ``core/runs/merit.py``.
+
+A settling time is a property of a noise-free run: under noise |·| keeps coming back above
+any small bound, so the last time it does is the run's end. A noisy run's (and an estimate's,
+over a recording whose noise is its own) is not computed; the trade-off study gives it from
+the run's noise-free twin.
 
 A Monte Carlo statistics file has no single-run signals; its table is, per error signal,
 the median, 95th percentile and max |·| over the runs at the final tick (``mc_final_stats``).
@@ -7,10 +13,11 @@ the median, 95th percentile and max |·| over the runs at the final tick (``mc_f
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
-from diffobs.core import UNITS, ExpFit, fit_exponential
+from diffobs.core import UNITS, ExpFit, fit_exponential, late_rms, second_half, settling_time
 
 from .runfile import RunFile
 
@@ -23,6 +30,8 @@ SIGNALS = (
     ("/regulation/error", "y_err", r"$\tilde y$", "m"),
     ("/regulation/error", "theta_err", r"$\tilde\theta$", "rad"),
 )
+TIGHT = 1e-6  # the second settling level, 1e-6 of |s(0)|: convergence to near rounding
+MIN_SAMPLES = 2  # a late RMS is over at least two samples
 
 
 @dataclass(frozen=True)
@@ -32,10 +41,22 @@ class SignalMetrics:
     unit: str
     initial: float
     peak: float
-    rms_after: float  # RMS after the transient (after t_2pct, or the second half if never)
-    t_2pct: float | None  # last time |s| ≥ 2 % of |s(0)|; None if it never settles
-    t_1e6: float | None  # same for 1e-6 of |s(0)|
+    late_rms: float | None  # RMS over the run's second half; None with fewer than 2 samples there
+    t_2pct: float | None  # settling time to 2 % of |s(0)| (∞: never, NaN: s(0) = 0); None: noisy
+    t_1e6: float | None  # the same to 1e-6 of |s(0)|
     fit: ExpFit | None
+    noisy: str | None = None  # why the settling times are not defined ("noisy run"), else None
+
+    @property
+    def t_2pct_text(self) -> str:
+        return self._settled(self.t_2pct)
+
+    @property
+    def t_1e6_text(self) -> str:
+        return self._settled(self.t_1e6)
+
+    def _settled(self, value: float | None) -> str:
+        return settling_text(value, self.noisy)
 
 
 @dataclass(frozen=True)
@@ -49,40 +70,69 @@ class MCSignalStats:
     max_abs: float
 
 
-def settling_time(t: np.ndarray, magnitude: np.ndarray, fraction: float) -> float | None:
-    """The time after which |s| stays below ``fraction``·|s(0)|; None if it ends above."""
-    level = fraction * magnitude[0]
-    above = np.nonzero(magnitude >= level)[0]
-    if level <= 0 or not len(above):
-        return float(t[0]) if level > 0 else None
-    last = above[-1]
-    return None if last == len(t) - 1 else float(t[last + 1])
+def settling_text(value: float | None, noisy: str | None) -> str:
+    """A settling time as a table cell: seconds, or why there is none."""
+    if noisy is not None:
+        return f"— ({noisy})"
+    if value is None:
+        return "—"
+    if math.isnan(value):
+        return "— (starts at 0)"
+    if math.isinf(value):
+        return "not settled by the end"
+    return f"{value:.3f} s"
 
 
-def signal_metrics(t: np.ndarray, y: np.ndarray, name: str, label: str, unit: str) -> SignalMetrics:
+def noisy_reason(run: RunFile) -> str | None:
+    """Why ``run``'s settling times are not defined (its measurements are noisy: a spec noise
+    of nonzero amplitude, or an estimate over a recording), None for a noise-free run."""
+    if run.is_estimate:
+        return "recorded noise"
+    noise = run.spec.get("noise", {})
+    if noise.get("kind", "none") == "none":
+        return None
+    amplitude = noise.get("std", noise.get("half_width", 1.0))
+    return None if amplitude == 0 else "noisy run"
+
+
+def late_window_rms(t: np.ndarray, y: np.ndarray) -> float | None:
+    """The late RMS of ``y`` over the second half of ``t``; None with fewer than two samples
+    there (a run that stopped at once)."""
+    if len(t) < MIN_SAMPLES:
+        return None
+    window = second_half(t)
+    if np.count_nonzero((t >= window[0]) & (t <= window[1])) < MIN_SAMPLES:
+        return None
+    return late_rms(t, y, window)
+
+
+def signal_metrics(
+    t: np.ndarray, y: np.ndarray, name: str, label: str, unit: str, noisy: str | None = None
+) -> SignalMetrics:
+    """The metrics of one signal; ``noisy`` (the reason) leaves out its settling times."""
     magnitude = np.abs(y)
-    t_2 = settling_time(t, magnitude, 0.02)
-    after = t >= (t_2 if t_2 is not None else t[0] + 0.5 * (t[-1] - t[0]))
+    settles = noisy is None and len(t) >= MIN_SAMPLES
     return SignalMetrics(
         name=name,
         label=label,
         unit=unit,
         initial=float(y[0]),
         peak=float(magnitude.max()),
-        rms_after=float(np.sqrt(np.mean(y[after] ** 2))),
-        t_2pct=t_2,
-        t_1e6=settling_time(t, magnitude, 1e-6),
+        late_rms=late_window_rms(t, y),
+        t_2pct=settling_time(t, y) if settles else None,
+        t_1e6=settling_time(t, y, TIGHT) if settles else None,
         fit=fit_exponential(t, magnitude),
+        noisy=noisy,
     )
 
 
 def run_metrics(run: RunFile) -> list[SignalMetrics]:
     """Metrics of every error signal the run has, in the paper's order."""
-    out = []
+    out, noisy = [], noisy_reason(run)
     for topic, field, label, unit in SIGNALS:
         if run.has(topic, field):
             data = run.signals(topic)
-            out.append(signal_metrics(data["t"], data[field], field, label, unit))
+            out.append(signal_metrics(data["t"], data[field], field, label, unit, noisy))
     return out
 
 

@@ -232,3 +232,48 @@ def test_nothing_varied_leaves_out_the_dependence(tmp_path_factory):
     run = open_run(folder / "seeds" / "seeds-mc.mcap")
     numbers = [f.number for f in figures_for([run])]
     assert numbers == ["2", "A5", "A6"]
+
+
+def test_a_filters_mc_page_shows_its_mean_nees_against_its_bands(tmp_path_factory):
+    """The NEES is judged by its mean: Fig. A5 draws the band of the per-tick mean over the
+    runs (χ²_{2N}/N) and gives the mean over runs × late ticks against its band; the page's
+    table says inside or outside; the late RMS figures leave the NEES out."""
+    from diffobs.reports.estimators import chi2_mean_band, mc_nees
+
+    folder = tmp_path_factory.mktemp("ekf-mc")
+    spec = folder / "ekf-mc.yaml"
+    spec.write_text(
+        f"extends: {EXPERIMENTS / 'paper_open_loop.yaml'}\n"
+        "name: ekf-mc\nduration: 1\nintegrator: {method: rk4, dt: 1.0e-3}\nchecks: []\n"
+        "observer: {kind: ekf, process_noise: {v: 0.01, omega: 0.01}}\n"
+        "noise: {shared: false}\n"
+        "monte_carlo: {runs: 4, keep: 0, "
+        "vary: {observer.process_noise.v: {uniform: [0.005, 0.02]}}}\n",
+        encoding="utf-8",
+    )
+    run_monte_carlo(load_experiment(spec), folder, workers=1)
+    path = folder / "ekf-mc" / "ekf-mc-mc.mcap"
+    run = open_run(path)
+    data = run.signals(MC_ERR)
+    late = data["t"] >= 0.5
+    assert late.sum() == 501
+    nees = mc_nees(run)
+    assert nees.mean == pytest.approx(np.mean(data["nees_mean"][late]), rel=1e-12)
+    assert (nees.dof, nees.samples, nees.band) == (2, 4 * 501, chi2_mean_band(2, 4 * 501))
+    figures = {key: fig for key, fig, _ in drawn([run])}
+    (panel,) = [ax for ax in figures["figA5_mc_other_errors"].axes if ax.get_ylabel() == "NEES"]
+    levels = sorted(
+        line.get_ydata()[0] for line in panel.get_lines() if line.get_linestyle() == "-."
+    )
+    assert levels == pytest.approx(chi2_mean_band(2, 4))
+    verdict = "inside" if nees.inside else "outside"
+    assert panel.get_title() == (
+        f"mean NEES, second half: {nees.mean:.4g}, {verdict} "
+        f"[{nees.band[0]:.4g}, {nees.band[1]:.4g}]"
+    )
+    assert "nees" not in late_rms(run)
+    a6 = figures["figA6_mc_late_rms"].axes
+    assert not any("NEES" in ax.get_xlabel() for ax in a6)
+    html = render_report([run], folder / "page.html").read_text("utf-8")
+    table = re.search(r'<table id="mc-consistency">(.*?)</table>', html, re.S).group(1)
+    assert f">{nees.text}</td>" in table and ("fail" if not nees.inside else "pass") in table
