@@ -24,8 +24,9 @@ test: $(STAMP)  ## the suite without the slow marker
 test-all: $(STAMP)  ## everything, the slow marker included (what .ci/run runs)
 	$(PYTEST)
 
-# The paper's section IV, its noise-free claims, the ablations and a noise sweep: every run,
-# every report, a comparison page, then the table of claims; fails if one does not hold.
+# The paper's section IV, its noise-free claims, the ablations, a noise sweep, the estimators
+# at their shipped settings and the trade-off study of each over its own tuning: every run,
+# every report, the comparison pages, then the table of claims; fails if one does not hold.
 PAPER := $(RUNS)/paper
 reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/, checked
 	@rm -rf $(PAPER); mkdir -p $(PAPER); status=0; \
@@ -33,10 +34,16 @@ reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/, checked
 	  $(BIN)/diffobs run experiments/$$spec.yaml --out-dir $(PAPER) || status=1; done; \
 	for spec in paper_noise_free ablations noise_sweep estimators estimators_mc; do \
 	  $(BIN)/diffobs run experiments/$$spec.yaml --out-dir $(PAPER) -q || status=1; done; \
-	for kind in ekf kinematic-ekf finite-difference; do \
+	for kind in ekf kinematic-ekf; do \
 	  $(BIN)/diffobs run experiments/estimators_mc.yaml --out-dir $(PAPER) -q \
-	    --set name=estimators-mc-$$kind --set "observer={kind: $$kind}" \
-	    $$([ $$kind = finite-difference ] && echo --set observer.cutoff_hz=5) || status=1; done; \
+	    --set name=estimators-mc-$$kind --set observer.kind=$$kind \
+	    --set 'observer.initial_std={x: 0.01, y: 0.01, theta: 0.01, v: 0.5, omega: 0.5}' \
+	    || status=1; done; \
+	$(BIN)/diffobs run experiments/estimators_mc.yaml --out-dir $(PAPER) -q \
+	  --set name=estimators-mc-finite-difference --set observer.kind=finite-difference \
+	  --set observer.cutoff_hz=5 || status=1; \
+	for spec in tradeoff tradeoff_friction_minus_50 tradeoff_friction_plus_50; do \
+	  $(BIN)/diffobs run experiments/$$spec.yaml --out-dir $(PAPER) -q || status=1; done; \
 	for run in $(PAPER)/*.mcap $(PAPER)/*/*.mcap; do \
 	  $(BIN)/diffobs report $$run || status=1; done; \
 	$(BIN)/diffobs report $(PAPER)/ablations/*.mcap -o $(PAPER)/ablations.html || status=1; \
@@ -48,6 +55,8 @@ reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/, checked
 	  $$E/kinematic-ekf-independent.mcap $$E/finite-difference-independent.mcap \
 	  -o $(PAPER)/estimators-independent.html || status=1; \
 	$(BIN)/diffobs report $(PAPER)/estimators-mc*/*-mc.mcap -o $(PAPER)/estimators-mc.html || status=1; \
+	$(BIN)/diffobs report $(PAPER)/tradeoff/tradeoff.json $(PAPER)/tradeoff-friction-*/tradeoff.json \
+	  -o $(PAPER)/tradeoff.html || status=1; \
 	echo; echo "== the paper's claims"; \
 	$(BIN)/diffobs checks $(PAPER) || status=1; \
 	$(BIN)/python docs/readme_claims.py $(PAPER) || status=1; \

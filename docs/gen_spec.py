@@ -59,10 +59,11 @@ each key enters are in [design.md](design.md).
   paper's (`immersion-invariance`). `initial` holds the plant's x(0) … ω(0) and the keys
   an observer starts from; the keys of another observer are noted as unused, not refused.
 
-## Experiments: extends, variants, sweep, monte_carlo
+## Experiments: extends, variants, sweep, monte_carlo, tradeoff
 
 A spec may start from another and describe several runs ([design.md](design.md)
-§Experiments and [design.md](design.md) §Monte Carlo):
+§Experiments, [design.md](design.md) §Monte Carlo and
+[design.md](design.md) §Trade-off study):
 
 {experiment_table}
 The runs of one file share its `seed`, so they see the same noise n(t). Runs go to
@@ -102,7 +103,7 @@ EXPERIMENT_ROWS = (
         "mapping of name → patch",
         "each patch is merged over the base spec, which runs as `base`; names are "
         "`[a-z0-9-]+` and not `base`; a patch may not hold `name`, `extends`, `variants`, "
-        "`sweep` or `monte_carlo`",
+        "`sweep`, `monte_carlo` or `tradeoff`",
     ),
     (
         "sweep",
@@ -116,10 +117,16 @@ EXPERIMENT_ROWS = (
         "N runs of the base spec with drawn values and their own noise seeds, reduced to "
         "statistics per log tick; not with `variants` or `sweep`",
     ),
+    (
+        "tradeoff",
+        "mapping (table below)",
+        "each estimator (observer kind) over its own settings from one start: a noise-free "
+        "twin and `seeds` noisy runs a setting, reduced to `tradeoff.csv`; alone in its file",
+    ),
 )
 
 # The keys of an experiment file beyond the one-run spec (design.md §Experiments).
-EXPERIMENT_KEYS = ("extends", "variants", "sweep", "monte_carlo")
+EXPERIMENT_KEYS = ("extends", "variants", "sweep", "monte_carlo", "tradeoff")
 
 # A mapping the schema may lack (experiment keys are not part of the one-run model).
 

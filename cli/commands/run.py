@@ -61,6 +61,11 @@ def run(
     terminal they show one progress bar; otherwise one line for each run that fails, as it
     fails. Either way a summary line ends the output.
 
+    A spec with `tradeoff` is a trade-off study: each estimator over its own settings from
+    one start, a noise-free twin (its settling time) and `seeds` noisy runs (their late RMS)
+    a setting, held in memory; it writes OUT_DIR/<name>/tradeoff.csv and tradeoff.json, whole
+    or not at all (docs/design.md §Trade-off study), and `diffobs report` draws it.
+
     With --scheduler or --scheduler-file (or DASK_SCHEDULER_ADDRESS set) such a spec runs on
     a Dask cluster instead, with the same files, index and statistics; OUT_DIR must be a
     folder every worker can write (docs/cluster.md).
@@ -73,10 +78,20 @@ def run(
                 exits 1: without the Coulomb term the paper's claims fail
       diffobs run experiments/noise_sweep.yaml --out-dir runs
       diffobs run experiments/noise_sweep.yaml --scheduler local:2
+      diffobs run experiments/tradeoff.yaml --set tradeoff.seeds=4
+                a trade-off study, 4 noisy runs a setting -> runs/tradeoff/
     """
     from diffobs.core import load_experiment, run_spec
 
     experiment = load_experiment(resolve_spec_path(spec), overrides)
+    if experiment.tradeoff is not None:
+        if output is not None or scheduler or scheduler_file:
+            raise click.UsageError(
+                f"{spec} is a trade-off study: it writes OUT_DIR/<name>/tradeoff.csv and "
+                "runs here; use --out-dir DIR, without -o or --scheduler"
+            )
+        _run_tradeoff(experiment, out_dir, quiet)
+        return
     if not experiment.is_single:
         if output is not None:
             raise click.UsageError(
@@ -203,6 +218,50 @@ def _run_many(experiment, out_dir: Path, quiet: bool, target=None) -> None:
         )
     if stop.signum is not None:
         sys.exit(EXIT_SIGNAL.get(stop.signum, 130))
+    sys.exit(result.exit_code)
+
+
+def _run_tradeoff(experiment, out_dir: Path, quiet: bool) -> None:
+    from diffobs.core import TradeoffStopped, run_tradeoff
+
+    plan = experiment.tradeoff
+    runs = sum(1 + len(s.noisy) for s in plan.settings)
+    if not quiet:
+        click.echo(
+            f"{experiment.name}: {len(plan.settings)} settings, {runs} runs "
+            f"(a noise-free twin and {plan.study.seeds} noisy runs a setting)",
+            err=True,
+        )
+    bar = progress_bar(not quiet and sys.stderr.isatty(), experiment.name)
+    live = not quiet and not bar.enabled
+
+    def progress(done: int, total: int) -> None:
+        if bar.enabled:
+            bar.update(done, total)
+        elif live and (done == total or done % max(1, total // 10) == 0):
+            click.echo(f"{experiment.name}: {done}/{total} settings", err=True)
+
+    def start() -> None:  # every estimator's kernel, before the workers fork
+        kinds = {s.estimator: s.twin.spec for s in plan.settings}
+        for spec in kinds.values():
+            warm_up(spec, announce=not quiet)
+
+    stop = StopOnSignal()
+    try:
+        with stop, bar:
+            result = run_tradeoff(
+                experiment, out_dir, progress=progress, should_stop=stop.requested, on_start=start
+            )
+    except TradeoffStopped:
+        click.echo(f"{experiment.name}: stopped; nothing written", err=True)
+        sys.exit(EXIT_SIGNAL.get(stop.signum, 130))
+    for check in result.failed:
+        _say_failed(check, experiment.name)
+    if not quiet:
+        click.echo(
+            f"{len(result.rows)} settings, checks {len(result.checks) - len(result.failed)}/"
+            f"{len(result.checks)} passed -> {result.folder}/ (tradeoff.csv, tradeoff.json)"
+        )
     sys.exit(result.exit_code)
 
 

@@ -26,9 +26,24 @@ def validate(spec: Path, overrides: tuple[str, ...]) -> None:
         f"{g.n_ticks} log ticks on {len(file_topics(s))} channels "
         f"({len(topics_of(s))} of signals), "
         f"observer {s.observer.kind}, controller {s.controller.kind}, noise {s.noise.kind}, "
-        f"{len(s.checks)} checks"
+        + (
+            f"{len(s.checks)} checks"
+            if experiment.tradeoff is None
+            else "the base spec's checks dropped"
+        )
     )
-    if experiment.monte_carlo is not None:
+    if experiment.tradeoff is not None:
+        plan = experiment.tradeoff
+        counts = {}
+        for setting in plan.settings:
+            counts[setting.estimator] = counts.get(setting.estimator, 0) + 1
+        click.echo(
+            f"  trade-off: {len(plan.settings)} settings ("
+            + ", ".join(f"{kind} {n}" for kind, n in counts.items())
+            + f"), each a noise-free twin and {plan.study.seeds} noisy runs, "
+            f"{len(plan.study.checks)} frontier checks"
+        )
+    elif experiment.monte_carlo is not None:
         mc = experiment.monte_carlo
         click.echo(
             f"  Monte Carlo: {mc.runs} runs varying {', '.join(mc.vary) or 'the noise seed'}"

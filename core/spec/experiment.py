@@ -23,6 +23,7 @@ from pydantic_core import PydanticCustomError
 from ..errors import SpecError
 from .load import Document, LoadedSpec, deep_merge, patched, read_document, unused_notes, validate
 from .model import Model
+from .tradeoff import TradeoffPlan, plan_tradeoff
 
 BASE = "base"
 _NAME = re.compile(r"^[a-z0-9-]+$")
@@ -101,6 +102,7 @@ class Experiment:
     runs: tuple[PlannedRun, ...] = ()
     # the file read and patched, which plans the same runs again (:func:`plan_experiment`)
     document: Document | None = field(default=None, repr=False, compare=False)
+    tradeoff: TradeoffPlan | None = None  # a trade-off study (its runs are its settings')
 
     @property
     def name(self) -> str:
@@ -109,7 +111,12 @@ class Experiment:
     @property
     def is_single(self) -> bool:
         """One run with no variants, sweep or Monte Carlo: ``diffobs run -o`` may name its file."""
-        return not self.variants and not self.sweep and self.monte_carlo is None
+        return (
+            not self.variants
+            and not self.sweep
+            and self.monte_carlo is None
+            and self.tradeoff is None
+        )
 
 
 def format_value(value: Any) -> str:
@@ -136,7 +143,11 @@ def plan_experiment(
     wherever it is planned: a cluster's worker plans its own runs from it."""
     data = dict(document.data)  # the document stays whole, to be planned from again
     origins, filename = document.origins, str(document.path)
-    plan = {key: data.pop(key) for key in ("variants", "sweep", "monte_carlo") if key in data}
+    plan = {
+        key: data.pop(key)
+        for key in ("variants", "sweep", "monte_carlo", "tradeoff")
+        if key in data
+    }
     base_spec = validate(data, origins, filename)
 
     def loaded(spec, run_data: dict) -> LoadedSpec:
@@ -153,6 +164,16 @@ def plan_experiment(
             "monte_carlo",
             "cannot be combined with variants or a sweep; give it a spec file of its own",
         )
+    if "tradeoff" in plan:
+        if variants or sweep or monte_carlo is not None:
+            raise SpecError(
+                origins.get(("tradeoff",), filename),
+                "tradeoff",
+                "cannot be combined with variants, a sweep or a Monte Carlo; give it a spec "
+                "file of its own",
+            )
+        study = plan_tradeoff(plan["tradeoff"], data, origins, filename, loaded)
+        return Experiment(loaded(base_spec, data), document=document, tradeoff=study)
     runs: list[PlannedRun] = []
     if monte_carlo is not None:
         runs = _monte_carlo_runs(monte_carlo, data, origins, filename, loaded, only)
@@ -210,7 +231,7 @@ def _variants(raw: Any, origins: dict, filename: str) -> dict[str, dict]:
             )
         if not isinstance(patch, dict):
             raise SpecError(at, f"variants.{name}", "expected a mapping of keys to patch")
-        for key in ("variants", "sweep", "monte_carlo", "extends", "name"):
+        for key in ("variants", "sweep", "monte_carlo", "tradeoff", "extends", "name"):
             if key in patch:
                 raise SpecError(
                     origins.get(("variants", name, key), at),

@@ -74,6 +74,23 @@ def belief_field() -> object:
     )
 
 
+class InitialEstimate(Model):
+    """v̂(0), ω̂(0): where an observer's velocity estimate starts (docs/design.md §Observers)."""
+
+    v: float = num("v̂(0) [m/s]")
+    omega: float = num("ω̂(0) [rad/s]")
+
+
+def initial_estimate_field() -> object:
+    """An observer's optional ``initial_estimate``: its states then start where v̂(0), ω̂(0)
+    take these values, at the first measurement (the studies' common start)."""
+    return Field(
+        None,
+        description="v̂(0), ω̂(0): the states start so that the estimate begins here, at the "
+        "first measurement (default: the observer's own start)",
+    )
+
+
 class ObserverSpec(Model):
     """The spec of one observer: its ``kind`` and its own keys. Each observer's module
     declares a subclass whose ``kind`` is a one-value ``Literal``; an observer with a

@@ -7,6 +7,7 @@ the field constraints; the timing rules that involve several keys by ``spec.load
 
 from __future__ import annotations
 
+import math
 import typing
 from typing import Annotated, Any, Literal, Union
 
@@ -33,7 +34,7 @@ __all__ = ["OBSERVERS", "Angle", "Friction", "Model", "ObserverSpec", "Spec", "o
 DEFAULT_OBSERVER = DEFAULT_KIND
 
 # Keys of an experiment file that describe several runs rather than one (docs/spec.md).
-EXPERIMENT_KEYS = ("extends", "variants", "sweep", "monte_carlo")
+EXPERIMENT_KEYS = ("extends", "variants", "sweep", "monte_carlo", "tradeoff")
 
 
 class Integrator(Model):
@@ -139,10 +140,20 @@ class GaussianNoise(_NoiseCommon):
     kind: Literal["gaussian"]
     std: float = _num("standard deviation [m or rad]", ge=0)
 
+    @property
+    def sigma(self) -> float:
+        """The standard deviation of a draw."""
+        return self.std
+
 
 class UniformNoise(_NoiseCommon):
     kind: Literal["uniform"]
     half_width: float = _num("draws are uniform on [−half_width, half_width] [m or rad]", ge=0)
+
+    @property
+    def sigma(self) -> float:
+        """The standard deviation of a draw, half_width/√3."""
+        return self.half_width / math.sqrt(3.0)
 
 
 class NoNoise(Model):

@@ -1,11 +1,12 @@
 """The JSON Schema of a spec file, as ``diffobs schema`` prints it: one run's keys and an
-experiment's (``extends``, ``variants``, ``sweep``, ``monte_carlo``), so that an editor
-validates every shipped spec as ``diffobs validate`` would shape it."""
+experiment's (``extends``, ``variants``, ``sweep``, ``monte_carlo``, ``tradeoff``), so that an
+editor validates every shipped spec as ``diffobs validate`` would shape it."""
 
 from __future__ import annotations
 
 from .experiment import MonteCarlo
 from .model import OBSERVERS, Spec
+from .tradeoff import Tradeoff
 
 _EXPERIMENT_KEYS = {
     "extends": {
@@ -39,7 +40,15 @@ def spec_json_schema() -> dict:
     monte_carlo = MonteCarlo.model_json_schema()
     schema.setdefault("$defs", {}).update(monte_carlo.pop("$defs", {}))
     schema["$defs"]["MonteCarlo"] = monte_carlo
+    tradeoff = Tradeoff.model_json_schema()
+    schema["$defs"].update(tradeoff.pop("$defs", {}))
+    schema["$defs"]["Tradeoff"] = tradeoff
     schema["properties"].update(_EXPERIMENT_KEYS)
+    schema["properties"]["tradeoff"] = {
+        "$ref": "#/$defs/Tradeoff",
+        "description": "each estimator over its own settings, from one start: a noise-free "
+        "twin and noisy runs a setting (docs/design.md §Trade-off study)",
+    }
     schema["properties"]["monte_carlo"] = {
         "$ref": "#/$defs/MonteCarlo",
         "description": "N runs of the base spec, drawn (docs/design.md §Monte Carlo)",
@@ -50,7 +59,11 @@ def spec_json_schema() -> dict:
     patch = {
         "type": "object",
         "propertyNames": {"enum": list(schema["properties"])},
-        "properties": {k: schema["properties"][k] for k in (*_EXPERIMENT_KEYS, "monte_carlo")},
+        "properties": {
+            **{k: schema["properties"][k] for k in (*_EXPERIMENT_KEYS, "monte_carlo")},
+            # a patch of the study it extends: its keys are merged too
+            "tradeoff": {"type": "object", "propertyNames": {"enum": list(Tradeoff.model_fields)}},
+        },
     }
     whole = {k: v for k, v in schema.items() if k != "$defs"}
     schema = {

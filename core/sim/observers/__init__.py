@@ -66,6 +66,11 @@ def observer_of(spec: Any) -> Observer:
     return OBSERVERS[spec.observer.kind]
 
 
+def observer_labels() -> dict[str, str]:
+    """Each registered observer's short name for a legend, by kind (its kind if it has none)."""
+    return {kind: o.label or kind for kind, o in OBSERVERS.items()}
+
+
 def observer_colours() -> dict[str, str]:
     """The colour each registered observer declares, by kind (for comparison pages)."""
     return {kind: o.colour for kind, o in OBSERVERS.items() if o.colour}

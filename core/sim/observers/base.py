@@ -90,6 +90,7 @@ class Observer:
     check: Callable[[Any], tuple[str, str] | None] = _fine
     summary: str = ""  # one line for reports and `diffobs examples`
     colour: str | None = None  # how comparison pages draw it (None: the palette's next)
+    label: str = ""  # its short name in a figure's legend (empty: its kind)
 
     def __post_init__(self) -> None:
         unknown = self.fields - OPTIONAL_FIELDS

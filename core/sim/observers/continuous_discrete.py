@@ -37,7 +37,7 @@ import numpy as np
 from pydantic import Field
 
 from ...signals import ROW
-from ...spec.fields import Model, ObserverSpec, num
+from ...spec.fields import InitialEstimate, Model, ObserverSpec, num
 from ..numba_jit import jit
 from .base import Observer
 
@@ -66,11 +66,6 @@ class MeasurementNoise(Model):
     shared: bool = Field(
         False, description="true: one noise added to x, y and θ (R = σσᵀ), as the paper's"
     )
-
-
-class InitialEstimate(Model):
-    v: float = num("v̂(0) [m/s]")
-    omega: float = num("ω̂(0) [rad/s]")
 
 
 class InitialStd(Model):
@@ -121,7 +116,7 @@ def measurement_sigma(spec) -> tuple[tuple[float, float, float], bool]:
     if given != "auto":
         return (given.x, given.y, given.theta), given.shared
     noise = spec.noise
-    sigma = noise.std if noise.kind == "gaussian" else noise.half_width / math.sqrt(3.0)
+    sigma = noise.sigma
     return tuple(sigma if t in noise.targets else 0.0 for t in ("x", "y", "theta")), noise.shared
 
 

@@ -78,6 +78,7 @@ def rates(p, o, aux, m, v_hat, w_hat, tv_hat, tw_hat, u1, u2):
 OBSERVER = filter_observer(
     kind=KIND,
     colour="#D55E00",  # Okabe-Ito
+    label="EKF on the model",
     spec=EkfSpec,
     summary="an extended Kalman filter on the paper's model, torques in, pose measured",
     params_type=EkfParams,

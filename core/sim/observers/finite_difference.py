@@ -3,8 +3,9 @@
 Each measured signal m ∈ {x_m, y_m, θ_m} goes through a first-order low-pass
 q̇ = ω_c·(m − q), whose output ω_c·(m − q) is the derivative estimate ṁ̂ (ω_c = 2π·cutoff_hz);
 then v̂ = φ(θ_m)ᵀ(ẋ̂, ẏ̂) and ω̂ = θ̇̂_m. States (q_x, q_y, q_θ), from the first measurement,
-so that ṁ̂(0) = 0. It has no θ̂, r_v or integral states: it logs v̂, ω̂ and their errors
-only, and the 3D view draws its estimated pose as (x_m, y_m, q_θ).
+so that ṁ̂(0) = 0 (or, with ``initial_estimate``, so that v̂(0), ω̂(0) start there). It
+has no θ̂, r_v or integral states: it logs v̂, ω̂ and their errors only, and the 3D view
+draws its estimated pose as (x_m, y_m, q_θ).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from typing import Literal
 from pydantic import Field
 
 from ...signals import ROW
-from ...spec.fields import ObserverSpec
+from ...spec.fields import InitialEstimate, ObserverSpec, initial_estimate_field
 from ..numba_jit import jit
 from .base import Observer
 
@@ -31,6 +32,7 @@ class FiniteDifferenceSpec(ObserverSpec):
         description="the baseline: low-pass-filtered derivatives of the measured pose"
     )
     cutoff_hz: float = Field(gt=0, description="low-pass cut-off of the derivative [Hz]")
+    initial_estimate: InitialEstimate | None = initial_estimate_field()
 
 
 # ω_c = 2π·cutoff_hz [rad/s]
@@ -42,8 +44,21 @@ def params(spec) -> FiniteDifferenceParams:
 
 
 def start(spec, first) -> tuple[float, ...]:
-    """q(0) = (x_m(0), y_m(0), θ_m(0)): the derivative estimate starts at 0."""
-    return tuple(float(value) for value in first)
+    """q(0) = (x_m(0), y_m(0), θ_m(0)): the derivative estimate starts at 0.
+
+    With ``observer.initial_estimate`` (v̂0, ω̂0) the derivative estimate starts at the
+    pose rates of that motion, ṁ̂(0) = (v̂0·cos θ_m, v̂0·sin θ_m, ω̂0), so v̂(0) = v̂0 and
+    ω̂(0) = ω̂0: q(0) = m(0) − ṁ̂(0)/ω_c."""
+    x_m, y_m, th_m = (float(value) for value in first)
+    e = spec.observer.initial_estimate
+    if e is None:
+        return x_m, y_m, th_m
+    w_c = params(spec).w_c
+    return (
+        x_m - e.v * math.cos(th_m) / w_c,
+        y_m - e.v * math.sin(th_m) / w_c,
+        th_m - e.omega / w_c,
+    )
 
 
 @jit
@@ -75,6 +90,7 @@ def log(p, o, aux, m, v_hat, w_hat, truth, row):
 OBSERVER = Observer(
     kind=KIND,
     colour="#7F7F7F",  # Okabe-Ito
+    label="finite differences",
     spec=FiniteDifferenceSpec,
     summary="finite differences of the measured pose through a first-order low-pass",
     states=("q_x", "q_y", "q_theta"),

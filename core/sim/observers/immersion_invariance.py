@@ -30,7 +30,15 @@ from typing import Literal
 from pydantic import Field
 
 from ...signals import ROW
-from ...spec.fields import Angle, FrictionBelief, ObserverSpec, belief_field, num
+from ...spec.fields import (
+    Angle,
+    FrictionBelief,
+    InitialEstimate,
+    ObserverSpec,
+    belief_field,
+    initial_estimate_field,
+    num,
+)
 from ..numba_jit import jit
 from .base import Observer
 
@@ -50,6 +58,7 @@ class ImmersionInvarianceSpec(ObserverSpec):
     coulomb: bool = Field(True, description="false: drop the tanh terms from the observer only")
     dynamic_scaling: bool = Field(True, description="false: hold r_v = 1 (no eq. 22)")
     friction: FrictionBelief = belief_field()
+    initial_estimate: InitialEstimate | None = initial_estimate_field()
 
 
 ImmersionInvarianceParams = namedtuple(
@@ -72,10 +81,20 @@ def params(spec) -> ImmersionInvarianceParams:
 
 
 def start(spec, first) -> tuple[float, ...]:
-    """The spec's initial values; with ``dynamic_scaling: false`` r_v is 1 from the start."""
-    i = spec.initial
-    r_v = i.r_v if spec.observer.dynamic_scaling else 1.0
-    return (float(i.v_I), float(i.omega_I), float(i.theta_hat), float(r_v))
+    """The spec's initial values; with ``dynamic_scaling: false`` r_v is 1 from the start.
+
+    With ``observer.initial_estimate`` (v̂0, ω̂0), v_I and ω_I start where eq. (11) gives
+    v̂(0) = v̂0 and ω̂(0) = ω̂0 at the first measurement (x_m, y_m, θ_m)(0):
+    v_I(0) = v̂0 − a3·z_m(0)ᵀφ(θ̂(0)), ω_I(0) = ω̂0 − a1·θ_m(0); ``initial.v_I`` and
+    ``initial.omega_I`` are then not used."""
+    i, o = spec.initial, spec.observer
+    r_v = i.r_v if o.dynamic_scaling else 1.0
+    v_i, w_i, th_hat = float(i.v_I), float(i.omega_I), float(i.theta_hat)
+    if o.initial_estimate is not None:
+        x_m, y_m, th_m = (float(value) for value in first)
+        v_i = o.initial_estimate.v - o.a3 * (x_m * math.cos(th_hat) + y_m * math.sin(th_hat))
+        w_i = o.initial_estimate.omega - o.a1 * th_m
+    return (v_i, w_i, th_hat, float(r_v))
 
 
 @jit
@@ -143,6 +162,7 @@ def log(p, o, aux, m, v_hat, w_hat, truth, row):
 OBSERVER = Observer(
     kind=KIND,
     colour="#0072B2",  # Okabe-Ito
+    label="the paper's I&I observer",
     spec=ImmersionInvarianceSpec,
     summary="the paper's immersion-and-invariance observer (Proposition 1)",
     states=("v_I", "omega_I", "theta_hat", "r_v"),

@@ -63,6 +63,7 @@ def rates(p, o, aux, m, v_hat, w_hat, tv_hat, tw_hat, u1, u2):
 OBSERVER = filter_observer(
     kind=KIND,
     colour="#009E73",  # Okabe-Ito
+    label="kinematic EKF",
     spec=KinematicEkfSpec,
     summary="the kinematic (constant-velocity) EKF, robot_localization's model",
     params_type=KinematicEkfParams,

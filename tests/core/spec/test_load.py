@@ -556,7 +556,11 @@ def test_set_switches_the_observer_keeping_only_its_keys(paper_open_loop_path: P
     loaded = load_spec(
         paper_open_loop_path, ["observer.kind=finite-difference", "observer.cutoff_hz=20"]
     )
-    assert loaded.spec.observer.model_dump() == {"kind": "finite-difference", "cutoff_hz": 20.0}
+    assert loaded.spec.observer.model_dump() == {
+        "kind": "finite-difference",
+        "cutoff_hz": 20.0,
+        "initial_estimate": None,  # its own start: the first measurement
+    }
     assert loaded.notes == (
         "initial.v_I, initial.omega_I, initial.theta_hat, initial.r_v: not used by the "
         "finite-difference observer",
