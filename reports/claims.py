@@ -121,18 +121,7 @@ def study_rows(studies: Iterable[Path]) -> list[ClaimRow]:
             checks = json.loads(path.read_text("utf-8"))["checks"]
         except (OSError, ValueError, KeyError, TypeError) as exc:
             raise InputFileError(str(path), f"not a trade-off study's file ({exc})") from None
-        for check in checks:
-            rows.append(
-                ClaimRow(
-                    path.parent.name,
-                    check["name"],
-                    check["detail"],
-                    check["value"],
-                    check["threshold"],
-                    check["passed"],
-                    comparator(check),
-                )
-            )
+        rows += [check_row(path.parent.name, check) for check in checks]
     return rows
 
 
@@ -162,19 +151,21 @@ def claim_rows(runs: Iterable[RunFile]) -> list[ClaimRow]:
                     False,
                 )
             )
-        for check in run.summary.get("checks", []):
-            rows.append(
-                ClaimRow(
-                    label,
-                    check["name"],
-                    check["detail"],
-                    check["value"],
-                    check["threshold"],
-                    check["passed"],
-                    comparator(check),
-                )
-            )
+        rows += [check_row(label, check) for check in run.summary.get("checks", [])]
     return rows
+
+
+def check_row(label: str, check: dict) -> ClaimRow:
+    """A check as a run's summary (or a study's file) records it, as a row of ``label``."""
+    return ClaimRow(
+        label,
+        check["name"],
+        check["detail"],
+        check["value"],
+        check["threshold"],
+        check["passed"],
+        comparator(check),
+    )
 
 
 def claims_table(rows: list[ClaimRow]) -> str:

@@ -152,3 +152,13 @@ def test_a_bad_study_is_one_error_naming_its_key(experiments, override, key, wor
         caught.value.key,
         caught.value.reason,
     )
+
+
+def test_a_stopped_study_writes_nothing(experiments, tmp_path):
+    from diffobs.core import TradeoffStopped
+
+    experiment = load_experiment(experiments / "tradeoff.yaml", SHORT)
+    calls = iter(range(100))
+    with pytest.raises(TradeoffStopped):  # stopped after its first setting
+        run_tradeoff(experiment, tmp_path, workers=1, should_stop=lambda: next(calls) >= 1)
+    assert sorted(p.name for p in (tmp_path / "tradeoff").iterdir()) == []
