@@ -16,7 +16,7 @@ is a guide and the NIS band a test.
 
 A Monte Carlo statistics file gives the same quantities as the spread over its runs of each
 run's late RMS and peak (``late_rms``, ``peak`` in its summary), and a filter's mean NEES over
-its runs and their late samples (``mc_consistency_rows``).
+its runs and their late samples, and its NIS's (``mc_consistency_rows``).
 """
 
 from __future__ import annotations
@@ -186,35 +186,50 @@ def spread_rows(runs: Sequence[RunFile], labels: Sequence[str]) -> list[SpreadRo
 
 @dataclass(frozen=True)
 class MCConsistencyRow:
-    """A Monte Carlo file of a filter: its mean NEES over every run's late samples."""
+    """A Monte Carlo file of a filter: its mean NEES and NIS over every run's late samples."""
 
     label: str
     observer: str
     runs: int
-    nees: Consistency
+    nees: Consistency | None
+    nis: Consistency | None
 
 
-def mc_nees(run: RunFile) -> Consistency | None:
-    """The mean NEES over a Monte Carlo file's runs and the ticks of its second half (the
-    mean of the per-tick means ``nees_mean``, every tick having every run), against the band
-    of the mean of runs × ticks χ²_2 samples; None for a file without a NEES."""
-    if not run.has("/mc/observer/error", "nees_mean"):
+MC_TOPICS = {"nees": "/mc/observer/error", "nis": "/mc/observer/estimate"}
+
+
+def mc_dof(run: RunFile, signal: str) -> int:
+    """The degrees of freedom of a Monte Carlo file's NEES (2) or NIS (the rank of R)."""
+    return NEES_DOF if signal == "nees" else nis_dof(run.spec)
+
+
+def mc_mean(run: RunFile, signal: str) -> Consistency | None:
+    """The mean NEES or NIS (``signal``) over a Monte Carlo file's runs and the ticks of its
+    second half (the mean of the per-tick means, every tick having every run), against the
+    band of the mean of runs × ticks χ² samples of its degrees of freedom; None for a file
+    without it."""
+    topic = MC_TOPICS[signal]
+    if not run.has(topic, f"{signal}_mean"):
         return None
     runs = run.summary.get("runs")
-    data = run.signals("/mc/observer/error")
+    data = run.signals(topic)
     t = data["t"]
     if not isinstance(runs, int) or runs < 1 or len(t) < MIN_SAMPLES:
         return None
-    ticks = data["nees_mean"][_late(t, second_half(t))]
+    ticks = data[f"{signal}_mean"][_late(t, second_half(t))]
     if len(ticks) < MIN_SAMPLES:
         return None
-    return consistency(ticks, NEES_DOF, runs * len(ticks))
+    return consistency(ticks, mc_dof(run, signal), runs * len(ticks))
+
+
+def mc_nees(run: RunFile) -> Consistency | None:
+    return mc_mean(run, "nees")
 
 
 def mc_consistency_rows(runs: Sequence[RunFile], labels: Sequence[str]) -> list[MCConsistencyRow]:
     out = []
     for run, label in zip(runs, labels, strict=True):
-        nees = mc_nees(run)
-        if nees is not None:
-            out.append(MCConsistencyRow(label, observer_kind(run), run.summary["runs"], nees))
+        nees, nis = mc_mean(run, "nees"), mc_mean(run, "nis")
+        if nees is not None or nis is not None:
+            out.append(MCConsistencyRow(label, observer_kind(run), run.summary["runs"], nees, nis))
     return out

@@ -5,10 +5,11 @@ mean (dashed) and ±max |·| (dotted, thin), from the per-tick statistics of
 ``core/runs/montecarlo.py``. Open-loop files get Fig. 2, closed-loop ones Figs. 3–6, with the
 single-run captions and the number of runs.
 
-A filter's NEES panel (Fig. A5) also draws the 95 % band of the per-tick mean over the N runs,
-that of a mean of N χ²_2 samples (:func:`~.estimators.chi2_mean_band`), and its title gives
-the mean over the runs and the ticks of the second half against the band of runs × ticks
-samples, inside or outside (:func:`~.estimators.mc_nees`).
+A filter's NEES and NIS panels (Fig. A5) also draw the 95 % band of the per-tick mean over
+the N runs, that of a mean of N χ² samples of its degrees of freedom
+(:func:`~.estimators.chi2_mean_band`, :func:`~.estimators.mc_dof`), and their titles give the
+mean over the runs and the ticks of the second half against the band of runs × ticks
+samples, inside or outside (:func:`~.estimators.mc_mean`).
 
 Lines are min/max decimated like the single-run figures. The band is thinned on the same
 column grid with :func:`~.decimate.band_decimate`, which only ever widens it, so the
@@ -26,7 +27,7 @@ from matplotlib.figure import Figure
 
 from .comparison import MIN_PANEL, compared
 from .decimate import band_decimate, minmax_decimate
-from .estimators import NEES_DOF, chi2_mean_band, mc_nees
+from .estimators import chi2_mean_band, mc_dof, mc_mean
 from .figure_fit import fit_heights
 from .figures import FIGURES, FigureDef, new_figure
 from .figures_mc_runs import LABELS, RUNS_FIGURES
@@ -37,6 +38,7 @@ from .traces import signal as signal_of
 
 MC_ERR = "/mc/observer/error"
 MC_REG = "/mc/regulation/error"
+MC_EST = "/mc/observer/estimate"  # a filter's NIS
 
 # (topic, signal, mathtext label, unit): the fields are ``<signal>_<stat>`` on ``topic``.
 MCSignal = tuple[str, str, str, str]
@@ -49,6 +51,7 @@ Y_ERR: MCSignal = (MC_REG, "y_err", r"$\tilde y$", "m")
 THETA_ERR: MCSignal = (MC_REG, "theta_err", r"$\tilde\theta$", "rad")
 
 LOG_SIGNALS = {"H_z"}  # never negative, over decades: drawn on a log axis
+NONNEGATIVE = {"H_z", "nees", "nis"}  # quadratic forms: no −max |·| line below zero
 BAND_ALPHA = 0.3
 THIN = 0.5  # linewidth of the mean and the ±max |·| lines
 MAX_GREY = "#555555"
@@ -63,8 +66,8 @@ def _line(ax, t, y, colour, style, label, **kwargs) -> None:
 def _statistics(
     ax, data: dict[str, np.ndarray], signal: str, colours: tuple[str, str, str], log: bool
 ) -> None:
-    """One signal of one file: band and median, mean, ±max |·| in ``colours`` (on a log
-    axis, for a signal that is never negative, +max |·| only)."""
+    """One signal of one file: band and median, mean, ±max |·| in ``colours`` (for a signal
+    that is never negative, +max |·| only)."""
     t = data["t"]
     band, mean, peak = colours
     tb, lo, hi = band_decimate(t, data[f"{signal}_p05"], data[f"{signal}_p95"], COLUMNS_PX)
@@ -75,24 +78,24 @@ def _statistics(
     _line(ax, t, data[f"{signal}_mean"], mean, "--", "mean", lw=THIN)
     largest = data[f"{signal}_max_abs"]
     _line(ax, t, largest, peak, ":", "max |·|", lw=THIN)
-    if not log:
+    if signal not in NONNEGATIVE:
         _line(ax, t, -largest, peak, ":", "_−max |·|", lw=THIN)
 
 
-def _nees_band(ax, run: RunFile) -> None:
-    """The 95 % band of the mean NEES over the file's runs at a tick, and in the title the
-    mean over its runs × the ticks of its second half against that mean's band."""
+def _mean_band(ax, run: RunFile, signal: str) -> None:
+    """The 95 % band of the mean NEES or NIS over the file's runs at a tick, and in the title
+    the mean over its runs × the ticks of its second half against that mean's band."""
     runs = run.summary.get("runs")
     if not isinstance(runs, int) or runs < 1:
         return
-    low, high = chi2_mean_band(NEES_DOF, runs)
+    low, high = chi2_mean_band(mc_dof(run, signal), runs)
     for level, text in ((low, "95 % band of the mean"), (high, "_high")):
         ax.axhline(level, color=BAND_GREY, ls="-.", lw=THIN, label=text)
-    late = mc_nees(run)
+    late = mc_mean(run, signal)
     if late is not None:
         verdict = "inside" if late.inside else "outside"
         ax.set_title(
-            f"mean NEES, second half: {late.mean:.4g}, {verdict} "
+            f"mean {signal.upper()} ({late.dof} dof), second half: {late.mean:.4g}, {verdict} "
             f"[{late.band[0]:.4g}, {late.band[1]:.4g}]",
             fontsize="small",
         )
@@ -115,8 +118,8 @@ def _mc_panels(
             ax.set_ylabel(f"{label} [{unit}]" if unit != "1" else label)
             if log:
                 ax.set_yscale("log")
-            if signal == "nees":
-                _nees_band(ax, run)
+            if signal in ("nees", "nis"):
+                _mean_band(ax, run, signal)
         # the same styles in every panel: one legend, above them, covering no data
         legend = {}
         for ax in axes:
@@ -149,19 +152,19 @@ PAPER_SIGNALS = {"v_bar", "omega_bar", "theta_bar", "r_v_bar", "x_err", "y_err",
 
 def other_signals(runs: Sequence[RunFile]) -> list[MCSignal]:
     """The error signals of the files that the paper's figures do not show (z_v, H_z, a
-    filter's NEES; θ̄ and r̄_v of an open loop), in the order of the files' channels."""
+    filter's NEES and NIS; θ̄ and r̄_v of an open loop), in the order of the files' channels."""
     closed = all(run.has(MC_REG) for run in runs)
     shown = PAPER_SIGNALS if closed else {"v_bar", "omega_bar"}
     out: dict[str, MCSignal] = {}
     for run in runs:
-        for topic in (MC_ERR, MC_REG):
+        for topic in (MC_ERR, MC_REG, MC_EST):
             for field in run.fields.get(topic, []) if run.has(topic) else []:
                 name = field.removesuffix("_p50")
                 if field.endswith("_p50") and name not in shown:
                     out.setdefault(
                         name, (topic, name, LABELS.get(name, name), UNITS.get(name, "1"))
                     )
-    order = ["theta_bar", "r_v_bar", "z_v", "H_z", "nees"]
+    order = ["theta_bar", "r_v_bar", "z_v", "H_z", "nees", "nis"]
     return sorted(out.values(), key=lambda s: (order.index(s[1]) if s[1] in order else 99, s[1]))
 
 

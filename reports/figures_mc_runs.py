@@ -37,6 +37,7 @@ LABELS = {field: label for _, field, label, _ in SIGNALS} | {
     "z_v": "$z_v$",
     "H_z": "$H_z$",
     "nees": "NEES",
+    "nis": "NIS",
 }
 ORDER = [field for _, field, _, _ in SIGNALS] + ["z_v", "H_z", "nees"]
 MAX_BINS = 30

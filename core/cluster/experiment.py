@@ -33,7 +33,7 @@ from pathlib import Path
 
 from ..errors import DiffobsError
 from ..runs.batch import BatchResult, Report, index_row, not_run_row, write_index
-from ..runs.channels import summary_signals
+from ..runs.channels import mc_signals
 from ..runs.folder import experiment_folder
 from ..runs.montecarlo import StatisticsFile, slab_length
 from ..sim.timing import timing
@@ -225,7 +225,7 @@ class _Job:
 
     def monte_carlo(self, progress: Progress | None) -> BatchResult:
         experiment = self.experiment
-        signals = summary_signals(experiment.base.spec)
+        signals = mc_signals(experiment.base.spec)
         grid = timing(experiment.base.spec)
         kept: dict[int, dict] = {}
         path = self.folder / f"{experiment.name}-mc.mcap"

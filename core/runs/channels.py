@@ -81,3 +81,15 @@ def summary_signals(layout: Layout | Spec) -> tuple[str, ...]:
     logged = {field for field, _ in channels.get("/observer/error", ())}
     regulation = REGULATION_SIGNALS if "/regulation/error" in channels else ()
     return tuple(s for s in ERROR_SIGNALS if s in logged) + regulation
+
+
+ESTIMATE_STATISTICS = ("nis",)  # of /observer/estimate: a Monte Carlo reduces them too
+
+
+def mc_signals(spec: Spec) -> tuple[str, ...]:
+    """The signals a Monte Carlo of ``spec`` reduces to statistics per tick: the summary's
+    error signals, then a filter's NIS (whose mean over the runs is judged against its χ²
+    band, as the NEES's is)."""
+    layout = run_layout(spec)
+    estimate = {field for field, _ in dict(layout.channels).get("/observer/estimate", ())}
+    return summary_signals(layout) + tuple(s for s in ESTIMATE_STATISTICS if s in estimate)

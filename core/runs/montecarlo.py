@@ -37,7 +37,7 @@ from ..signals import REGULATION_SIGNALS, UNITS
 from ..sim.timing import timing
 from ..spec.experiment import Experiment
 from .batch import BatchResult, Report, index_row, not_run_row, row_failed, workers_for, write_index
-from .channels import summary_signals
+from .channels import ESTIMATE_STATISTICS, mc_signals
 from .folder import experiment_folder
 from .group_stats import gather_groups, group_statistics
 from .record import spec_record, summary_record
@@ -58,7 +58,9 @@ Progress = Callable[[int, int], None]  # (slabs done, slabs in all)
 
 
 def mc_topic(signal: str) -> str:
-    return "/mc/regulation/error" if signal in REGULATION_SIGNALS else "/mc/observer/error"
+    if signal in REGULATION_SIGNALS:
+        return "/mc/regulation/error"
+    return "/mc/observer/estimate" if signal in ESTIMATE_STATISTICS else "/mc/observer/error"
 
 
 def mc_fields(signals: Sequence[str]) -> dict[str, list[tuple[str, str, str]]]:
@@ -102,7 +104,7 @@ def run_monte_carlo(
             "the runs must share one time grid: do not vary duration, dt or rates",
         )
     (grid,) = grids
-    signals = summary_signals(experiment.base.spec)
+    signals = mc_signals(experiment.base.spec)
     length = slab_ticks or slab_length(
         grid.n_ticks, len(signals), len(runs), budget=LOCAL_SLAB_BYTES
     )

@@ -165,6 +165,32 @@ def test_comparison_pages_render_every_figure_uncut(tmp_path, comparisons, n):
     assert wide == (set() if n == 2 else multiples | {"figA1_path"}), wide
 
 
+def test_a_tradeoff_page_renders_every_study_uncut(tmp_path, experiments):
+    """Two short studies (the friction known, and 50 % low) on one page: each figure drawn,
+    its labels and legend inside it, the console silent."""
+    from diffobs.core import load_experiment, run_tradeoff
+    from diffobs.reports.tradeoff_page import open_study, render_tradeoff
+
+    short = ["duration=2", "tradeoff.seeds=2", "tradeoff.late=[1, 2]", "tradeoff.checks=[]"]
+    for name in ("tradeoff", "tradeoff_friction_minus_50"):
+        experiment = load_experiment(experiments / f"{name}.yaml", short)
+        run_tradeoff(experiment, tmp_path, workers=2)
+    studies = [open_study(tmp_path / n) for n in ("tradeoff", "tradeoff-friction-minus-50")]
+    page = render_tradeoff(studies, tmp_path / "tradeoff.html")
+    pixels, console = _load(page, tmp_path, height=6000)
+    assert console == [], console
+    assert pixels.std() > 20
+    figures = _measure(page, tmp_path)
+    assert [f["id"] for f in figures] == [
+        "tradeoff-tradeoff",
+        "tradeoff-tradeoff-friction-minus-50",
+    ]
+    for figure in figures:
+        assert figure["width"] > 600 and figure["height"] > 200, figure
+        assert figure["texts"] >= 15, figure  # tick labels, axis labels and the legend
+        assert figure["cut"] == [], figure
+
+
 def test_the_cut_text_check_can_fail(tmp_path):
     page = tmp_path / "cut.html"
     page.write_text(

@@ -234,11 +234,11 @@ def test_nothing_varied_leaves_out_the_dependence(tmp_path_factory):
     assert numbers == ["2", "A5", "A6"]
 
 
-def test_a_filters_mc_page_shows_its_mean_nees_against_its_bands(tmp_path_factory):
-    """The NEES is judged by its mean: Fig. A5 draws the band of the per-tick mean over the
-    runs (χ²_{2N}/N) and gives the mean over runs × late ticks against its band; the page's
-    table says inside or outside; the late RMS figures leave the NEES out."""
-    from diffobs.reports.estimators import chi2_mean_band, mc_nees
+def test_a_filters_mc_page_shows_its_mean_nees_and_nis_against_their_bands(tmp_path_factory):
+    """The NEES and the NIS are judged by their means: Fig. A5 draws the band of the per-tick
+    mean over the runs (χ²_{kN}/N) and gives the mean over runs × late ticks against its
+    band; the page's table says inside or outside; the late RMS figures leave the NEES out."""
+    from diffobs.reports.estimators import chi2_mean_band, mc_mean, mc_nees
 
     folder = tmp_path_factory.mktemp("ekf-mc")
     spec = folder / "ekf-mc.yaml"
@@ -268,12 +268,24 @@ def test_a_filters_mc_page_shows_its_mean_nees_against_its_bands(tmp_path_factor
     assert levels == pytest.approx(chi2_mean_band(2, 4))
     verdict = "inside" if nees.inside else "outside"
     assert panel.get_title() == (
-        f"mean NEES, second half: {nees.mean:.4g}, {verdict} "
+        f"mean NEES (2 dof), second half: {nees.mean:.4g}, {verdict} "
         f"[{nees.band[0]:.4g}, {nees.band[1]:.4g}]"
     )
+    # the NIS likewise, on /mc/observer/estimate, with three degrees of freedom (R diagonal)
+    nis = mc_mean(run, "nis")
+    est = run.signals("/mc/observer/estimate")
+    assert nis.mean == pytest.approx(np.mean(est["nis_mean"][est["t"] >= 0.5]), rel=1e-12)
+    assert (nis.dof, nis.samples, nis.band) == (3, 4 * 501, chi2_mean_band(3, 4 * 501))
+    (nis_panel,) = [ax for ax in figures["figA5_mc_other_errors"].axes if ax.get_ylabel() == "NIS"]
+    levels = sorted(
+        line.get_ydata()[0] for line in nis_panel.get_lines() if line.get_linestyle() == "-."
+    )
+    assert levels == pytest.approx(chi2_mean_band(3, 4))
+    assert nis_panel.get_title().startswith(f"mean NIS (3 dof), second half: {nis.mean:.4g}, ")
     assert "nees" not in late_rms(run)
     a6 = figures["figA6_mc_late_rms"].axes
     assert not any("NEES" in ax.get_xlabel() for ax in a6)
     html = render_report([run], folder / "page.html").read_text("utf-8")
     table = re.search(r'<table id="mc-consistency">(.*?)</table>', html, re.S).group(1)
     assert f">{nees.text}</td>" in table and ("fail" if not nees.inside else "pass") in table
+    assert f">{nis.text} (3 dof)</td>" in table

@@ -211,6 +211,32 @@ def test_monte_carlo_statistics_equal_numpys_over_the_kept_runs(tmp_path):
     assert result.exit_code == 0
 
 
+def test_a_filters_monte_carlo_reduces_its_nis_as_numpy_does(tmp_path):
+    """An EKF's Monte Carlo: /mc/observer/estimate holds the NIS's statistics, numpy's over
+    the kept runs bit for bit, beside the NEES's on /mc/observer/error."""
+    spec = (
+        MC.replace("    observer.a1: {uniform: [5, 9]}\n", "")
+        .replace("runs: 5", "runs: 4")
+        .replace("keep: 5", "keep: 4")
+        + "observer: {kind: ekf}\nnoise: {shared: false}\n"
+    )
+    result = run_monte_carlo(
+        load_experiment(_write(tmp_path, spec)), tmp_path / "out", slab_ticks=300
+    )
+    assert result.exit_code == 0
+    folder = tmp_path / "out" / "mc"
+    kept = [open_run(folder / f"mc-{i:04d}.mcap") for i in range(4)]
+    mc = open_run(folder / "mc-mc.mcap")
+    for topic, signal in (("/observer/estimate", "nis"), ("/observer/error", "nees")):
+        stats = mc.signals(f"/mc{topic}")
+        expected = _numpys_statistics(np.stack([k.signals(topic)[signal] for k in kept]))
+        for stat, array in expected.items():
+            np.testing.assert_array_equal(stats[f"{signal}_{stat}"], array, err_msg=stat)
+    assert list(mc.signals("/mc/observer/estimate")) == ["t"] + [
+        f"nis_{stat}" for stat in ("mean", "std", "p05", "p50", "p95", "max_abs")
+    ]
+
+
 def test_monte_carlo_statistics_do_not_depend_on_slabs_threads_or_keep(tmp_path):
     """19 runs (two groups of 8 and a short one): the statistics with 3 kept, 2 threads and
     slabs of 700 ticks are numpy's over the 19 runs kept whole, bit for bit, and so are
