@@ -21,11 +21,21 @@ def quoted(readme: str) -> list[str]:
     return [n for row in rows for n in NUMBER.findall(row.rstrip(" |").rsplit("|", 1)[1])]
 
 
+# A row of the claims table ends: measured value, the bound with its comparator ("≤ 1e-07")
+# or "—", the result.
+ROW_END = re.compile(r"(\S+)\s+(?:[≤≥] \S+|—)\s+(?:pass|FAIL)$")
+
+
+def measured_values(table: str) -> set[str]:
+    """The measured values of the rows of ``diffobs checks``'s table."""
+    return {m.group(1) for line in table.splitlines()[1:] if (m := ROW_END.search(line))}
+
+
 def printed(folder: str) -> set[str]:
-    """The measured values ``diffobs checks FOLDER`` prints (its second-to-last columns)."""
+    """The measured values ``diffobs checks FOLDER`` prints."""
     diffobs = Path(sys.executable).parent / "diffobs"
     out = subprocess.run([str(diffobs), "checks", folder], capture_output=True, text=True).stdout
-    return {line.split()[-3] for line in out.splitlines()[1:] if len(line.split()) > 3}
+    return measured_values(out)
 
 
 def main(folder: str) -> int:

@@ -1,10 +1,9 @@
 """The table of checked claims over many runs (``diffobs checks``, ``make reproduce-paper``).
 
 Each row: the run, the claim, the measured value, the bound with the comparator its check's
-kind holds it to (``≤1e-07``, ``≥2.9``: one token, so the measured value stays the third
-whitespace-separated token from the end, as ``docs/readme_claims.py`` reads it), and the
-result. Columns are padded by display width: a label's combining marks (v̄, x̃) take no
-column, an East Asian wide character two.
+kind holds it to (``≤ 1e-07``, ``≥ 2.9``; ``docs/readme_claims.py`` reads the measured value
+as the token before it), and the result. Columns are padded by display width: a label's
+combining marks (v̄, x̃) take no column, an East Asian wide character two.
 """
 
 from __future__ import annotations
@@ -53,8 +52,8 @@ class ClaimRow:
 
     @property
     def bound(self) -> str:
-        """The bound as one token: ``≤1e-07``, ``≥2.9``; ``—`` without one."""
-        return "—" if self.threshold is None else f"{self.comparator}{self.threshold:g}"
+        """The bound with its comparator: ``≤ 1e-07``, ``≥ 2.9``; ``—`` without one."""
+        return "—" if self.threshold is None else f"{self.comparator} {self.threshold:g}"
 
 
 def comparator(check: dict) -> str:

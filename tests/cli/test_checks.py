@@ -18,11 +18,11 @@ def test_checks_prints_each_bound_with_its_comparator(open_loop_mcap):
     assert [c["passed"] for c in checks] == [True, True, True, False], result.output
     rows = lines[1 : 1 + len(checks)]
     for line, check in zip(rows, checks, strict=True):
-        measured, bound, verdict = line.split()[-3:]
+        measured, sign, bound, verdict = line.split()[-4:]
         assert measured == ("—" if check["value"] is None else f"{check['value']:.4g}"), line
-        assert bound == f"≤{check['threshold']:g}", line  # max_abs, max_abs, bounded, max_abs
+        assert (sign, bound) == ("≤", f"{check['threshold']:g}"), line  # max_abs, bounded
         assert verdict == ("pass" if check["passed"] else "FAIL"), line
-    assert lines[1].split()[-2:] == ["≤0.5", "pass"] and "v̄ stays near zero" in lines[1]
+    assert lines[1].split()[-3:] == ["≤", "0.5", "pass"] and "v̄ stays near zero" in lines[1]
     # v̄ and ω̄ pad as one column each: every row as wide, its bound ending under "bound"
     assert len({display_width(line) for line in rows}) == 1, result.output
     end = display_width(lines[0][: lines[0].rindex("  ")])

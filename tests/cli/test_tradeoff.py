@@ -66,8 +66,8 @@ def test_checks_lists_the_studys_claims(study):
     result = diffobs("checks", str(study.parent), cwd=study)
     assert result.returncode == 1
     rows = [line for line in result.stdout.splitlines() if line.startswith("tradeoff ")]
-    assert len(rows) == 2 and rows[0].split()[-2:] == ["≤1", "pass"]
-    assert rows[1].split()[-2:] == ["≤1e-09", "FAIL"]
+    assert len(rows) == 2 and rows[0].split()[-3:] == ["≤", "1", "pass"]
+    assert rows[1].split()[-3:] == ["≤", "1e-09", "FAIL"]
 
 
 def test_a_study_refuses_o_and_a_bad_page_is_one_line(experiments, tmp_path):

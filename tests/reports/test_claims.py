@@ -1,15 +1,17 @@
 """The claims table of ``diffobs checks`` (reports/claims.py): each bound with the comparator
 its check's kind means, columns aligned by display width, the measured value where
-docs/readme_claims.py reads it (the third whitespace token from the end)."""
+docs/readme_claims.py reads it (the token before the bound)."""
 
 from __future__ import annotations
 
+import importlib.util
 from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
 from diffobs.reports.claims import claim_rows, claims_table, comparator, display_width
 
+ROOT = Path(__file__).resolve().parents[2]
 KINDS = {
     "max_abs": ("≤", 0.36, 0.5),
     "max_abs_at_least": ("≥", 0.2, 0.1),
@@ -40,15 +42,15 @@ def test_each_kind_prints_its_comparator_with_the_bound(kind):
     sign, value, threshold = KINDS[kind]
     (row,) = claim_rows([_run("r", [_check(kind, "a claim", value, threshold)])])
     line = claims_table([row]).splitlines()[1]
-    assert line.split()[-2] == f"{sign}{threshold:g}"
-    assert line.split()[-3] == f"{value:.4g}"
+    assert line.split()[-3:-1] == [sign, f"{threshold:g}"]
+    assert line.split()[-4] == f"{value:.4g}"
 
 
 def test_the_bounds_read_as_written():
     rows = claim_rows([_run("r", [_check("final_below", "f", 1e-9, 1e-7),
                                   _check("rate_at_least", "g", 4.2, 2.9),
                                   _check("mean_below", "h", 2.95, 3.048)])])  # fmt: skip
-    assert [r.bound for r in rows] == ["≤1e-07", "≥2.9", "≤3.048"]
+    assert [r.bound for r in rows] == ["≤ 1e-07", "≥ 2.9", "≤ 3.048"]
 
 
 @pytest.mark.parametrize(
@@ -84,7 +86,7 @@ def test_columns_align_by_display_width_with_combining_marks():
     measured, bound = end_of(header, "measured"), end_of(header, "bound")
     for line, check in zip(rows, checks, strict=True):
         assert end_of(line, f"{check['value']:.4g}") == measured, lines
-        assert end_of(line, f"≤{check['threshold']:g}") == bound, lines
+        assert end_of(line, f"≤ {check['threshold']:g}") == bound, lines
         assert display_width(line) == display_width(rows[0]), lines
 
 
@@ -95,9 +97,14 @@ def test_a_run_that_did_not_complete_has_no_bound():
     assert line.split()[-3:] == ["—", "—", "FAIL"]
 
 
-def test_the_measured_value_stays_where_readme_claims_reads_it():
-    """docs/readme_claims.py: ``line.split()[-3]`` of every line after the header."""
-    checks = [_check(kind, f"claim {kind}", v, b) for kind, (_, v, b) in KINDS.items()]
-    out = claims_table(claim_rows([_run("estimators/ekf", checks)]))
-    printed = {line.split()[-3] for line in out.splitlines()[1:] if len(line.split()) > 3}
-    assert {f"{c['value']:.4g}" for c in checks} <= printed
+def test_readme_claims_reads_every_measured_value():
+    """docs/readme_claims.py reads each row's measured value, the token before its bound."""
+    spec = importlib.util.spec_from_file_location("readme_claims", ROOT / "docs/readme_claims.py")
+    readme_claims = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(readme_claims)
+    checks = [_check(kind, f"claim {kind} ≤ 3 (0.1)", v, b) for kind, (_, v, b) in KINDS.items()]
+    rows = claim_rows([_run("estimators/ekf", checks)])
+    summary = {"status": "diverged", "t_end": 1.5}
+    rows += claim_rows([SimpleNamespace(name="r", path=Path("r.mcap"), summary=summary)])
+    out = claims_table(rows)
+    assert readme_claims.measured_values(out) == {f"{c['value']:.4g}" for c in checks} | {"—"}
