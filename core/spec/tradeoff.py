@@ -117,6 +117,11 @@ class Tradeoff(Model):
         return self
 
 
+# What a setting may not patch: the observer's kind is the estimator's, and its start is the
+# study's own (the plant, the noise and the seed, outside observer., are refused too).
+SHARED_KEYS = ("kind", "initial_estimate")
+
+
 @dataclass(frozen=True)
 class Setting:
     """One point of the study: an estimator at one setting, its twin and its noisy runs."""
@@ -185,6 +190,14 @@ def plan_tradeoff(raw: Any, data: dict, origins: dict, filename: str, loaded) ->
             continue
         at = origins.get(("tradeoff", "estimators", kind), where)
         patches = [tuple(s.items()) for s in estimator.settings]
+        for patch in patches:
+            for key, _ in patch:
+                if not key.startswith("observer.") or key.split(".")[1] in SHARED_KEYS:
+                    raise SpecError(at, f"tradeoff.estimators.{kind}.settings", (
+                        f"{key}: a setting tunes the estimator's own keys (observer.…), not "
+                        f"what every estimator shares (the plant, the noise, the seed, "
+                        f"observer.{', observer.'.join(SHARED_KEYS)})"
+                    ))  # fmt: skip
         for label, mark in estimator.marks.items():
             if tuple(mark.items()) not in patches:
                 raise SpecError(at, f"tradeoff.estimators.{kind}.marks.{label}",
