@@ -100,6 +100,14 @@ def _render(i: int) -> RenderedFigure | None:
     )
 
 
+def inline_svg(fig) -> str:
+    """``fig`` as SVG text for a page (no date, no XML head), the figure closed."""
+    buffer = io.StringIO()
+    fig.savefig(buffer, format="svg", metadata={"Date": None})
+    matplotlib.pyplot.close(fig)
+    return SVG_HEAD.sub("", buffer.getvalue(), 1)
+
+
 def page_environment() -> Environment:
     env = Environment(
         loader=PackageLoader("diffobs.reports", "templates"),

@@ -4,25 +4,17 @@ diagnostics, as one self-contained HTML file."""
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import matplotlib
 import numpy as np
 from diffobs.core import Identification, identify_diagnostics, identify_rows, write_whole
 
-from .html import SVG_HEAD, page_environment
+from .html import inline_svg, page_environment
 from .style import COLUMN_WIDTH, PANEL_HEIGHT, PAPER_RC
 
 POINTS = 3000  # samples drawn per trace at most (every k-th)
 CHANNELS = (("x", "m"), ("y", "m"), ("θ", "rad"))
-
-
-def _svg(fig) -> str:
-    buffer = io.StringIO()
-    fig.savefig(buffer, format="svg", metadata={"Date": None})
-    matplotlib.pyplot.close(fig)
-    return SVG_HEAD.sub("", buffer.getvalue(), 1)
 
 
 def figures(result: Identification) -> list[tuple[str, str]]:
@@ -46,7 +38,7 @@ def figures(result: Identification) -> list[tuple[str, str]]:
         axes[0].legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2)
         axes[-1].set_xlabel("t [s]")
         out.append(("The measured pose and the pose the identified model predicts from the "
-                    "torques alone (output error).", _svg(fig)))  # fmt: skip
+                    "torques alone (output error).", inline_svg(fig)))  # fmt: skip
         fig, axes = plt.subplots(3, 1, sharex=True, figsize=(2 * COLUMN_WIDTH, 3 * PANEL_HEIGHT))
         for k, (ax, (name, unit)) in enumerate(zip(axes, CHANNELS, strict=True)):
             ax.plot(t, residual[:, k], color="#D55E00", lw=0.4)
@@ -55,7 +47,8 @@ def figures(result: Identification) -> list[tuple[str, str]]:
             ax.set_ylabel(f"{name} − {name}̂ [{unit}]")
         axes[-1].set_xlabel("t [s]")
         out.append(("The residuals, measured − predicted, with ±2σ of the pose noise (dashed): "
-                    "a trend or a period left in them is a model error.", _svg(fig)))  # fmt: skip
+                    "a trend or a period left in them is a model error.",
+                    inline_svg(fig)))  # fmt: skip
         if result.profiles:
             fig, axes = plt.subplots(1, len(result.profiles), figsize=(2 * COLUMN_WIDTH, 1.6))
             for ax, prof in zip(np.atleast_1d(axes), result.profiles, strict=True):
@@ -71,7 +64,7 @@ def figures(result: Identification) -> list[tuple[str, str]]:
                 ax.set_xlabel(prof.name.replace("ln_alpha", "α") + " [held]")
                 ax.set_ylabel(r"$\Delta S/\chi^2_r$")
             out.append(("α's profiles: ΔS with α held and the rest refitted; the 95 % interval "
-                        "(dotted) is where ΔS < 3.84 (dashed).", _svg(fig)))  # fmt: skip
+                        "(dotted) is where ΔS < 3.84 (dashed).", inline_svg(fig)))  # fmt: skip
     return out
 
 

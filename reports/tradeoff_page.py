@@ -6,7 +6,6 @@ study's checks. docs/design.md §Trade-off study."""
 
 from __future__ import annotations
 
-import io
 import json
 import math
 from dataclasses import dataclass
@@ -15,7 +14,7 @@ from pathlib import Path
 import matplotlib
 from diffobs.core import InputFileError, observer_colours, observer_labels, write_whole
 
-from .html import SVG_HEAD, page_environment
+from .html import inline_svg, page_environment
 from .style import COLUMN_WIDTH, PAPER_RC
 
 SIGNALS = (("v", r"$\bar v$", "m/s"), ("omega", r"$\bar\omega$", "rad/s"))
@@ -60,13 +59,11 @@ def open_study(path: Path) -> Study:
 
 
 def _svg(fig, figures_dir: Path | None, stem: str, fmt: str) -> str:
+    """The page's SVG of ``fig``, saved alone to ``figures_dir`` first when one is given."""
     if figures_dir is not None:
         figures_dir.mkdir(parents=True, exist_ok=True)
         fig.savefig(figures_dir / f"{stem}.{fmt}", format=fmt, dpi=200, metadata=None)
-    buffer = io.StringIO()
-    fig.savefig(buffer, format="svg", metadata={"Date": None})
-    matplotlib.pyplot.close(fig)
-    return SVG_HEAD.sub("", buffer.getvalue(), 1)
+    return inline_svg(fig)
 
 
 def frontier_figure(study: Study):

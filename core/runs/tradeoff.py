@@ -64,12 +64,11 @@ class TradeoffResult:
         return 1 if self.failed else 0
 
 
-def setting_row(
-    setting: Setting, window: tuple[float, float], should_stop: Callable[[], bool] = lambda: False
-) -> dict:
+def setting_row(setting: Setting, window: tuple[float, float]) -> dict:
     """The twin's start and settling times, the noisy runs' late RMS over ``window`` (mean
-    and standard error over the seeds); a run that does not complete is an error."""
-    twin = _errors(setting.twin, should_stop)
+    and standard error over the seeds); a run that does not complete is an error, a run
+    stopped (:func:`~.batch.worker_stop`) raises :class:`TradeoffStopped`."""
+    twin = _errors(setting.twin)
     row = {
         "estimator": setting.estimator,
         "setting": setting.setting,
@@ -81,7 +80,7 @@ def setting_row(
     rms = np.array(
         [
             [late_rms(e["t"], e["v_bar"], window), late_rms(e["t"], e["omega_bar"], window)]
-            for e in (_errors(run, should_stop) for run in setting.noisy)
+            for e in map(_errors, setting.noisy)
         ]
     )
     n = len(rms)
@@ -93,8 +92,8 @@ def setting_row(
     return row
 
 
-def _errors(loaded, should_stop) -> dict[str, np.ndarray]:
-    run = run_in_memory(loaded, should_stop=worker_stop() or should_stop)
+def _errors(loaded) -> dict[str, np.ndarray]:
+    run = run_in_memory(loaded, should_stop=worker_stop())
     status = run.summary["status"]
     if status == "interrupted":
         raise TradeoffStopped
@@ -131,8 +130,8 @@ def run_tradeoff(
     with folder_lock(folder):
         if on_start:
             on_start()
-        for kind in dict.fromkeys(s.estimator for s in plan.settings):
-            warm_up(next(s.twin.spec for s in plan.settings if s.estimator == kind))
+        for spec in {s.estimator: s.twin.spec for s in plan.settings}.values():
+            warm_up(spec)  # each estimator's kernel once, before the workers fork
         rows: list[dict | None] = [None] * len(plan.settings)
         done = 0
 

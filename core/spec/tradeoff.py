@@ -260,9 +260,11 @@ def _setting(kind, patch, marks, study, base, where, filename, loaded) -> Settin
         data = patched(data, key, value, where)
     twin_data = patched(data, "noise", {"kind": "none"}, where)
     twin = loaded(checked(twin_data), twin_data)
+    spec = checked(data)  # the noisy runs differ by their seed alone: validated once
     noisy = []
     for i in range(study.seeds):
         seed = int(np.random.SeedSequence([base["seed"], 2, i]).generate_state(1)[0])
-        run_data = patched(data, "seed", seed, where)
-        noisy.append(loaded(checked(run_data), run_data))
+        noisy.append(
+            loaded(spec.model_copy(update={"seed": seed}), patched(data, "seed", seed, where))
+        )
     return Setting(kind, patch, marks, twin, tuple(noisy))
