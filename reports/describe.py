@@ -6,7 +6,17 @@ import json
 from datetime import UTC, datetime
 from pathlib import Path
 
-from diffobs.core import TRUTH_TYPES, InputFileError, default_topics, open_recording
+from diffobs.core import (
+    FLAGS,
+    TRUTH_TYPES,
+    WHAT,
+    InputFileError,
+    candidates,
+    default_topics,
+    feedable,
+    open_recording,
+    read_topics,
+)
 
 from .runfile import RunFile
 
@@ -131,22 +141,35 @@ def describe_recording(path: Path) -> str:
 
 
 def _estimate_lines(rec) -> list[str]:
-    """Which topics ``diffobs estimate`` would take by default, or why it needs flags."""
+    """Which topics ``diffobs estimate`` would take by default, or why it needs flags; then
+    which shipped estimators the recording can feed, from which topics, and why not."""
     lines = ["  estimate would take"]
-    for what, kwargs in [("pose", {"effort": False}), ("torques", {"pose": False})]:
-        try:
-            chosen = default_topics(rec, **kwargs)[0 if what == "pose" else 1]
-            lines.append(f"    {what:8} {chosen} ({rec.topics[chosen].type})")
-        except InputFileError as exc:
-            lines.append(f"    {what:8} none: {exc.reason.split('; ' + rec.listing())[0]}")
+    try:
+        found = candidates(rec)
+    except InputFileError as exc:  # a JointState that does not decode
+        return [*lines, f"    none: {exc.reason}"]
+    for kind, flag in FLAGS.items():
+        name, topics = kind.replace("_", " "), found[kind]
+        if len(topics) == 1:
+            lines.append(f"    {name:12} {topics[0]} ({rec.topics[topics[0]].type})")
+        elif topics:
+            lines.append(f"    {name:12} none: several could ({', '.join(topics)}); give {flag}")
+        elif kind in ("pose", "torques"):
+            lines.append(f"    {name:12} none: no topic of a type that gives {WHAT[kind]}")
     truth = [t.name for t in rec.topics.values() if t.type in TRUTH_TYPES]
     default_truth = default_topics(rec, pose=False, effort=False)[2] if rec.is_diffobs_run else None
     if default_truth:
-        lines.append(f"    {'truth':8} {default_truth}")
+        lines.append(f"    {'truth':12} {default_truth}")
     elif truth:
-        lines.append(f"    {'truth':8} none unless --truth names one of {', '.join(truth)}")
+        lines.append(f"    {'truth':12} none unless --truth names one of {', '.join(truth)}")
     else:
-        lines.append(f"    {'truth':8} none (no {', '.join(TRUTH_TYPES)} topic)")
+        lines.append(f"    {'truth':12} none (no {', '.join(TRUTH_TYPES)} topic)")
+    can, cannot = feedable(found)
+    lines.append("  can feed")
+    lines += [f"    {phrase}" for phrase in can] or ["    no shipped estimator"]
+    if cannot:
+        lines.append("  cannot feed")
+        lines += [f"    {phrase}" for phrase in cannot]
     return lines
 
 
@@ -171,11 +194,8 @@ def _source_lines(run: RunFile, spec: dict) -> list[str]:
             f"{spec.get('noise', {}).get('kind')}"
         ]
     e = run.estimate
-    truth = e.get("truth") or {}
     return [
         f"  estimate    observer {spec.get('observer', {}).get('kind')} over "
         f"{e.get('recording')} (sha256 {str(e.get('sha256'))[:12]})",
-        f"  inputs      pose {e.get('pose', {}).get('topic')} ({e.get('pose', {}).get('time')} "
-        f"time), torques {e.get('torques', {}).get('topic')} "
-        f"({e.get('torques', {}).get('time')} time), truth {truth.get('topic', 'none')}",
+        f"  inputs      {read_topics(e)}",
     ]

@@ -11,7 +11,8 @@ writers (not by diffobs, nor by the mcap-ros2-support writer of tests/ros2_bag.p
 - ``bag.bag``: a ROS 1 bag (lz4 chunks), its messages ROS 1's (Header with seq).
 
 The messages are built as rosbags message objects from (topic, type, log time, fields)
-entries: Odometry, PoseStamped and JointState, the types the estimate reads.
+entries: Odometry, PoseStamped, JointState (efforts; or velocities, or positions, alone),
+Imu and TwistStamped, the types the estimate reads.
 """
 
 from __future__ import annotations
@@ -60,14 +61,46 @@ def message(store, msgtype: str, fields: dict, seq: int = 0):
     if msgtype == "geometry_msgs/msg/PoseStamped":
         return t[msgtype](header=header, pose=_pose(store, *fields["pose"]))
     if msgtype == "sensor_msgs/msg/JointState":
-        names = list(fields["effort"])
-        zeros = np.zeros(len(names))
-        effort = np.array([fields["effort"][n] for n in names], dtype=float)
-        return t[msgtype](header=header, name=names, position=zeros, velocity=zeros,
-                          effort=effort)  # fmt: skip
+        given = {k: fields[k] for k in ("effort", "velocity", "position") if k in fields}
+        names = list(next(iter(given.values())))
+        with_effort = "effort" in given  # then zero positions and velocities, as before
+
+        def values(key: str) -> np.ndarray:
+            if key in given:
+                return np.array([given[key][n] for n in names], dtype=float)
+            return np.zeros(len(names) if with_effort else 0)
+
+        return t[msgtype](header=header, name=names, effort=values("effort"),
+                          velocity=values("velocity"), position=values("position"))  # fmt: skip
+    if msgtype == "sensor_msgs/msg/Imu":
+        v3 = t["geometry_msgs/msg/Vector3"]
+        cov = np.zeros(9)
+        cov[8] = fields.get("var_omega", 0.0)
+        if fields.get("var_omega") is None:
+            cov[0] = -1.0  # ROS: not provided
+        return t[msgtype](
+            header=header,
+            orientation=t["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0),
+            orientation_covariance=np.full(9, 0.0),
+            angular_velocity=v3(x=0.0, y=0.0, z=fields["omega"]),
+            angular_velocity_covariance=cov,
+            linear_acceleration=v3(x=0.0, y=0.0, z=9.81),
+            linear_acceleration_covariance=np.zeros(9),
+        )
+    if msgtype == "geometry_msgs/msg/TwistStamped":
+        v3 = t["geometry_msgs/msg/Vector3"]
+        twist = t["geometry_msgs/msg/Twist"](
+            linear=v3(x=fields["v"], y=0.0, z=0.0), angular=v3(x=0.0, y=0.0, z=fields["omega"])
+        )
+        return t[msgtype](header=header, twist=twist)
     if msgtype == "nav_msgs/msg/Odometry":
         v3 = t["geometry_msgs/msg/Vector3"]
         covariance = np.zeros(36)
+        for i, key in ((0, "var_v"), (35, "var_omega")):
+            covariance[i] = fields.get(key, 0.0)
+        pose_cov = np.zeros(36)
+        for i, key in ((0, "var_x"), (7, "var_y"), (35, "var_theta")):
+            pose_cov[i] = fields.get(key, 0.0)
         twist = t["geometry_msgs/msg/Twist"](
             linear=v3(x=fields["v"], y=0.0, z=0.0), angular=v3(x=0.0, y=0.0, z=fields["omega"])
         )
@@ -75,7 +108,7 @@ def message(store, msgtype: str, fields: dict, seq: int = 0):
             header=header,
             child_frame_id="base_link",
             pose=t["geometry_msgs/msg/PoseWithCovariance"](
-                pose=_pose(store, *fields["pose"]), covariance=covariance
+                pose=_pose(store, *fields["pose"]), covariance=pose_cov
             ),
             twist=t["geometry_msgs/msg/TwistWithCovariance"](twist=twist, covariance=covariance),
         )

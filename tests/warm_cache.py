@@ -23,13 +23,14 @@ REQUIRED = {"finite-difference": ["observer.cutoff_hz=5"]}  # a kind's keys with
 
 def warm(kinds: list[str]) -> None:
     """A run's, a Monte Carlo's and an estimate's compiled code for each observer of ``kinds``."""
-    from diffobs.core import load_spec, warm_up, warm_up_estimate
+    from diffobs.core import OBSERVERS, load_spec, warm_up, warm_up_estimate
 
     warnings.simplefilter("ignore", UserWarning)  # the initial keys a kind does not use
     for kind in kinds:
         overrides = [f"observer.kind={kind}", *REQUIRED.get(kind, ()), "checks=[]"]
-        spec = load_spec(SPEC, overrides).spec
-        warm_up(spec, monte_carlo=True)
+        spec = load_spec(SPEC, overrides, recording=True).spec
+        if OBSERVERS[kind].check_simulated(spec) is None:  # wheel odometry: recordings only
+            warm_up(spec, monte_carlo=True)
         warm_up_estimate(spec)
 
 

@@ -42,6 +42,25 @@ def wheel_joints(ctx, param, value: str | None) -> tuple[str, str] | None:
     return names[0], names[1]
 
 
+def measurement_options(command):
+    """--wheel-speeds, --gyro and --twist: a recording's measurements beyond the pose."""
+    for option in reversed(
+        (
+            click.option(
+                "--wheel-speeds",
+                metavar="TOPIC",
+                help="The wheel speeds (a JointState's velocity, else its positions).",
+            ),
+            click.option("--gyro", metavar="TOPIC", help="The gyro's ω (an Imu)."),
+            click.option(
+                "--twist", metavar="TOPIC", help="The body twist (Odometry or TwistStamped)."
+            ),
+        )
+    ):
+        command = option(command)
+    return command
+
+
 def recording_options(command):
     """--pose, --effort, --joints and --time: what to read of a recording (estimate, identify)."""
     for option in reversed(

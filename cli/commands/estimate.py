@@ -7,7 +7,13 @@ from pathlib import Path
 
 import click
 
-from ._common import out_dir_option, override_option, recording_options, resolve_spec_path
+from ._common import (
+    measurement_options,
+    out_dir_option,
+    override_option,
+    recording_options,
+    resolve_spec_path,
+)
 from ._compile import warm_up
 from .run import StopOnSignal, exit_as_result, progress_bar, summary_line
 
@@ -23,6 +29,7 @@ from .run import StopOnSignal, exit_as_result, progress_bar, summary_line
 )
 @override_option
 @recording_options
+@measurement_options
 @click.option(
     "--truth", metavar="TOPIC", help="Odometry or /robot/state to compare; none: no truth."
 )
@@ -41,6 +48,9 @@ def estimate(
     pose: str | None,
     effort: str | None,
     joints: tuple[str, str] | None,
+    wheel_speeds: str | None,
+    gyro: str | None,
+    twist: str | None,
     truth: str | None,
     time_source: str,
     output: Path | None,
@@ -81,8 +91,11 @@ def estimate(
     """
     from diffobs.core import InputFileError, Sources, load_spec, plan_estimate, run_estimate
 
-    loaded = load_spec(resolve_spec_path(spec_path), overrides)
-    sources = Sources(pose=pose, effort=effort, truth=truth, joints=joints, time=time_source)
+    loaded = load_spec(resolve_spec_path(spec_path), overrides, recording=True)
+    sources = Sources(
+        pose=pose, effort=effort, truth=truth, joints=joints, time=time_source,
+        wheel_speeds=wheel_speeds, gyro=gyro, twist=twist,
+    )  # fmt: skip
     plan = plan_estimate(loaded, recording, sources)
     kind = loaded.spec.observer.kind
     out = output or out_dir / f"{recording.stem}-estimate-{kind}.mcap"
@@ -97,7 +110,7 @@ def estimate(
             click.echo(f"note: {note}", err=True)
     stop = StopOnSignal()
     with stop, progress_bar(not quiet and sys.stderr.isatty(), loaded.spec.name) as progress:
-        warm_up(loaded.spec, announce=not quiet, estimate=True)
+        warm_up(plan.loaded.spec, announce=not quiet, estimate=True)
         result = run_estimate(
             plan,
             out,

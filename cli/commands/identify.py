@@ -83,7 +83,7 @@ def identify(
     """
     from diffobs.core import InputFileError, Sources, load_spec, plan_identify, run_identify
 
-    loaded = load_spec(resolve_spec_path(spec_path), overrides)
+    loaded = load_spec(resolve_spec_path(spec_path), overrides, recording=True)
     sources = Sources(pose=pose, effort=effort, joints=joints, time=time_source)
     plan = plan_identify(loaded, recording, sources, fixes)
     out = output or out_dir / f"{recording.stem}-fit.yaml"

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -26,38 +26,52 @@ from ..runs.run import RunResult
 from ..runs.tally import RunTally
 from ..signals import ERROR_SIGNALS, N_COLUMNS
 from ..sim.observers import observer_of
+from ..sim.observers.measurements import WHAT
 from ..sim.params import model_of
 from ..sim.timing import timing
 from ..spec.load import LoadedSpec
 from ..spec.model import NoNoise
+from .feeds import FLAGS, choose_topics
 from .inputs import Inputs, prepare
+from .noise import resolve_noise
 from .recording import Digest, open_recording
-from .sources import default_topics, effort_series, pose_series, truth_series, understood
+from .sensors import gyro_series, pose_variances, twist_series, wheel_speed_series
+from .series import Series
+from .sources import effort_series, pose_series, truth_series, understood
 
 BLOCK_TICKS = 1000  # at most this many rows per block
 BLOCK_STEPS = 100_000  # nor about more RK4 steps than this: a stop request is seen between blocks
 HOLD = (
     "zero-order hold: the pose and the torques are each held at their latest sample, as an "
-    "observer running on the robot sees them"
+    "observer running on the robot sees them; the other measurements correct at their own "
+    "instants"
 )
 
 
 @dataclass(frozen=True)
 class Sources:
-    """What to read from the recording; None means the default (:func:`default_topics`)."""
+    """What to read from the recording; None means the default (:mod:`.feeds`)."""
 
     pose: str | None = None
     effort: str | None = None
     truth: str | None = None  # "none": no truth even where the default has one
     joints: tuple[str, str] | None = None
     time: str = "header"  # header | log
+    wheel_speeds: str | None = None
+    gyro: str | None = None
+    twist: str | None = None
+
+    def given(self) -> dict[str, str | None]:
+        """The topics given, by the kind of signal (:data:`~.feeds.FLAGS`)."""
+        return {"pose": self.pose, "torques": self.effort, "wheel_speeds": self.wheel_speeds,
+                "gyro": self.gyro, "twist": self.twist}  # fmt: skip
 
 
 @dataclass(frozen=True)
 class Plan:
     """An estimate ready to run: the inputs on its clock and what the output records."""
 
-    loaded: LoadedSpec
+    loaded: LoadedSpec  # its spec with the recording's noise where it said auto
     inputs: Inputs
     record: dict  # the recording, topics, time sources and hold, for diffobs.spec
     warnings: list[str]
@@ -65,28 +79,48 @@ class Plan:
     digest: Digest  # the recording's SHA-256, hashed while the estimate gets ready
 
 
-def plan_estimate(loaded: LoadedSpec, recording: str | Path, sources: Sources) -> Plan:
-    """Read ``recording`` and check it can drive the spec's observer (bad input: exit 2)."""
+def plan_estimate(
+    loaded: LoadedSpec, recording: str | Path, sources: Sources, needs: frozenset[str] | None = None
+) -> Plan:
+    """Read from ``recording`` what the spec's observer uses and check it can drive it (bad
+    input: exit 2); ``needs``: these kinds instead, for a caller that runs no observer
+    (identify), and the observer's noise is then not resolved."""
+    spec = loaded.spec
+    used = needs if needs is not None else observer_of(spec).used(spec)
+    notes: list[str] = []
     with open_recording(recording, understood) as rec:
-        pose_default, effort_default, truth_default = default_topics(
-            rec, pose=sources.pose is None, effort=sources.effort is None
-        )
-        pose_name = sources.pose or pose_default
-        effort_name = sources.effort or effort_default
-        truth_name = truth_default if sources.truth is None else sources.truth
-        if truth_name == "none":
-            truth_name = None
-        named = [(pose_name.partition(":")[0], "pose"), (effort_name, "torques")]
+        topics = choose_topics(rec, sources.given(), used, spec.observer.kind)
+        truth_name = _truth_topic(rec, sources)
+        for kind, name in sources.given().items():
+            if name and kind not in used and kind != "pose":
+                notes.append(f"{name}: {spec.observer.kind} does not use {WHAT[kind]}; not read")
+                topics.pop(kind, None)
+        named = [(topics[k].partition(":")[0], k.replace("_", " ")) for k in topics]
         rec.load([rec.topic(name, what) for name, what in named + [(truth_name, "truth")]
                   if name])  # fmt: skip
-        pose = pose_series(rec, pose_name, sources.time)
-        effort = effort_series(rec, effort_name, sources.joints, sources.time)
-        truth = truth_series(rec, truth_name, sources.time) if truth_name else None
+        time = sources.time
+        pose = pose_series(rec, topics["pose"], time) if "pose" in topics else None
+        effort = (effort_series(rec, topics["torques"], sources.joints, time)
+                  if "torques" in topics else None)  # fmt: skip
+        measured = {}
+        if "wheel_speeds" in topics:
+            measured["wheel_speeds"] = wheel_speed_series(
+                rec, topics["wheel_speeds"], sources.joints, time, notes
+            )
+        if "gyro" in topics:
+            measured["gyro"] = gyro_series(rec, topics["gyro"], time)
+        if "twist" in topics:
+            measured["twist"] = twist_series(rec, topics["twist"], time)
+        truth = truth_series(rec, truth_name, time) if truth_name else None
+        variances = pose_variances(rec, topics["pose"]) if pose is not None else None
+        spec, noise_sources = (resolve_noise(spec, rec, topics.get("pose"), variances, measured)
+                               if needs is None else (spec, {}))  # fmt: skip
         digest = Digest(rec.bag.files)
-    spec = loaded.spec
-    inputs = prepare(str(rec.path), spec, pose, effort, truth, timing(spec).tick_ns)
+    loaded = replace(loaded, spec=spec)
+    inputs = prepare(str(rec.path), spec, pose, effort, truth, timing(spec).tick_ns, measured)
     warnings = [f"{rec.path}: {w}" for w in rec.warnings]
-    warnings += [f"{rec.path}: {gap}" for series in (pose, effort) for gap in series.gaps()]
+    read = [s for s in (pose, effort, *measured.values()) if s is not None]
+    warnings += [f"{rec.path}: {gap}" for series in read for gap in series.gaps()]
     if rec.truncated:
         warnings.append(f"{rec.path}: {rec.truncated}")
     if inputs.covered is not None and not inputs.covered.all():
@@ -95,27 +129,41 @@ def plan_estimate(loaded: LoadedSpec, recording: str | Path, sources: Sources) -
             f"{inputs.n_ticks} log ticks: /robot/state, /observer/error and the metrics "
             "cover those only"
         )
+
+    def entry(series: Series | None, **more) -> dict | None:
+        if series is None:
+            return None
+        return {"topic": series.topic, "time": series.time_source,
+                "samples": len(series.t_ns), **more}  # fmt: skip
+
     record = {
         "recording": rec.path.name,
         "form": rec.bag.form,
         "files": [f.name for f in rec.bag.files],
         "sha256": None,  # the digest's, once it is done (run_estimate)
         "origin_ns": inputs.origin_ns,
-        "pose": {"topic": pose.topic, "time": pose.time_source, "samples": len(pose.t_ns)},
-        "torques": {
-            "topic": effort.topic,
-            "time": effort.time_source,
-            "samples": len(effort.t_ns),
-            "joints": list(sources.joints) if sources.joints else None,
-        },
-        "truth": None
-        if truth is None
-        else {"topic": truth.topic, "time": truth.time_source, "samples": len(truth.t_ns)},
+        "pose": entry(pose),
+        "torques": entry(effort, joints=list(sources.joints) if sources.joints else None),
+        **{kind: entry(measured.get(kind)) for kind in ("wheel_speeds", "gyro", "twist")},
+        "truth": entry(truth),
+        "used": [k for k in FLAGS if k in used],
+        "noise_from": noise_sources,
         "hold": HOLD,
         "unused": list(UNUSED),
     }
-    notes = [f"{rec.path}: {n}" for n in rec.notes]
+    notes = [f"{rec.path}: {n}" for n in rec.notes + notes]
     return Plan(loaded, inputs, record, warnings, notes, digest)
+
+
+def _truth_topic(rec, sources: Sources) -> str | None:
+    """The truth to compare with: the one given, else a diffobs run's /robot/state."""
+    if sources.truth == "none":
+        return None
+    if sources.truth:
+        return sources.truth
+    if rec.is_diffobs_run and "/robot/state" in rec.topics:
+        return "/robot/state"
+    return None
 
 
 # The spec keys an estimate does not use: the recording takes their place.
@@ -145,9 +193,9 @@ def run_estimate(
     g = timing(spec)
     state = _initial(spec, inputs)
     truth = np.zeros((0, 5)) if inputs.truth is None else np.nan_to_num(inputs.truth)
-    at = np.zeros(2, dtype=np.int64)
+    at = np.zeros(3, dtype=np.int64)
     status, done = "ok", 0
-    layout = estimate_layout(spec, inputs.truth is not None)
+    layout = estimate_layout(spec, inputs.truth is not None, inputs.has_pose, inputs.has_torques)
     duration = (inputs.n_ticks - 1) * inputs.tick_ns / 1e9
     tally = RunTally(spec, layout=layout, label="estimate", missing=MISSING, duration=duration)
     per_block = max(1, min(BLOCK_TICKS, BLOCK_STEPS * g.dt_ns // inputs.tick_ns))
@@ -172,7 +220,8 @@ def run_estimate(
             n = min(len(buffer), inputs.n_ticks - done)
             got, state = observe_ticks(
                 state, done, n, inputs.n_ticks - 1, inputs.tick_ns, g.dt_ns, inputs.pose_t,
-                inputs.pose, inputs.input_t, inputs.inputs, truth, q, p, at, buffer,
+                inputs.pose, inputs.input_t, inputs.inputs, inputs.events_t, inputs.events_kind,
+                inputs.events_z, truth, q, p, at, buffer,
             )  # fmt: skip
             rows = buffer[:got]
             record.block(done, rows)
@@ -196,12 +245,18 @@ MISSING = "an estimate has no simulated plant, and needs a truth for the errors"
 
 def start_text(plan: Plan) -> str:
     r, spec = plan.record, plan.loaded.spec
-    truth = f", truth {r['truth']['topic']}" if r["truth"] else ", no truth"
     return (
         f"estimate started: {spec.name}, observer {spec.observer.kind}, over "
-        f"{r['recording']} (pose {r['pose']['topic']}, torques {r['torques']['topic']}"
-        f"{truth}), {plan.inputs.n_ticks} log ticks; inputs held at their latest sample"
+        f"{r['recording']} ({read_topics(r)}), {plan.inputs.n_ticks} log ticks; inputs held "
+        "at their latest sample"
     )
+
+
+def read_topics(record: dict) -> str:
+    """``pose /odom, gyro /imu/data, no truth``: what an estimate read, from its record."""
+    kinds = ("pose", "torques", "wheel_speeds", "gyro", "twist", "truth")
+    read = [f"{k.replace('_', ' ')} {record[k]['topic']}" for k in kinds if record.get(k)]
+    return ", ".join(read + ([] if record.get("truth") else ["no truth"]))
 
 
 def estimate_spec_record(plan: Plan, layout) -> dict[str, str]:
@@ -224,8 +279,9 @@ def warm_up_estimate(spec) -> None:
     times, rows = np.array([0, 1], dtype=np.int64), np.zeros((1, N_COLUMNS))
     observe_ticks(
         tuple(observer_of(spec).start(spec, (0.0, 0.0, 0.0))), 0, 1, 0, 1, 1, times,
-        np.zeros((2, 3)), times, np.zeros((2, 4)), np.zeros((0, 5)), model_of(spec),
-        observer_of(spec).params(spec), np.zeros(2, dtype=np.int64), rows,
+        np.zeros((2, 3)), times, np.zeros((2, 4)), np.zeros(0, np.int64),
+        np.zeros(0, np.int64), np.zeros((0, 2)), np.zeros((0, 5)), model_of(spec),
+        observer_of(spec).params(spec), np.zeros(3, dtype=np.int64), rows,
     )  # fmt: skip
     RunningStats(ERROR_SIGNALS).add(rows)
 

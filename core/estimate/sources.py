@@ -38,26 +38,40 @@ POSE_FIELDS, EFFORT_FIELDS, TRUTH_FIELDS = ("x", "y", "theta"), ("tau1", "tau2")
 )  # fmt: skip
 
 
+SENSOR_TYPES = (
+    "sensor_msgs/Imu",
+    "geometry_msgs/TwistStamped",
+    "geometry_msgs/TwistWithCovarianceStamped",
+)  # read by :mod:`.sensors`, with JointState and Odometry
+
+
 def understood(encoding: str, type_name: str) -> bool:
     """Whether the estimate can read messages of this encoding and type: a diffobs run's
     JSON channel, or a ROS type of those above (the rest of a scanned file is not kept)."""
-    return encoding == "json" or ros_type(type_name) in POSE_TYPES + EFFORT_TYPES + TRUTH_TYPES
+    known = POSE_TYPES + EFFORT_TYPES + TRUTH_TYPES + SENSOR_TYPES
+    return encoding == "json" or ros_type(type_name) in known
 
 
-def _stamp_ns(header) -> int:
+def stamp_ns(header) -> int:
     return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
 
 def _refuse_type(rec: Recording, topic: Topic, what: str, accepted: Sequence[str]) -> None:
+    fields = {"pose": POSE_FIELDS, "torques": EFFORT_FIELDS}.get(what, TRUTH_FIELDS)
+    refuse_kinds(rec, topic, what, accepted, fields)
+
+
+def refuse_kinds(
+    rec: Recording, topic: Topic, what: str, accepted: Sequence[str], fields: Sequence[str]
+) -> None:
     raise InputFileError(
         str(rec.path),
         f"{topic.name} is {topic.type}, which cannot give the {what}; accepted: "
-        f"{', '.join(accepted)}, or a diffobs run's channel with fields "
-        f"{', '.join({'pose': POSE_FIELDS, 'torques': EFFORT_FIELDS}.get(what, TRUTH_FIELDS))}",
+        f"{', '.join(accepted)}, or a diffobs run's channel with fields {', '.join(fields)}",
     )
 
 
-def _json(rec: Recording, topic: Topic, fields: Sequence[str], what: str) -> Series | None:
+def json_series(rec: Recording, topic: Topic, fields: Sequence[str], what: str) -> Series | None:
     """The contract channel's fields, at the messages' log times; None if not JSON."""
     if topic.encoding != "json":
         return None
@@ -93,7 +107,9 @@ def _numbers(o: dict, fields: Sequence[str]) -> bool:
     return all(isinstance(o.get(f), int | float) and not isinstance(o.get(f), bool) for f in fields)
 
 
-def _times(rec: Recording, topic: Topic, stamps: list[int], time: str) -> tuple[np.ndarray, str]:
+def sample_times(
+    rec: Recording, topic: Topic, stamps: list[int], time: str
+) -> tuple[np.ndarray, str]:
     if time == "log":
         return rec.log_times(topic), "log"
     return np.asarray(stamps, dtype=np.int64), "header"
@@ -108,7 +124,7 @@ def pose_series(rec: Recording, spec: str, time: str) -> Series:
     """The measured pose from ``spec``: a topic, or ``/tf:PARENT:CHILD``."""
     name, _, frames = spec.partition(":")
     topic = rec.topic(name, "pose")
-    found = _json(rec, topic, POSE_FIELDS, "pose")
+    found = json_series(rec, topic, POSE_FIELDS, "pose")
     if found is not None:
         return found
     if topic.type not in POSE_TYPES:
@@ -117,7 +133,7 @@ def pose_series(rec: Recording, spec: str, time: str) -> Series:
         return _tf_series(rec, topic, frames, time)
     stamps, rows = [], []
     for m in rec.messages(topic):
-        stamps.append(_stamp_ns(m.header))
+        stamps.append(stamp_ns(m.header))
         rows.append(_pose_of(m.pose if topic.type == "geometry_msgs/PoseStamped" else m.pose.pose))
     return _planar(rec, topic, stamps, rows, time)
 
@@ -130,7 +146,7 @@ def _planar(rec, topic, stamps, rows, time, extra=None) -> Series:
     if extra is not None:
         columns += list(np.asarray(extra, dtype=float).reshape(-1, 2).T)
         names = TRUTH_FIELDS
-    t, source = _times(rec, topic, stamps, time)
+    t, source = sample_times(rec, topic, stamps, time)
     return checked(str(rec.path), Series(topic.name, t, np.column_stack(columns), names, source))
 
 
@@ -149,7 +165,7 @@ def _tf_series(rec: Recording, topic: Topic, frames: str, time: str) -> Series:
             seen.add(f"{tf.header.frame_id}:{tf.child_frame_id}")
             if tf.header.frame_id == parent and tf.child_frame_id == child:
                 tr, q = tf.transform.translation, tf.transform.rotation
-                stamps.append(_stamp_ns(tf.header))
+                stamps.append(stamp_ns(tf.header))
                 log.append(int(t_log))
                 rows.append((tr.x, tr.y, q.x, q.y, q.z, q.w))
     if not rows:
@@ -168,11 +184,22 @@ def _tf_series(rec: Recording, topic: Topic, frames: str, time: str) -> Series:
 def effort_series(rec: Recording, name: str, joints: tuple[str, str] | None, time: str) -> Series:
     """τ1 (right), τ2 (left) from ``name``: a contract /control, or a JointState's effort."""
     topic = rec.topic(name, "torques")
-    found = _json(rec, topic, EFFORT_FIELDS, "torques")
+    found = json_series(rec, topic, EFFORT_FIELDS, "torques")
     if found is not None:
         return found
     if topic.type not in EFFORT_TYPES:
         _refuse_type(rec, topic, "torques", EFFORT_TYPES)
+    stamps, rows = joint_values(rec, topic, joints, "effort")
+    t, source = sample_times(rec, topic, stamps, time)
+    values = np.asarray(rows, dtype=float).reshape(-1, 2)
+    return checked(str(rec.path), Series(topic.name, t, values, EFFORT_FIELDS, source))
+
+
+def joint_values(
+    rec: Recording, topic: Topic, joints: tuple[str, str] | None, field: str
+) -> tuple[list[int], list[tuple[float, float]]]:
+    """The header stamps and the (right, left) wheels' ``field`` (effort, velocity or
+    position) of a JointState topic's messages."""
     messages = rec.messages(topic)
     names = list(dict.fromkeys(n for m in messages[:1] for n in m.name))
     right, left = joints or _wheel_joints(rec, topic, names)
@@ -185,16 +212,16 @@ def effort_series(rec: Recording, name: str, joints: tuple[str, str] | None, tim
                 f"{topic.name}: message {i} has no joint {right if right not in position else left}"
                 f"; its joints: {', '.join(m.name) or 'none'} (--joints RIGHT,LEFT)",
             )
-        if len(m.effort) != len(m.name):
+        values = getattr(m, field)
+        if len(values) != len(m.name):
             raise InputFileError(
                 str(rec.path),
-                f"{topic.name}: message {i} has {len(m.effort)} efforts for {len(m.name)} joints",
+                f"{topic.name}: message {i} has {len(values)} {field} values for "
+                f"{len(m.name)} joints",
             )
-        stamps.append(_stamp_ns(m.header))
-        rows.append((m.effort[position[right]], m.effort[position[left]]))
-    t, source = _times(rec, topic, stamps, time)
-    values = np.asarray(rows, dtype=float).reshape(-1, 2)
-    return checked(str(rec.path), Series(topic.name, t, values, EFFORT_FIELDS, source))
+        stamps.append(stamp_ns(m.header))
+        rows.append((values[position[right]], values[position[left]]))
+    return stamps, rows
 
 
 def _wheel_joints(rec: Recording, topic: Topic, names: list[str]) -> tuple[str, str]:
@@ -213,14 +240,14 @@ def _wheel_joints(rec: Recording, topic: Topic, names: list[str]) -> tuple[str, 
 def truth_series(rec: Recording, name: str, time: str) -> Series:
     """x, y, θ, v, ω from ``name``: a contract /robot/state, or an Odometry."""
     topic = rec.topic(name, "truth")
-    found = _json(rec, topic, TRUTH_FIELDS, "truth")
+    found = json_series(rec, topic, TRUTH_FIELDS, "truth")
     if found is not None:
         return found
     if topic.type not in TRUTH_TYPES:
         _refuse_type(rec, topic, "truth", TRUTH_TYPES)
     stamps, rows, speeds = [], [], []
     for m in rec.messages(topic):
-        stamps.append(_stamp_ns(m.header))
+        stamps.append(stamp_ns(m.header))
         rows.append(_pose_of(m.pose.pose))
         speeds.append((m.twist.twist.linear.x, m.twist.twist.angular.z))
     return _planar(rec, topic, stamps, rows, time, extra=speeds)

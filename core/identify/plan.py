@@ -64,7 +64,7 @@ def plan_identify(
     plan = plan_estimate(loaded, recording, Sources(
         pose=sources.pose, effort=sources.effort, truth="none", joints=sources.joints,
         time=sources.time,
-    ))  # fmt: skip
+    ), needs=frozenset({"pose", "torques"}))  # fmt: skip
     log = log_of(plan.inputs)
     if len(log.pose) < 50:
         raise InputFileError(

@@ -4,8 +4,9 @@ simulated run, a Monte Carlo's kept runs and an estimate over a recording (docs/
 A run writes every channel of the contract (``signals.CHANNELS``), ``/regulation/error``
 only when its controller has a target, each without the fields its observer does not fill
 (its declaration's ``absent``). An estimate has no simulated plant: it writes the
-measurement (without noise fields: a recording's noise is not known), the estimate and the
-control, and, with a truth, ``/robot/state`` and ``/observer/error`` at the ticks the truth
+measurement (without noise fields: a recording's noise is not known; none without a
+pose), the estimate and the control (none without torques), and, with a truth,
+``/robot/state`` and ``/observer/error`` at the ticks the truth
 covers.
 """
 
@@ -50,10 +51,15 @@ def run_layout(spec: Spec) -> Layout:
     return Layout(tuple((t, channel_fields(t, absent)) for t in topics))
 
 
-def estimate_layout(spec: Spec, has_truth: bool) -> Layout:
-    """The channels an estimate with ``spec``'s observer writes over a recording."""
+def estimate_layout(
+    spec: Spec, has_truth: bool, has_pose: bool = True, has_torques: bool = True
+) -> Layout:
+    """The channels an estimate with ``spec``'s observer writes over a recording (without
+    the measurement or the control where it read no pose or no torques)."""
     absent = observer_of(spec).absent
-    channels = [(t, channel_fields(t, absent | NOISE_FIELDS)) for t in ESTIMATE_TOPICS]
+    left_out = {"/robot/measurement": not has_pose, "/control": not has_torques}
+    channels = [(t, channel_fields(t, absent | NOISE_FIELDS)) for t in ESTIMATE_TOPICS
+                if not left_out.get(t)]  # fmt: skip
     if has_truth:
         channels += [(t, channel_fields(t, absent)) for t in TRUTH_TOPICS]
     return Layout(tuple(channels), frozenset(TRUTH_TOPICS) if has_truth else frozenset())

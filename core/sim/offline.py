@@ -9,6 +9,12 @@ every step sees constant inputs and keeps RK4's fourth order against the exact s
 the held-input system (tests/core/estimate/test_irregular.py). A filter corrects its state at every
 pose sample after the first (which it starts from).
 
+The recording's other measurements (wheel speeds, gyro, twist: :mod:`.observers.measurements`)
+are events: each sample is handed to the observer's ``measure`` at its instant, a step
+ending there as at a pose sample; those at or before t = 0 (the latest of each kind) at the
+start, before the first row. At one instant the pose comes first, then the events in
+their order.
+
 Times are whole nanoseconds from the estimate's origin. The state is the observer's own
 tuple; the RK4 tableau (:mod:`.rk4`) and the observer's functions are the simulation's own.
 """
@@ -60,31 +66,49 @@ def _measured(pose, i):
 
 
 @jit
+def _events(p, state, ev_t, ev_kind, ev_z, ie, now):
+    """The state after every event from index ie whose instant is at or before ``now``; the
+    next event's index, and whether every correction succeeded."""
+    while ie < len(ev_t) and ev_t[ie] <= now:
+        state, ok = observer.measure(p, state, ev_kind[ie], (ev_z[ie, 0], ev_z[ie, 1]))
+        ie += 1
+        if not ok:
+            return state, ie, False
+    return state, ie, True
+
+
+@jit
 def observe_ticks(
-    o, k0, n_ticks, last_tick, tick_ns, dt_ns, pose_t, pose, input_t, inputs, truth, q, p, at,
-    out,
+    o, k0, n_ticks, last_tick, tick_ns, dt_ns, pose_t, pose, input_t, inputs, ev_t, ev_kind,
+    ev_z, truth, q, p, at, out,
 ):  # fmt: skip
     """Log rows ``out[0:n_ticks]`` of ticks ``k0 …`` (tick k at k·tick_ns), integrating the
-    observer's state tuple ``o`` from each tick to the next; no integration past tick
-    ``last_tick``. Returns (rows written, the state reached).
+        observer's state tuple ``o`` from each tick to the next; no integration past tick
+        ``last_tick``. Returns (rows written, the state reached).
 
-    ``pose`` rows are (x_m, y_m, θ_m) at ``pose_t``, ``inputs`` rows (u1, u2, τ1, τ2) at
-    ``input_t`` (int64 ns, strictly increasing, the first at or before tick 0); ``q`` is the
-    spec's :class:`~.params.Model` and ``p`` the observer's parameters. ``truth`` holds
-    (x, y, θ, v, ω) per tick of the whole estimate, or no rows: then the measured pose and
-    v = ω = 0 stand in for it (the errors are not published). ``at`` holds the index of the
-    current pose and input samples and is updated for the next block. Fewer rows than
-    ``n_ticks`` means the observer diverged (a state non-finite or beyond the simulation's
-    bound, or a filter's correction failed).
+        ``pose`` rows are (x_m, y_m, θ_m) at ``pose_t``, ``inputs`` rows (u1, u2, τ1, τ2) at
+        ``input_t`` (int64 ns, strictly increasing, the first at or before tick 0); the events
+    ``ev_z`` rows (z0, z1) of measurement code ``ev_kind`` at ``ev_t`` (int64 ns, in time
+    order); ``q`` is the
+        spec's :class:`~.params.Model` and ``p`` the observer's parameters. ``truth`` holds
+        (x, y, θ, v, ω) per tick of the whole estimate, or no rows: then the measured pose and
+        v = ω = 0 stand in for it (the errors are not published). ``at`` holds the index of the
+        current pose and input samples and of the next event, and is updated for the next
+        block. Fewer rows than
+        ``n_ticks`` means the observer diverged (a state non-finite or beyond the simulation's
+        bound, or a filter's correction failed).
     """
     state = o
-    ip, iu = at[0], at[1]
+    ip, iu, ie = at[0], at[1], at[2]
     done = 0
     filtering = observer.is_filter(p)
     for i in range(n_ticks):
         k = k0 + i
         t = k * tick_ns
         ip, iu = _advance(pose_t, ip, t), _advance(input_t, iu, t)
+        state, ie, ok = _events(p, state, ev_t, ev_kind, ev_z, ie, t)
+        if not ok:
+            break
         m = _measured(pose, ip)
         u1, u2 = inputs[iu, 0], inputs[iu, 1]
         aux, v_hat, w_hat = held_rhs(state, m, u1, u2, q, p)[1]
@@ -115,6 +139,8 @@ def observe_ticks(
                 stop = min(stop, pose_t[ip + 1])
             if iu + 1 < len(input_t):
                 stop = min(stop, input_t[iu + 1])
+            if ie < len(ev_t):
+                stop = min(stop, ev_t[ie])
             state = held_step(state, (stop - now) / 1e9, m, u1, u2, q, p)
             now = stop
             if ip + 1 < len(pose_t) and pose_t[ip + 1] <= now:
@@ -123,12 +149,16 @@ def observe_ticks(
                 if filtering:
                     state, ok = observer.update(p, state, m)
                     if not ok:
-                        at[0], at[1] = ip, iu
+                        at[0], at[1], at[2] = ip, iu, ie
                         return done, state
+            state, ie, ok = _events(p, state, ev_t, ev_kind, ev_z, ie, now)
+            if not ok:
+                at[0], at[1], at[2] = ip, iu, ie
+                return done, state
             if iu + 1 < len(input_t) and input_t[iu + 1] <= now:
                 iu += 1
                 u1, u2 = inputs[iu, 0], inputs[iu, 1]
-    at[0], at[1] = ip, iu
+    at[0], at[1], at[2] = ip, iu, ie
     return done, state
 
 

@@ -49,8 +49,11 @@ class Document:
     sources: list[tuple[str, str]]
 
 
-def load_spec(path: str | Path, overrides: Sequence[str] = ()) -> LoadedSpec:
-    """Read, patch with ``--set KEY=VALUE`` strings, and validate the one-run spec at ``path``."""
+def load_spec(
+    path: str | Path, overrides: Sequence[str] = (), recording: bool = False
+) -> LoadedSpec:
+    """Read, patch with ``--set KEY=VALUE`` strings, and validate the one-run spec at ``path``
+    (``recording``: for ``diffobs estimate`` or ``identify``, which do not simulate it)."""
     document = read_document(path, overrides)
     for key in EXPERIMENT_KEYS[1:]:
         if key in document.data:
@@ -59,7 +62,7 @@ def load_spec(path: str | Path, overrides: Sequence[str] = ()) -> LoadedSpec:
                 key,
                 "describes several runs; load it with load_experiment (diffobs run does)",
             )
-    spec = validate(document.data, document.origins, str(document.path))
+    spec = validate(document.data, document.origins, str(document.path), recording)
     return LoadedSpec(
         spec=spec,
         path=document.path,
@@ -277,10 +280,11 @@ def deep_merge(base: dict, patch: dict, _path: tuple = ()) -> dict:
     return out
 
 
-def validate(data: dict, origins: dict[tuple, str], filename: str) -> Spec:
-    """Validate plain data into a :class:`Spec`, turning the first problem into a SpecError."""
+def validate(data: dict, origins: dict[tuple, str], filename: str, recording: bool = False) -> Spec:
+    """Validate plain data into a :class:`Spec`, turning the first problem into a SpecError
+    (``recording``: a simulated run's refusals do not apply)."""
     try:
-        spec = Spec.model_validate(data)
+        spec = Spec.model_validate(data, context={"recording": recording})
     except ValidationError as exc:
         raise spec_error(exc, data, origins, filename) from None
     check_timing(spec, origins, filename)

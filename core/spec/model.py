@@ -326,8 +326,13 @@ class Spec(Model):
         return initial
 
     @model_validator(mode="after")
-    def _observer_can_run(self) -> Spec:
-        problem = OBSERVERS[self.observer.kind].check(self)
+    def _observer_can_run(self, info: ValidationInfo) -> Spec:
+        """The observer's own refusals, and unless the spec is for a recording (validation
+        context ``recording``) those of a simulated run."""
+        declared = OBSERVERS[self.observer.kind]
+        problem = declared.check(self)
+        if problem is None and not (info.context or {}).get("recording"):
+            problem = declared.check_simulated(self)
         if problem is not None:
             key, reason = problem
             raise PydanticCustomError("observer_spec", "{reason}", {"key": key, "reason": reason})

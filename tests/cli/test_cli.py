@@ -263,7 +263,7 @@ def test_info_describes_a_foreign_mcap_as_a_recording(tmp_path: Path) -> None:
     assert "written by  someone-else (profile none)" in out, out
     assert "duration    2 s" in out and "messages    2" in out, out
     assert "    /x  s          2 msgs        1 Hz  [json]" in out, out
-    assert "pose     none: no topic of a type that gives the pose" in out, out
+    assert "pose         none: no topic of a type that gives the pose" in out, out
 
 
 def test_report_writes_html_beside_the_run(open_loop_run) -> None:

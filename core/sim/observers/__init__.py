@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from . import ekf, finite_difference, immersion_invariance, kinematic_ekf
+from . import ekf, finite_difference, immersion_invariance, kinematic_ekf, wheel_odometry
 from .base import OPTIONAL_FIELDS, Observer
 
 __all__ = ["DEFAULT_KIND", "OBSERVERS", "OPTIONAL_FIELDS", "Observer", "observer_of"]
@@ -89,3 +89,4 @@ register(immersion_invariance.OBSERVER)
 register(finite_difference.OBSERVER)
 register(ekf.OBSERVER)
 register(kinematic_ekf.OBSERVER)
+register(wheel_odometry.OBSERVER)

@@ -21,7 +21,10 @@ no dispatch per step), then its state tuple ``o``:
   estimated pose (``x_est``, ``y_est``, ``theta_est``, which the kernel first sets to the
   measured pose) into the log row; ``truth`` = (x, y, θ, v, ω);
 - ``update(p, o, m) -> (o, ok)``, only for a filter that corrects at measurement instants:
-  the corrected state (``ok`` false if the correction failed, which ends the run diverged).
+  the corrected state (``ok`` false if the correction failed, which ends the run diverged);
+- ``measure(p, o, kind, z) -> (o, ok)``, for an observer fed a recording's other
+  measurements (:mod:`.measurements`): its state after one sample z = (z0, z1) of the
+  measurement of code ``kind`` (wheel speeds, gyro, twist), at that sample's instant.
 """
 
 from __future__ import annotations
@@ -68,7 +71,12 @@ class Observer:
     an observer whose output sees the branch. ``update_hz(spec)`` is how often a filter
     corrects when the run has no noise draws (with noise: at every draw). ``check(spec)``
     names what makes a valid spec unrunnable for this observer, as (dotted key, reason), or
-    None; the spec's validation reports it at that key.
+    None; the spec's validation reports it at that key; ``check_simulated(spec)`` the same
+    for what only a simulated run cannot do (a spec for ``diffobs estimate`` is not asked).
+
+    What it is fed (:mod:`.measurements`' kinds): ``needs``, always; ``uses(spec)``, what
+    this spec's configuration adds; ``can_use``, every kind it can take, and
+    ``needs_one_of``, of which one is needed at least (a filter must see v).
     """
 
     kind: str
@@ -88,6 +96,12 @@ class Observer:
     uses_hat_tanh: Callable[[Any], bool] = _never
     heading_near: Callable[[Any], float | None] = _no_branch
     check: Callable[[Any], tuple[str, str] | None] = _fine
+    check_simulated: Callable[[Any], tuple[str, str] | None] = _fine
+    measure: Callable | None = None
+    needs: frozenset[str] = frozenset({"pose"})
+    uses: Callable[[Any], frozenset[str]] | None = None
+    can_use: frozenset[str] = frozenset()
+    needs_one_of: frozenset[str] = frozenset()
     summary: str = ""  # one line for reports and `diffobs examples`
     colour: str | None = None  # how comparison pages draw it (None: the palette's next)
     label: str = ""  # its short name in a figure's legend (empty: its kind)
@@ -111,6 +125,15 @@ class Observer:
         kind = self.spec.model_fields["kind"].annotation.__args__
         if kind != (self.kind,):
             raise ValueError(f"observer {self.kind!r}: its spec's kind is Literal{list(kind)}")
+
+    def used(self, spec: Any) -> frozenset[str]:
+        """What a run of ``spec`` with this observer reads: its needs and its configuration's."""
+        return self.needs | (self.uses(spec) if self.uses else frozenset())
+
+    def can_feed(self, available: frozenset[str]) -> bool:
+        """Whether a recording holding the kinds ``available`` can feed this observer."""
+        one_of = not self.needs_one_of or bool(self.needs_one_of & available)
+        return self.needs <= available and one_of
 
     @property
     def absent(self) -> frozenset[str]:

@@ -19,6 +19,11 @@ def _no_update(p, o, m):
 
 
 @jit
+def _no_measure(p, o, kind, z):
+    return o, True
+
+
+@jit
 def _true(p):
     return True
 
@@ -35,6 +40,8 @@ def _compiled(params: type, name: str):
         return _true if observer.is_filter else _false
     if name == "update" and not observer.is_filter:
         return _no_update
+    if name == "measure" and observer.measure is None:
+        return _no_measure
     return getattr(observer, name)
 
 
@@ -75,3 +82,12 @@ def update(p, o, m):
     state unchanged, and true, for an observer that does not correct)."""
     observer = by_params(type(p))
     return observer.update(p, o, m) if observer.is_filter else (o, True)
+
+
+@by_type(_compiled)
+def measure(p, o, kind, z):
+    """The state after one sample z of a recording's measurement of code ``kind`` (wheel
+    speeds, gyro, twist), and whether that succeeded (unchanged, and true, for an observer
+    that takes none)."""
+    observer = by_params(type(p))
+    return observer.measure(p, o, kind, z) if observer.measure is not None else (o, True)

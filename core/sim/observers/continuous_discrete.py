@@ -40,8 +40,10 @@ from ...signals import ROW
 from ...spec.fields import InitialEstimate, Model, ObserverSpec, num
 from ..numba_jit import jit
 from .base import Observer
+from .kalman_algebra import N_MEAN, inverse3, mul, pack, positive_semidefinite, unpack, wrap
+from .measurements import MEASUREMENT_FIELDS, Measurements, measure, measurement_params
 
-N_MEAN, N_COV = 5, 15
+N_COV = 15
 NIS = N_MEAN + N_COV  # index of the held NIS in the state tuple
 STATES = (
     "x_hat", "y_hat", "theta_hat", "v_hat", "omega_hat",
@@ -51,7 +53,6 @@ STATES = (
 FIELDS = frozenset(
     {"theta_hat", "x_hat", "y_hat", "sigma_v", "sigma_omega", "nis", "theta_bar", "nees"}
 )
-TWO_PI = 2.0 * math.pi
 
 
 class ProcessNoise(Model):
@@ -60,9 +61,9 @@ class ProcessNoise(Model):
 
 
 class MeasurementNoise(Model):
-    x: float = num("σ_x, the standard deviation of x_m [m]", gt=0)
-    y: float = num("σ_y, the standard deviation of y_m [m]", gt=0)
-    theta: float = num("σ_θ, the standard deviation of θ_m [rad]", gt=0)
+    x: float = num("σ_x, the standard deviation of x_m [m]", ge=0)
+    y: float = num("σ_y, the standard deviation of y_m [m]", ge=0)
+    theta: float = num("σ_θ, the standard deviation of θ_m [rad]", ge=0)
     shared: bool = Field(
         False, description="true: one noise added to x, y and θ (R = σσᵀ), as the paper's"
     )
@@ -101,6 +102,11 @@ class FilterSpec(ObserverSpec):
         description="v̂(0), ω̂(0); the pose starts at the first measurement",
     )
     initial_std: InitialStd = Field(INITIAL_STD, description="P(0) = diag(initial_std²), chosen")
+    measurements: Measurements = Field(
+        Measurements(),
+        description="what the filter corrects with: the pose (R: measurement_noise) and, on "
+        "a recording, wheel speeds, gyro, twist (docs/design.md §Measurements of a filter)",
+    )
     update_hz: float = Field(
         UPDATE_HZ,
         gt=0,
@@ -121,9 +127,23 @@ def measurement_sigma(spec) -> tuple[tuple[float, float, float], bool]:
 
 
 def check(spec) -> tuple[str, str] | None:
-    """A spec this filter cannot run: ``auto`` without noise to take R from, or updates that
-    do not fall on the time grid."""
+    """A spec this filter cannot run at all: none (the measurements' own model refuses a
+    filter that cannot see v)."""
+    return None
+
+
+def check_simulated(spec) -> tuple[str, str] | None:
+    """A spec this filter cannot run in a simulation: ``auto`` without noise to take R
+    from, updates that do not fall on the time grid, or measurements a simulated run does
+    not make (it measures the pose only; on a recording each kind is read from its topic)."""
     o = spec.observer
+    if o.measurements.kinds != {"pose"}:
+        other = sorted(o.measurements.kinds - {"pose"})
+        return (
+            "observer.measurements",
+            f"a simulated run measures the pose only, not {', '.join(other)}: these are "
+            "read from a recording (diffobs estimate); in a run, give pose: true alone",
+        )
     if o.measurement_noise == "auto":
         if spec.noise.kind == "none" or max(measurement_sigma(spec)[0]) == 0.0:
             return (
@@ -140,6 +160,11 @@ def check(spec) -> tuple[str, str] | None:
                 "1/(dt·update_hz) must be a whole number",
             )
     return None
+
+
+def uses(spec) -> frozenset[str]:
+    """The measurements this filter corrects with."""
+    return spec.observer.measurements.kinds
 
 
 def start(spec, first) -> tuple[float, ...]:
@@ -209,104 +234,6 @@ def covariance_rate(o, aux, e, g, q_v, q_w):
 
 
 @jit
-def unpack(o):
-    """x̂ (5) and P (5×5) of the state tuple, as arrays."""
-    x = np.empty(N_MEAN)
-    for i in range(N_MEAN):
-        x[i] = o[i]
-    cov = np.empty((N_MEAN, N_MEAN))
-    k = N_MEAN
-    for i in range(N_MEAN):
-        for j in range(i, N_MEAN):
-            cov[i, j] = cov[j, i] = o[k]
-            k += 1
-    return x, cov
-
-
-@jit
-def pack(x, cov, nis):
-    """The state tuple of x̂, P (its upper triangle of (P + Pᵀ)/2) and the NIS."""
-    c = 0.5 * (cov + cov.T)
-    return (
-        x[0], x[1], x[2], x[3], x[4],
-        c[0, 0], c[0, 1], c[0, 2], c[0, 3], c[0, 4], c[1, 1], c[1, 2], c[1, 3], c[1, 4],
-        c[2, 2], c[2, 3], c[2, 4], c[3, 3], c[3, 4], c[4, 4], nis,
-    )  # fmt: skip
-
-
-@jit
-def wrap(angle):
-    """The angle on (−π, π]."""
-    return angle - TWO_PI * math.ceil((angle - math.pi) / TWO_PI)
-
-
-@jit
-def _inverse3(s):
-    """S⁻¹ of a symmetric 3×3 S, and whether S is positive definite (its leading minors)."""
-    m1 = s[0, 0]
-    m2 = s[0, 0] * s[1, 1] - s[0, 1] * s[1, 0]
-    c00 = s[1, 1] * s[2, 2] - s[1, 2] * s[2, 1]
-    c01 = s[1, 2] * s[2, 0] - s[1, 0] * s[2, 2]
-    c02 = s[1, 0] * s[2, 1] - s[1, 1] * s[2, 0]
-    det = s[0, 0] * c00 + s[0, 1] * c01 + s[0, 2] * c02
-    inv = np.empty((3, 3))
-    ok = m1 > 0.0 and m2 > 0.0 and det > 0.0
-    if not ok:
-        return inv, False
-    inv[0, 0], inv[1, 0], inv[2, 0] = c00 / det, c01 / det, c02 / det
-    inv[0, 1] = (s[0, 2] * s[2, 1] - s[0, 1] * s[2, 2]) / det
-    inv[1, 1] = (s[0, 0] * s[2, 2] - s[0, 2] * s[2, 0]) / det
-    inv[2, 1] = (s[0, 1] * s[2, 0] - s[0, 0] * s[2, 1]) / det
-    inv[0, 2] = (s[0, 1] * s[1, 2] - s[0, 2] * s[1, 1]) / det
-    inv[1, 2] = (s[0, 2] * s[1, 0] - s[0, 0] * s[1, 2]) / det
-    inv[2, 2] = m2 / det
-    return inv, True
-
-
-@jit
-def _mul(a, b):
-    """a·b by loops: small matrices, and no BLAS (numba's would need SciPy)."""
-    out = np.zeros((a.shape[0], b.shape[1]))
-    for i in range(a.shape[0]):
-        for k in range(a.shape[1]):
-            aik = a[i, k]
-            for j in range(b.shape[1]):
-                out[i, j] += aik * b[k, j]
-    return out
-
-
-@jit
-def positive_semidefinite(cov):
-    """P is positive semi-definite to rounding: a Cholesky factorisation whose pivots are
-    all ≥ −1e-9 of P's largest diagonal entry (a pivot that small counts as 0). P is singular
-    where the measurement is exact: the paper's one noise on x, y and θ leaves x_m − y_m and
-    x_m − θ_m exact, and a correction takes P to 0 in those directions."""
-    n = cov.shape[0]
-    scale = 0.0
-    for j in range(n):
-        if not cov[j, j] >= 0.0:  # also catches NaN
-            return False
-        scale = max(scale, cov[j, j])
-    tol = 1e-9 * scale
-    low = np.zeros((n, n))
-    for j in range(n):
-        d = cov[j, j]
-        for k in range(j):
-            d -= low[j, k] * low[j, k]
-        if d < -tol:
-            return False
-        if d <= tol:
-            continue  # a zero pivot: this column of the factor stays 0
-        low[j, j] = math.sqrt(d)
-        for i in range(j + 1, n):
-            e = cov[i, j]
-            for k in range(j):
-                e -= low[i, k] * low[j, k]
-            low[i, j] = e / low[j, j]
-    return True
-
-
-@jit
 def correct(o, m, r):
     """The state corrected by the measurement m = (x_m, y_m, θ_m, …) with R's upper triangle
     r (module docstring), and whether the correction succeeded."""
@@ -316,16 +243,16 @@ def correct(o, m, r):
     big_r[1, 0], big_r[1, 1], big_r[1, 2] = r[1], r[3], r[4]
     big_r[2, 0], big_r[2, 1], big_r[2, 2] = r[2], r[4], r[5]
     s = cov[:3, :3] + big_r
-    s_inv, ok = _inverse3(s)
+    s_inv, ok = inverse3(s)
     if not ok:
         return o, False
     innovation = np.array([m[0] - x[0], m[1] - x[1], wrap(m[2] - x[2])])
-    gain = _mul(cov[:, :3], s_inv)
-    x = x + _mul(gain, innovation.reshape(3, 1))[:, 0]
-    nis = _mul(innovation.reshape(1, 3), _mul(s_inv, innovation.reshape(3, 1)))[0, 0]
+    gain = mul(cov[:, :3], s_inv)
+    x = x + mul(gain, innovation.reshape(3, 1))[:, 0]
+    nis = mul(innovation.reshape(1, 3), mul(s_inv, innovation.reshape(3, 1)))[0, 0]
     a = np.eye(N_MEAN)
     a[:, :3] -= gain
-    cov = _mul(_mul(a, cov), a.T) + _mul(_mul(gain, big_r), gain.T)
+    cov = mul(mul(a, cov), a.T) + mul(mul(gain, big_r), gain.T)
     if not positive_semidefinite(0.5 * (cov + cov.T)):
         return o, False
     return pack(x, cov, nis), True
@@ -333,7 +260,10 @@ def correct(o, m, r):
 
 @jit
 def update(p, o, m):
-    """The correction (:func:`correct`) with R from the filter's parameters ``r_*``."""
+    """The correction (:func:`correct`) with R from the filter's parameters ``r_*``, if the
+    filter corrects with the pose."""
+    if p.use_pose < 0.5:
+        return o, True
     return correct(o, m, (p.r_xx, p.r_xy, p.r_xt, p.r_yy, p.r_yt, p.r_tt))
 
 
@@ -357,17 +287,29 @@ def log(p, o, aux, m, v_hat, w_hat, truth, row):
     row[ROW.theta_est] = o[2]
 
 
+NOISE_FIELDS = ("q_v", "q_w", "r_xx", "r_xy", "r_xt", "r_yy", "r_yt", "r_tt",
+                *MEASUREMENT_FIELDS)  # fmt: skip
+
+
 def noise_params(spec) -> tuple[float, ...]:
-    """q_v, q_ω and R's six entries (:func:`measurement_covariance`), the end of every
-    filter's parameters."""
+    """q_v, q_ω, R's six entries (:func:`measurement_covariance`) and the other
+    measurements' (:func:`~.measurements.measurement_params`): the end of every filter's
+    parameters, named :data:`NOISE_FIELDS`."""
     q = spec.observer.process_noise
-    return (float(q.v), float(q.omega), *measurement_covariance(*measurement_sigma(spec)))
+    return (
+        float(q.v), float(q.omega), *measurement_covariance(*measurement_sigma(spec)),
+        *measurement_params(spec),
+    )  # fmt: skip
 
 
 def filter_observer(**own) -> Observer:
     """The declaration of a continuous-discrete filter: its states, fields, start, update,
-    log and checks are this module's; ``own`` gives the rest (kind, spec, params, rates)."""
+    measurements, log and checks are this module's; ``own`` gives the rest (kind, spec,
+    params, rates, and ``needs``: the torques for a filter on the model)."""
     return Observer(
         states=STATES, fields=FIELDS, start=start, prepare=prepare, estimate=estimate,
-        log=log, update=update, update_hz=update_hz, check=check, **own,
+        log=log, update=update, update_hz=update_hz, check=check,
+        check_simulated=check_simulated, measure=measure, uses=uses,
+        can_use=frozenset({"pose", "wheel_speeds", "gyro", "twist"}),
+        needs_one_of=frozenset({"pose", "wheel_speeds", "twist"}), **own,
     )  # fmt: skip

@@ -10,8 +10,8 @@ values, as the paper's observer's, so the friction ablations apply to both),
 
 with u from the torques as for the plant, and F's friction entries
 −f̂v1 − f̂v2·α̂1·sech²(α̂1·v̂), −f̂ω1 − f̂ω2·α̂2·sech²(α̂2·ω̂). The covariance follows
-Ṗ = F·P + P·Fᵀ + Q_c, Q_c = diag(0, 0, 0, q_v, q_ω); the pose corrects both at every
-measurement instant.
+Ṗ = F·P + P·Fᵀ + Q_c, Q_c = diag(0, 0, 0, q_v, q_ω); the pose (and on a recording the
+wheel speeds, gyro and twist it is given) corrects both at every measurement instant.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from pydantic import Field
 from ...spec.fields import FrictionBelief, belief_field
 from ..numba_jit import jit
 from .continuous_discrete import (
+    NOISE_FIELDS,
     FilterSpec,
     ProcessNoise,
     covariance_rate,
@@ -47,12 +48,8 @@ class EkfSpec(FilterSpec):
 
 
 EkfParams = namedtuple(
-    "EkfParams",
-    (
-        "fv1", "fv2", "alpha1", "fw1", "fw2", "alpha2",  # the friction belief
-        "q_v", "q_w", "r_xx", "r_xy", "r_xt", "r_yy", "r_yt", "r_tt",  # Q_c, R
-    ),
-)  # fmt: skip
+    "EkfParams", ("fv1", "fv2", "alpha1", "fw1", "fw2", "alpha2", *NOISE_FIELDS)
+)  # the friction belief, then Q_c and the measurements' R
 
 
 def params(spec) -> EkfParams:
@@ -85,4 +82,5 @@ OBSERVER = filter_observer(
     params=params,
     rates=rates,
     uses_hat_tanh=lambda spec: True,
+    needs=frozenset({"torques"}),
 )

@@ -182,4 +182,5 @@ OBSERVER = Observer(
     log=log,
     uses_hat_tanh=lambda spec: bool(spec.observer.coulomb),
     heading_near=lambda spec: float(spec.initial.theta_hat),
+    needs=frozenset({"torques", "pose"}),
 )

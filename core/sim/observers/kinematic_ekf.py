@@ -7,7 +7,8 @@ Continuous-discrete (:mod:`.continuous_discrete`, docs/design.md §Kalman filter
     X̂̇ = cos θ̂·v̂,  Ŷ̇ = sin θ̂·v̂,  θ̂̇ = ω̂,  v̂̇ = 0,  ω̂̇ = 0,
 
 Ṗ = F·P + P·Fᵀ + Q_c with Q_c = diag(0, 0, 0, q_v, q_ω), which alone lets the velocities
-change; the pose corrects them at every measurement instant. The input u is not used.
+change; the pose (and on a recording the wheel speeds, gyro and twist it is given)
+corrects them at every measurement instant. The input u is not used: no torques.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from pydantic import Field
 
 from ..numba_jit import jit
 from .continuous_discrete import (
+    NOISE_FIELDS,
     FilterSpec,
     ProcessNoise,
     covariance_rate,
@@ -42,9 +44,7 @@ class KinematicEkfSpec(FilterSpec):
     process_noise: ProcessNoise = process_noise_field(PROCESS_NOISE)
 
 
-KinematicEkfParams = namedtuple(
-    "KinematicEkfParams", ("q_v", "q_w", "r_xx", "r_xy", "r_xt", "r_yy", "r_yt", "r_tt")
-)
+KinematicEkfParams = namedtuple("KinematicEkfParams", NOISE_FIELDS)
 
 
 def params(spec) -> KinematicEkfParams:
@@ -69,4 +69,5 @@ OBSERVER = filter_observer(
     params_type=KinematicEkfParams,
     params=params,
     rates=rates,
+    needs=frozenset(),
 )
