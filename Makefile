@@ -53,6 +53,7 @@ reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/, checked
 	  $$E/finite-difference.mcap -o $(PAPER)/estimators.html || status=1; \
 	$(BIN)/diffobs report $$E/ii-independent.mcap $$E/ekf-independent.mcap \
 	  $$E/kinematic-ekf-independent.mcap $$E/finite-difference-independent.mcap \
+	  $$E/wheel-odometry-independent.mcap $$E/kinematic-ekf-encoders-gyro.mcap \
 	  -o $(PAPER)/estimators-independent.html || status=1; \
 	$(BIN)/diffobs report $(PAPER)/estimators-mc*/*-mc.mcap -o $(PAPER)/estimators-mc.html || status=1; \
 	$(BIN)/diffobs report $(PAPER)/tradeoff/tradeoff.json $(PAPER)/tradeoff-friction-*/tradeoff.json \

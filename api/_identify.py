@@ -49,7 +49,7 @@ def identify(
     ``spec`` (a file or a shipped spec's name, patched by ``overrides`` as ``--set`` takes
     them); ``fix`` holds values, as ``--fix`` does. With ``out``, FIT.yaml is written there
     too. Bad input raises ``SpecError`` or ``InputFileError``, as the command exits 2."""
-    loaded = core.load_spec(spec_path(spec), overrides)
+    loaded = core.load_spec(spec_path(spec), overrides, recording=True)
     sources = core.Sources(pose=pose, effort=effort, joints=joints, time=time)
     fixes = [f"{key}={value}" for key, value in (fix or {}).items()]  # as --fix reads them
     plan = core.plan_identify(loaded, recording, sources, fixes)

@@ -24,6 +24,7 @@ from diffobs.core.sim.kernel import run_ticks
 from diffobs.core.sim.noise import NoiseSource
 from diffobs.core.sim.observers import observer_of
 from diffobs.core.sim.params import initial_state, model_of
+from diffobs.core.sim.sensors import sensed_start, sensor_params
 
 from .c_reference import N_COLUMNS as C_COLUMNS
 from .c_reference import draws_needed, time_simulate
@@ -50,11 +51,12 @@ def kernel_call(spec, noise: np.ndarray):
     q, p = model_of(spec), observer_of(spec).params(spec)
     out = np.zeros((g.n_ticks, N_COLUMNS))
     s0 = initial_state(spec, noise[0])
+    sp, no_draws = sensor_params(spec), np.zeros(0)
 
     def call() -> np.ndarray:
         done, _ = run_ticks(
             s0, 0, g.n_ticks, g.steps_per_tick, g.n_steps, g.dt_ns, q, p, noise,
-            g.steps_per_draw, 0, 1, out,
+            g.steps_per_draw, 0, 1, sp, no_draws, 0, sensed_start(s0[2]), out,
         )  # fmt: skip
         if done != g.n_ticks:
             raise RuntimeError(f"the benchmark run diverged after {done} of {g.n_ticks} ticks")

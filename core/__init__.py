@@ -44,6 +44,7 @@ _EXPORTS = {
     "listed_runs": "runs.folder",
     "spec_json_schema": "spec.schema",
     "CHANNELS": "signals",
+    "SENSOR_TOPICS": "signals",
     "COL": "signals",
     "COLUMNS": "signals",
     "ERROR_SIGNALS": "signals",

@@ -22,6 +22,7 @@ COLUMNS: tuple[str, ...] = (
     "x_err", "y_err", "theta_err",
     "x_hat", "y_hat", "sigma_v", "sigma_omega", "nis", "nees",
     "x_est", "y_est", "theta_est",
+    "phi_r", "phi_l", "phi_dot_r", "phi_dot_l", "gyro_omega",
 )  # fmt: skip
 N_COLUMNS = len(COLUMNS)
 COL = {name: i for i, name in enumerate(COLUMNS)}
@@ -47,8 +48,12 @@ CHANNELS: dict[str, tuple[tuple[str, str], ...]] = {
     ),
     "/control": tuple((f, f) for f in ("t", "u1", "u2", "tau1", "tau2")),
     "/regulation/error": tuple((f, f) for f in ("t", "x_err", "y_err", "theta_err")),
+    "/sensors/wheels": tuple((f, f) for f in ("t", "phi_r", "phi_l", "phi_dot_r", "phi_dot_l")),
+    "/sensors/gyro": (("t", "t"), ("omega", "gyro_omega")),
 }  # fmt: skip
 TARGET_TOPICS = ("/regulation/error",)  # only for runs whose controller has a target
+# Only for runs with the sensor (spec.sensors), each at its own rate (docs/mcap.md).
+SENSOR_TOPICS = {"/sensors/wheels": "wheel_encoders", "/sensors/gyro": "gyro"}
 
 UNITS = {
     "t": "s", "x": "m", "y": "m", "theta": "rad", "v": "m/s", "omega": "rad/s",
@@ -58,7 +63,7 @@ UNITS = {
     "r_v_bar": "1", "z_v": "m/s", "H_z": "1", "u1": "m/s²", "u2": "rad/s²",
     "tau1": "N·m", "tau2": "N·m", "x_err": "m", "y_err": "m", "theta_err": "rad",
     "x_hat": "m", "y_hat": "m", "sigma_v": "m/s", "sigma_omega": "rad/s", "nis": "1",
-    "nees": "1",
+    "nees": "1", "phi_r": "rad", "phi_l": "rad", "phi_dot_r": "rad/s", "phi_dot_l": "rad/s",
 }  # fmt: skip
 
 # What every observer logs: the estimate v̂, ω̂ and its errors. Each observer declares which

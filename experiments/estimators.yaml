@@ -1,6 +1,7 @@
 # The paper's observer beside the estimators practitioners run
 # (docs/design.md §Kalman filters): the EKF on the paper's model, the kinematic EKF
-# (robot_localization's model) and the finite-difference baseline, on the paper's open loop,
+# (robot_localization's model), the finite-difference baseline and, from simulated wheel
+# encoders and a gyro, wheel odometry and the kinematic EKF fusing them, on the paper's open loop,
 # each at its shipped setting (the paper's gains; the filters' default q; finite differences
 # at 5 Hz, chosen) and under one condition a variant: the paper's noise (one n(t) on x, y
 # and θ), the same noise drawn independently on each, no noise, a wrong friction belief, the
@@ -14,9 +15,16 @@
 # what each run shows, not a win or a loss.
 extends: paper_open_loop.yaml
 name: estimators
-description: The paper's observer, an EKF on its model, the kinematic EKF and finite differences, each at its shipped setting.
+description: The paper's observer, an EKF on its model, the kinematic EKF, finite differences and, from encoders and a gyro, wheel odometry and a fused EKF, each at its shipped setting.
 observer:
   initial_estimate: {v: 0.5, omega: 0.5}                                   # chosen
+# The robot's proprioceptive sensors, for the estimators that use them (docs/design.md
+# §Simulated sensors): 4096 counts a wheel turn (a 1024-line quadrature encoder) read at
+# 100 Hz, and a gyro of σ = 0.005 rad/s at 200 Hz without bias (all chosen). They change no
+# other draw: the runs that do not use them see what they saw without them.
+sensors:
+  wheel_encoders: {counts_per_rev: 4096, rate_hz: 100}                     # chosen
+  gyro: {std: 0.005, bias: 0.0, rate_hz: 200}                              # chosen
 variants:
   # --- the paper's noise: one n(t) on x, y and θ (the base runs the paper's observer)
   ekf:
@@ -90,6 +98,18 @@ variants:
       measurement_noise: {x: 0.001, y: 0.001, theta: 0.001}
       initial_std: {x: 0.001, y: 0.001, theta: 0.001, v: 2.77, omega: 4.0}
     noise: {kind: none}
+  # --- what a robot without torque sensing has: wheel odometry (v̂, ω̂ from the encoders'
+  # speeds), and the kinematic EKF fusing the pose, the encoders and the gyro; the speeds'
+  # σ is the quantisation's, (2π/4096)/(0.01 s·√6) = 0.063 rad/s; independent noise
+  wheel-odometry-independent:
+    observer: {kind: wheel-odometry}
+    noise: {shared: false}
+  kinematic-ekf-encoders-gyro:
+    observer:
+      kind: kinematic-ekf
+      initial_std: {x: 0.01, y: 0.01, theta: 0.01, v: 0.5, omega: 0.5}
+      measurements: {pose: true, wheel_speeds: {std: 0.063}, gyro: {std: auto}}
+    noise: {shared: false}
   # --- the filters' tuning: q_v = q_ω from 1e-4 to 100 [m²/s³, rad²/s³], independent noise
   # (tradeoff.yaml sweeps it wider, with the settling time beside the noise)
   ekf-q-1e-4:
@@ -135,6 +155,10 @@ checks:
   - {name: "noise-free, the kinematic EKF keeps a lag under acceleration: ≥ 1e-7 (1.4e-6)", signal: observer_error.v_bar, after: 10, rms_at_least: 1.0e-7, variants: [kinematic-ekf-noise-free]}
   - {name: "noise-free, the EKF converges from the large initial errors: ≤ 1e-9 (1.8e-13)", signal: observer_error.v_bar, after: 10, rms_below: 1.0e-9, variants: [ekf-noise-free-large-initial]}
   - {name: "… and so does the paper's observer: ≤ 1e-12 (1.4e-17)", signal: observer_error.v_bar, after: 10, rms_below: 1.0e-12, variants: [ii-noise-free-large-initial]}
+  # --- no torques: the encoders and the gyro
+  - {name: "wheel odometry, from the encoders alone: late RMS of v̄ ≤ 0.005 (0.0016)", signal: observer_error.v_bar, after: 10, rms_below: 0.005, variants: [wheel-odometry-independent]}
+  - {name: "the kinematic EKF fusing pose, encoders and gyro: late RMS of v̄ ≤ 0.005 (0.0014), a tenth of its pose alone", signal: observer_error.v_bar, after: 10, rms_below: 0.005, variants: [kinematic-ekf-encoders-gyro]}
+  - {name: "… and of ω̄ ≤ 0.008 (0.0037), where the pose alone leaves 0.015", signal: observer_error.omega_bar, after: 10, rms_below: 0.008, variants: [kinematic-ekf-encoders-gyro]}
   # --- a wrong friction belief, the tuning
   - {name: "friction belief −50 %, the EKF at its default q: late RMS of v̄ ≥ 0.0075 (0.0099), twice its 0.0050", signal: observer_error.v_bar, after: 10, rms_at_least: 0.0075, variants: [ekf-friction-minus-50]}
   - {name: "friction belief −50 %, the paper's observer at its gains: ≤ 0.1 (0.089), as with the friction known", signal: observer_error.v_bar, after: 10, rms_below: 0.1, variants: [ii-friction-minus-50]}

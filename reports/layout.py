@@ -70,6 +70,15 @@ PLOTS: tuple[tuple[str, str, tuple[Series, ...]], ...] = (
         "Fig. 7 — torques τ",
         (("/control", "tau1", "τ1 [N·m]"), ("/control", "tau2", "τ2 [N·m]")),
     ),
+    (  # the simulated sensors, as a JointState's velocity and an Imu's angular_velocity.z
+        "Plot!sensors",
+        "Wheel encoders and gyro (JointState velocity, Imu angular_velocity.z)",
+        (
+            ("/sensors/wheels", "phi_dot_r", "φ̇_R [rad/s]"),
+            ("/sensors/wheels", "phi_dot_l", "φ̇_L [rad/s]"),
+            ("/sensors/gyro", "omega", "ω gyro [rad/s]"),
+        ),
+    ),
 )
 
 THREE_D = "3D!robot"
@@ -215,6 +224,10 @@ def build_layout(runs: Sequence[RunFile] = (), labels: Sequence[str] = ()) -> di
     config: dict[str, dict] = {}
     plots = []
     for panel, title, series in PLOTS:
+        if panel == "Plot!sensors" and not any(
+            r and r.has("/sensors/wheels") or r and r.has("/sensors/gyro") for _, _, r in members
+        ):
+            continue  # a run without the sensors, or the layout for any run
         paths = [
             (f"{prefix}{topic}.{field}", f"{symbol} ({name})" if name else symbol)
             for topic, field, symbol in series

@@ -16,7 +16,14 @@ from pathlib import Path
 
 import numpy as np
 import orjson
-from diffobs.core import CHANNELS, InputFileError, check_mcap_file, metadata_of, read_mcap
+from diffobs.core import (
+    CHANNELS,
+    SENSOR_TOPICS,
+    InputFileError,
+    check_mcap_file,
+    metadata_of,
+    read_mcap,
+)
 
 
 class NotADiffobsRun(InputFileError):
@@ -67,7 +74,9 @@ class RunFile:
             return [t for t in expected if not self.has(t)]
         controller = self.spec.get("controller", {})
         target = "target" in controller  # output- and state-feedback regulate to one
-        expected = [t for t in CHANNELS if target or t != "/regulation/error"]
+        sensors = self.spec.get("sensors") or {}
+        expected = [t for t in CHANNELS if (target or t != "/regulation/error")
+                    and (t not in SENSOR_TOPICS or sensors.get(SENSOR_TOPICS[t]))]  # fmt: skip
         return [t for t in expected if not self.has(t)]
 
     @property

@@ -63,7 +63,8 @@ def message(store, msgtype: str, fields: dict, seq: int = 0):
     if msgtype == "sensor_msgs/msg/JointState":
         given = {k: fields[k] for k in ("effort", "velocity", "position") if k in fields}
         names = list(next(iter(given.values())))
-        with_effort = "effort" in given  # then zero positions and velocities, as before
+        # efforts come with zero positions and velocities, as before, unless ``effort_only``
+        with_effort = "effort" in given and not fields.get("effort_only")
 
         def values(key: str) -> np.ndarray:
             if key in given:
@@ -75,8 +76,9 @@ def message(store, msgtype: str, fields: dict, seq: int = 0):
     if msgtype == "sensor_msgs/msg/Imu":
         v3 = t["geometry_msgs/msg/Vector3"]
         cov = np.zeros(9)
-        cov[8] = fields.get("var_omega", 0.0)
-        if fields.get("var_omega") is None:
+        variance = fields.get("var_omega")
+        cov[8] = 0.0 if variance is None else variance
+        if variance is None:
             cov[0] = -1.0  # ROS: not provided
         return t[msgtype](
             header=header,

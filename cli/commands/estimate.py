@@ -63,17 +63,25 @@ def estimate(
     rosbag2 directory (storage mcap or sqlite3, split into several files, compressed per
     file or per message), a sqlite3 .db3 file or a ROS 1 .bag. A split bag is one recording.
 
-    RECORDING gives the measured pose (x, y, θ) and the wheel torques τ1 (right), τ2 (left),
-    each at its own, possibly irregular, rate; a truth if there is one. A diffobs run needs
-    no topic flags (its /robot/measurement, /control and /robot/state). A ROS recording
-    gives the pose as PoseStamped, PoseWithCovarianceStamped, Odometry or tf
-    (--pose /tf:world:base_link), the torques as a JointState's effort (wheels picked by
-    --joints, or by the names holding right and left) and the truth as Odometry (--truth).
+    RECORDING gives what the spec's observer uses, each at its own, possibly irregular,
+    rate, and a truth if there is one: the paper's observer the pose and the wheel torques
+    τ1 (right), τ2 (left); the EKF on the model the torques and its measurements; the
+    kinematic EKF its measurements (pose; wheel speeds, gyro, twist with
+    observer.measurements); finite differences the pose; wheel odometry the wheel speeds.
+    A robot without torque sensing runs the last three. A diffobs run needs no topic flags.
+    A ROS recording gives the pose as PoseStamped, PoseWithCovarianceStamped, Odometry or tf
+    (--pose /tf:world:base_link), the torques as a JointState's effort, the wheel speeds as
+    its velocity (or positions, differenced), the gyro as an Imu, the twist as Odometry or
+    TwistStamped; wheels by --joints or by the names holding right and left; each kind's
+    one topic is taken where no flag names it. What is missing is refused in one line that
+    says what the recording can feed (diffobs info BAG lists it too).
 
-    Both inputs are held at their latest sample between samples (zero-order hold, as an
-    observer on the robot sees them) and the observer integrates with the spec's RK4 step
-    from the time both inputs begin. The spec's controller, noise, duration, seed and the
-    plant's initial state are not used (the recording takes their place).
+    The pose and the torques are held at their latest sample between samples (zero-order
+    hold, as an observer on the robot sees them), the other measurements correct a filter
+    at their own instants, and the observer integrates with the spec's RK4 step from the
+    time every signal has begun. A filter's 'auto' R is the recording's own noise (a
+    diffobs run's, a message's covariance), refused where it has none. The spec's
+    controller, noise, duration, seed and the plant's initial state are not used.
 
     The output is a run (report, info, checks and Foxglove read it): the estimate, the
     measurements and inputs as used and, with a truth, the errors. Bad input is refused in

@@ -34,7 +34,12 @@ _TYPES = {
     "gyro": IMU_TYPES,
     "twist": TWIST_TYPES,
 }
-_CONTRACT = {"pose": "/robot/measurement", "torques": "/control"}
+_CONTRACT = {
+    "pose": "/robot/measurement",
+    "torques": "/control",
+    "wheel_speeds": "/sensors/wheels",
+    "gyro": "/sensors/gyro",
+}
 
 
 def candidates(rec: Recording) -> dict[str, list[str]]:

@@ -1,9 +1,10 @@
 """The recorded signals put on the estimate's clock: its origin, its log ticks, the arrays the
 compiled observer reads, and the truth resampled at the ticks.
 
-- The estimate spans the time every signal it reads covers (the pose, the torques, the
-  other measurements): from the latest of their first samples (the origin, t = 0 in the
-  output) to the earliest of their last ones, in log ticks of the spec's rate. A signal the
+- The estimate spans the time the held signals cover (the pose and the torques, those it
+  reads; without either, the other measurements): from the latest of their first samples
+  (the origin, t = 0 in the output) to the earliest of their last ones, in log ticks of the
+  spec's rate. The other measurements correct where they have samples. A signal the
   observer does not read is absent: no pose (held at the origin, not written), no torques
   (u = 0, not written).
 - The other measurements (wheel speeds, gyro, twist) are events, in time order (at one
@@ -68,7 +69,8 @@ def prepare(
     """The inputs on the estimate's clock; ``measured`` holds the other measurements by kind
     (their first columns the values :mod:`~diffobs.core.sim.observers.measurements` takes)."""
     measured = measured or {}
-    read = [s for s in (pose, effort, *measured.values()) if s is not None]
+    held = [s for s in (pose, effort) if s is not None]
+    read = held or list(measured.values())
     origin = int(max(s.t_ns[0] for s in read))
     end = int(min(s.t_ns[-1] for s in read))
     if end - origin < tick_ns:

@@ -54,6 +54,11 @@ def resolve_noise(
                                strict=True):  # fmt: skip
             if getattr(given, key) != "auto":
                 continue
+            recorded = _recorded_gyro_std(rec) if kind == "gyro" else None
+            if recorded is not None:
+                values[key] = recorded
+                sources[kind] = "the recorded run's sensors.gyro"
+                continue
             var = read[kind].column(column)
             if not (var > 0).all():
                 raise InputFileError(
@@ -63,7 +68,7 @@ def resolve_noise(
                     f"(--set observer.measurements.{kind}.{key}=…)",
                 )
             values[key] = float(np.sqrt(np.median(var)))
-        sources[kind] = f"{read[kind].topic}'s covariance" if values else "the spec"
+        sources.setdefault(kind, f"{read[kind].topic}'s covariance" if values else "the spec")
         if values:
             changed[kind] = given.model_copy(update=values)
     if "wheel_speeds" in read:
@@ -108,14 +113,31 @@ def _pose_noise(spec: Spec, rec: Recording, topic: str | None, variances) -> tup
     return MeasurementNoise(x=x, y=y, theta=th), f"{topic}'s pose covariance (median)"
 
 
-def _recorded_noise(rec: Recording):
-    """The noise block of the run a diffobs recording holds (None if it cannot be read)."""
+def _recorded_spec(rec: Recording) -> dict:
+    """The spec of the run a diffobs recording holds ({} if there is none)."""
     for part in rec.bag.parts:
         record = part.metadata.get("diffobs.spec")
         if record and "json" in record:
             try:
-                data = json.loads(record["json"]).get("noise")
-                return TypeAdapter(Noise).validate_python(data)
-            except (ValueError, ValidationError, AttributeError):
-                return None
-    return None
+                data = json.loads(record["json"])
+            except ValueError:
+                return {}
+            return data if isinstance(data, dict) else {}
+    return {}
+
+
+def _recorded_noise(rec: Recording):
+    """The noise block of the run a diffobs recording holds (None if it cannot be read)."""
+    try:
+        return TypeAdapter(Noise).validate_python(_recorded_spec(rec).get("noise"))
+    except ValidationError:
+        return None
+
+
+def _recorded_gyro_std(rec: Recording) -> float | None:
+    """σ of a diffobs run's simulated gyro (None: not a run, or no gyro)."""
+    if not rec.is_diffobs_run:
+        return None
+    gyro = (_recorded_spec(rec).get("sensors") or {}).get("gyro") or {}
+    std = gyro.get("std")
+    return float(std) if isinstance(std, int | float) and std > 0 else None

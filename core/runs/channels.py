@@ -2,7 +2,8 @@
 simulated run, a Monte Carlo's kept runs and an estimate over a recording (docs/mcap.md).
 
 A run writes every channel of the contract (``signals.CHANNELS``), ``/regulation/error``
-only when its controller has a target, each without the fields its observer does not fill
+only when its controller has a target, a sensor's channel only when the spec has the sensor
+(at the sensor's samples), each without the fields its observer does not fill
 (its declaration's ``absent``). An estimate has no simulated plant: it writes the
 measurement (without noise fields: a recording's noise is not known; none without a
 pose), the estimate and the control (none without torques), and, with a truth,
@@ -14,7 +15,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..signals import CHANNELS, ERROR_SIGNALS, REGULATION_SIGNALS, TARGET_TOPICS, channel_fields
+from ..signals import (
+    CHANNELS,
+    ERROR_SIGNALS,
+    REGULATION_SIGNALS,
+    SENSOR_TOPICS,
+    TARGET_TOPICS,
+    channel_fields,
+)
 from ..sim.observers import observer_of
 from ..spec.model import Spec
 
@@ -32,6 +40,8 @@ class Layout:
 
     channels: tuple[tuple[str, Fields], ...]
     covered_only: frozenset[str] = frozenset()
+    # topic -> (period, first): written at ticks first, first + period, … only (a sensor's)
+    periodic: tuple[tuple[str, int, int], ...] = ()
 
     @property
     def topics(self) -> list[str]:
@@ -45,10 +55,19 @@ def has_target(spec: Spec) -> bool:
 
 
 def run_layout(spec: Spec) -> Layout:
-    """The channels a simulated run of ``spec`` writes."""
+    """The channels a simulated run of ``spec`` writes: a sensor's at its own samples (the
+    wheel speeds from the second, the first difference of the counts)."""
     absent = observer_of(spec).absent
-    topics = [t for t in CHANNELS if has_target(spec) or t not in TARGET_TOPICS]
-    return Layout(tuple((t, channel_fields(t, absent)) for t in topics))
+    periodic = []
+    for topic, name in SENSOR_TOPICS.items():
+        sensor = getattr(spec.sensors, name)
+        if sensor is not None:
+            period = round(spec.log.rate_hz / sensor.rate_hz)
+            periodic.append((topic, period, period if topic == "/sensors/wheels" else 0))
+    written = {t for t, _, _ in periodic}
+    topics = [t for t in CHANNELS if (has_target(spec) or t not in TARGET_TOPICS)
+              and (t not in SENSOR_TOPICS or t in written)]  # fmt: skip
+    return Layout(tuple((t, channel_fields(t, absent)) for t in topics), periodic=tuple(periodic))
 
 
 def estimate_layout(

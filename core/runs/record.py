@@ -62,11 +62,14 @@ class RunRecord:
         created = created_ns()
         self._tick_ns, self._covered, self._noun = tick_ns, covered, noun
         encoders = [ContractEncoder(t, f) for t, f in layout.channels]
-        self._every = [e for e in encoders if e.topic not in layout.covered_only]
+        self._periodic = {t: (period, start) for t, period, start in layout.periodic}
+        self._every = [e for e in encoders if e.topic not in layout.covered_only
+                       and e.topic not in self._periodic]  # fmt: skip
         self._sparse = [e for e in encoders if e.topic in layout.covered_only]
+        self._sampled = [e for e in encoders if e.topic in self._periodic]
         self._tf = TfEncoder(tick_ns, n_ticks)
         self._scene = PathsAndScene(tick_ns, n_ticks, target)
-        channels = [e.channel() for e in self._every + self._sparse]
+        channels = [e.channel() for e in self._every + self._sparse + self._sampled]
         channels += foxglove_channels(target is not None)
         self.writer = writer = FastRunWriter(stream, channels, version("diffobs"))
         for name, text in loaded.sources or ((loaded.path.name, loaded.text),):
@@ -90,6 +93,12 @@ class RunRecord:
                     messages = encoder.encode(rows[kept])
                     pairs = zip(kept, messages, strict=True)
                     sparse += [(int(i), encoder.topic, m) for i, m in pairs]
+        for encoder in self._sampled:  # a sensor's channel, at its samples only
+            period, start = self._periodic[encoder.topic]
+            ticks = np.arange(first, first + len(rows))
+            kept = np.flatnonzero((ticks >= start) & ((ticks - start) % period == 0))
+            messages = encoder.encode(rows[kept])
+            sparse += [(int(i), encoder.topic, m) for i, m in zip(kept, messages, strict=True)]
         self.writer.write_ticks(times, dense, sparse)
 
     def finish(self, results: list[CheckResult], summary: dict) -> None:

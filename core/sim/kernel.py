@@ -33,6 +33,7 @@ from . import controller, plant, rk4
 from .numba_jit import jit, jit_inline
 from .observers import calls as observer
 from .params import N_PLANT, TH
+from .sensors import ARC, GYRO_OMEGA, PHI_DOT_L, PHI_DOT_R, PHI_L, PHI_R, arc_step, sense
 
 # A state entry beyond this (or NaN/inf) stops the run as diverged. 1e9 is far beyond any
 # physical value of the paper's robot (metres, rad, m/s, rad/s) yet far below overflow.
@@ -83,7 +84,8 @@ def rhs(t, s, n, c_n, s_n, q, p):
 
 @jit_inline
 def rk4_step(t, dt, s, n, c_n, s_n, q, p):
-    """One classic RK4 step of length dt from time t, the noise held; returns s(t + dt)."""
+    """One classic RK4 step of length dt from time t, the noise held; returns s(t + dt) and
+    the arc length's increment (:func:`~.sensors.arc_step`)."""
     k1 = stage_at(t, s, trig(s, p), n, c_n, s_n, q, p)[0]
     return rk4_from(t, dt, s, k1, n, c_n, s_n, q, p)
 
@@ -96,7 +98,7 @@ def rk4_from(t, dt, s, k1, n, c_n, s_n, q, p):
     k2 = rhs(t + h, rk4.axpy(s, h, k1), n, c_n, s_n, q, p)
     k3 = rhs(t + h, rk4.axpy(s, h, k2), n, c_n, s_n, q, p)
     k4 = rhs(t + dt, rk4.axpy(s, dt, k3), n, c_n, s_n, q, p)
-    return rk4.combine(s, dt, k1, k2, k3, k4)
+    return rk4.combine(s, dt, k1, k2, k3, k4), arc_step(dt, s[3], k1, k2, k3)
 
 
 @jit_inline
@@ -168,9 +170,18 @@ def healthy(s, row):
 
 
 @jit
+def write_sensed(sensed, row):
+    """The sensors' latest readings into the log row (their channels are written at their
+    samples only)."""
+    row[ROW.phi_r], row[ROW.phi_l] = sensed[PHI_R], sensed[PHI_L]
+    row[ROW.phi_dot_r], row[ROW.phi_dot_l] = sensed[PHI_DOT_R], sensed[PHI_DOT_L]
+    row[ROW.gyro_omega] = sensed[GYRO_OMEGA]
+
+
+@jit
 def run_ticks(
     s, k0, n_ticks, steps_per_tick, last_step, dt_ns, q, p, noise, steps_per_draw, j0,
-    steps_per_update, out,
+    steps_per_update, sp, gyro, g0, sensed, out,
 ):  # fmt: skip
     """Record ``n_ticks`` log rows into ``out``, integrating ``steps_per_tick`` steps after
     each; returns (rows recorded, the state reached).
@@ -181,14 +192,19 @@ def run_ticks(
     nanoseconds, t_k = k·dt_ns / 1e9, so the logged ``t`` is the correctly rounded decimal
     time (0.0003, not 0.00030000000000000003). Step k holds noise row
     ``noise[k // steps_per_draw - j0]``; a filter corrects at every step k ≥ 1 that is a
-    multiple of ``steps_per_update``, before it.
+    multiple of ``steps_per_update``, before it. The sensors ``sp``
+    (:class:`~.sensors.SensorParams`) sample at their steps, after that correction, with the
+    gyro's noise ``gyro[j − g0]`` for its sample j; ``sensed`` keeps their running values
+    (the arc length among them) from block to block.
 
     Fewer rows than ``n_ticks`` means the state diverged (non-finite, beyond
     ``DIVERGENCE_BOUND``, or a filter's correction failed).
     """
     dt = dt_ns / 1e9
     state = s
+    arc = sensed[ARC]
     filtering = observer.is_filter(p)
+    sensing = sp.wheel_steps > 0 or sp.gyro_steps > 0
     for i in range(n_ticks):
         k = k0 + i * steps_per_tick
         j = k // steps_per_draw - j0
@@ -198,15 +214,21 @@ def run_ticks(
         if filtering and k > 0 and k % steps_per_update == 0:
             state, ok = corrected(state, n, c_n, s_n, p)
             if not ok:
-                return i, state
+                return _stop(i, state, arc, sensed)
+        if sensing:
+            state, ok = sense(k, state, arc, sensed, sp, gyro, g0, p)
+            if not ok:
+                return _stop(i, state, arc, sensed)
         cs = trig(state, p)
         k1, seen = stage_at(t_k, state, cs, n, c_n, s_n, q, p)  # the row and the first stage
         write_row(t_k, state, cs, n, seen, q, p, out, i)
+        write_sensed(sensed, out[i])
         if not healthy(state, out[i]):
-            return i, state
+            return _stop(i, state, arc, sensed)
         if k >= last_step:
-            return i + 1, state
-        state = rk4_from(t_k, dt, state, k1, n, c_n, s_n, q, p)  # step k: draw j holds
+            return _stop(i + 1, state, arc, sensed)
+        state, d_arc = rk4_from(t_k, dt, state, k1, n, c_n, s_n, q, p)  # step k: draw j holds
+        arc += d_arc
         for step in range(k + 1, k + steps_per_tick):
             j_step = step // steps_per_draw - j0
             if j_step != j:  # a new noise draw
@@ -216,6 +238,18 @@ def run_ticks(
             if filtering and step % steps_per_update == 0:
                 state, ok = corrected(state, n, c_n, s_n, p)
                 if not ok:
-                    return i + 1, state
-            state = rk4_step(step * dt_ns / 1e9, dt, state, n, c_n, s_n, q, p)
-    return n_ticks, state
+                    return _stop(i + 1, state, arc, sensed)
+            if sensing:
+                state, ok = sense(step, state, arc, sensed, sp, gyro, g0, p)
+                if not ok:
+                    return _stop(i + 1, state, arc, sensed)
+            state, d_arc = rk4_step(step * dt_ns / 1e9, dt, state, n, c_n, s_n, q, p)
+            arc += d_arc
+    return _stop(n_ticks, state, arc, sensed)
+
+
+@jit
+def _stop(done, state, arc, sensed):
+    """(rows recorded, the state reached), the arc length kept for the next block."""
+    sensed[ARC] = arc
+    return done, state

@@ -14,10 +14,12 @@ from . import kernel as compiled
 from .noise import NoiseSource
 from .observers import observer_of
 from .params import initial_state, model_of
+from .sensors import GyroNoise, sensed_start, sensor_params
 from .timing import Timing, timing
 
 BLOCK_TICKS = 1000  # at most this many rows per block
 BLOCK_STEPS = 100_000  # nor more RK4 steps than this: a stop request is seen between blocks
+NO_DRAWS = np.zeros(0)
 
 
 @dataclass
@@ -42,6 +44,7 @@ class Simulation:
     status: str = "pending"
     ticks_done: int = 0
     state: tuple[float, ...] | None = field(init=False, default=None)
+    sensed: np.ndarray | None = field(init=False, default=None)  # the sensors' running values
     grid: Timing = field(init=False)
 
     def __post_init__(self) -> None:
@@ -65,6 +68,7 @@ class Simulation:
         p = observer_of(self.spec).params(self.spec)
         steps_per_update = update_steps(self.spec, g)
         noise = NoiseSource(self.spec.noise, self.spec.seed)
+        sp, gyro = sensor_params(self.spec), GyroNoise(self.spec)
         if self.buffer is None:
             self.buffer = np.zeros((self.block_ticks, N_COLUMNS))
         self.status = "running"
@@ -79,10 +83,13 @@ class Simulation:
             draws = noise.window(j0, k_end // steps_per_draw)
             if self.state is None:  # the observer starts from the first measurement
                 self.state = initial_state(self.spec, draws[0])
+                self.sensed = sensed_start(self.state[2])
+            g0 = -(-k0 // sp.gyro_steps) if sp.gyro_steps else 0  # the block's gyro samples
+            g_draws = gyro.window(g0, k_end // sp.gyro_steps) if sp.gyro_steps else NO_DRAWS
             buffer = self.buffer  # read per block: the caller may have swapped it
             done, self.state = run_ticks(
                 self.state, k0, n, steps_per_tick, n_steps, dt_ns, q, p, draws,
-                steps_per_draw, j0, steps_per_update, buffer,
+                steps_per_draw, j0, steps_per_update, sp, g_draws, g0, self.sensed, buffer,
             )  # fmt: skip
             del draws  # the block's draws go while the rows are out: only one is held
             noise.release(k_end // steps_per_draw)  # the draw the next block starts at

@@ -316,6 +316,14 @@ def check_timing(spec: Spec, origins: dict[tuple, str], filename: str) -> None:
             f"{spec.noise.rate_hz!r} Hz does not fit the step dt = {dt!r} s: 1/(dt·rate) must be "
             f"a whole number, e.g. {_fitting_rates(dt)}",
         )
+    for name in ("wheel_encoders", "gyro"):
+        sensor = getattr(spec.sensors, name)
+        if sensor is not None and not _whole(spec.log.rate_hz / sensor.rate_hz):
+            fail(
+                ("sensors", name, "rate_hz"),
+                f"{sensor.rate_hz!r} Hz must divide the log rate ({spec.log.rate_hz!r} Hz): each "
+                "sample is logged at a log tick",
+            )
     period = 1.0 / spec.log.rate_hz
     if not _whole(spec.duration / period):
         fail(

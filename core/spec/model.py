@@ -28,6 +28,7 @@ from ..sim.observers import DEFAULT_KIND, OBSERVERS, observer_of, on_register
 from .excitation import ExcitationController
 from .fields import Angle, Friction, Model, ObserverSpec
 from .fields import num as _num
+from .sensors import Sensors
 
 __all__ = ["OBSERVERS", "Angle", "Friction", "Model", "ObserverSpec", "Spec", "observer_of"]
 
@@ -307,6 +308,7 @@ class Spec(Model):
     controller: Controller
     noise: Noise
     initial: Initial
+    sensors: Sensors = Field(Sensors(), description="simulated wheel encoders and gyro")
     checks: tuple[Check, ...] = Field((), strict=False, description="claims checked after the run")
 
     @field_validator("initial")

@@ -135,14 +135,16 @@ def check(spec) -> tuple[str, str] | None:
 def check_simulated(spec) -> tuple[str, str] | None:
     """A spec this filter cannot run in a simulation: ``auto`` without noise to take R
     from, updates that do not fall on the time grid, or measurements a simulated run does
-    not make (it measures the pose only; on a recording each kind is read from its topic)."""
+    not make (the pose, and the sensors of ``spec.sensors``; on a recording each kind is
+    read from its topic)."""
     o = spec.observer
-    if o.measurements.kinds != {"pose"}:
-        other = sorted(o.measurements.kinds - {"pose"})
+    unmade = o.measurements.kinds - {"pose"} - spec.sensors.kinds
+    if unmade:
         return (
             "observer.measurements",
-            f"a simulated run measures the pose only, not {', '.join(other)}: these are "
-            "read from a recording (diffobs estimate); in a run, give pose: true alone",
+            f"a simulated run measures the pose and what spec.sensors adds, not "
+            f"{', '.join(sorted(unmade))}: add the sensor, or estimate over a recording "
+            "that has it (diffobs estimate)",
         )
     if o.measurement_noise == "auto":
         if spec.noise.kind == "none" or max(measurement_sigma(spec)[0]) == 0.0:

@@ -73,7 +73,11 @@ class Measurements(Model):
 
     pose: bool = Field(True, description="correct with the pose (R: measurement_noise)")
     wheel_speeds: WheelSpeeds | None = Field(None, description="the wheels' φ̇_R, φ̇_L")
-    gyro: Gyro | None = Field(None, description="the gyro's ω (its bias not modelled)")
+    gyro: Gyro | None = Field(
+        None,
+        description="the gyro's ω (its bias not modelled); auto: the recording's σ, or "
+        "in a run spec.sensors.gyro's",
+    )
     twist: Twist | None = Field(None, description="the body twist v, ω of wheel odometry")
 
     @model_validator(mode="after")
@@ -92,17 +96,22 @@ class Measurements(Model):
 
 def measurement_params(spec) -> tuple[float, ...]:
     """The filter's parameters of its measurements: whether it corrects with the pose, then
-    per kind an on-flag and R's entries (``auto`` must be resolved before: a recording's)."""
+    per kind an on-flag and R's entries. The gyro's ``auto`` is the simulated gyro's σ in a
+    run; a recording's ``auto`` is resolved before (:mod:`diffobs.core.estimate.noise`)."""
     m, robot = spec.observer.measurements, spec.robot
     r, b = float(robot.wheel_radius), float(robot.half_axle)
 
-    def var(value) -> float:
+    def var(value, simulated=None) -> float:
+        if value == "auto" and simulated is not None:
+            return float(simulated) ** 2
         if value == "auto":
             raise ValueError("an 'auto' standard deviation is resolved from a recording first")
         return float(value) ** 2
 
+    sim_gyro = spec.sensors.gyro.std if spec.sensors.gyro else None
+
     wheel = (1.0, 1.0 / r, b / r, var(m.wheel_speeds.std)) if m.wheel_speeds else (0.0,) * 4
-    gyro = (1.0, var(m.gyro.std)) if m.gyro else (0.0, 0.0)
+    gyro = (1.0, var(m.gyro.std, sim_gyro)) if m.gyro else (0.0, 0.0)
     twist = (1.0, var(m.twist.v_std), var(m.twist.omega_std)) if m.twist else (0.0,) * 3
     return (1.0 if m.pose else 0.0, *wheel, *gyro, *twist)
 

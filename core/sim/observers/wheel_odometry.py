@@ -9,8 +9,8 @@ spec's wheel radius r and half axle b,
 
 held until the next sample (docs/design.md §Wheel odometry). The pose is dead-reckoned from
 them, X̂̇ = cos θ̂·v̂, Ŷ̇ = sin θ̂·v̂, θ̂̇ = ω̂, from the first measured pose (the origin
-where the recording has none). A simulated run has no wheel encoders: the observer runs on
-a recording (``diffobs estimate``).
+where the recording has none). A simulated run gives it its wheel encoders
+(the spec's ``sensors: {wheel_encoders: …}``).
 """
 
 from __future__ import annotations
@@ -94,10 +94,12 @@ def log(p, o, aux, m, v_hat, w_hat, truth, row):
 
 
 def check_simulated(spec) -> tuple[str, str] | None:
+    if spec.sensors.wheel_encoders is not None:
+        return None
     return (
         "observer.kind",
-        "wheel-odometry reads a recording's wheel speeds (diffobs estimate --wheel-speeds); "
-        "a simulated run measures the pose only",
+        "wheel-odometry reads the wheel speeds: give the run sensors.wheel_encoders, or "
+        "estimate over a recording that has them (diffobs estimate --wheel-speeds)",
     )
 
 
