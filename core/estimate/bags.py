@@ -86,6 +86,23 @@ class Part:
             out = {t: (_unzstd(self.path, t, data), times) for t, (data, times) in out.items()}
         return {t: (data, np.asarray(times, dtype=np.int64)) for t, (data, times) in out.items()}
 
+    def first(self, topic: str) -> bytes | None:
+        """One raw message of ``topic`` (a topic this part has), read alone: what its
+        messages hold, without reading them all."""
+        reader = self._reader
+        if isinstance(reader, IndexedFile):
+            try:
+                data = reader.first(self._channel_ids[topic])
+            except Corrupt as exc:
+                raise InputFileError(str(self.path), f"corrupt MCAP: {exc}") from None
+        elif isinstance(reader, Contents):
+            data = next(iter(reader.messages.get(self._channel_ids[topic], [])), None)
+        else:
+            data = _rosbags_first(self.path, reader, topic)
+        if data is not None and self._decompress_messages:
+            data = _unzstd(self.path, topic, [data])[0]
+        return data
+
     @property
     def attachments(self) -> list:
         """The MCAP file's attachments (none for the other forms)."""
@@ -246,6 +263,16 @@ def _rosbags_read(path: Path, reader, topics: list[str]) -> dict[str, Read]:
             raise InputFileError(str(path), f"{topic}: cannot read its messages ({exc})") from None
         out[topic] = data, np.asarray(times, dtype=np.int64)
     return out
+
+
+def _rosbags_first(path: Path, reader, topic: str) -> bytes | None:
+    chosen = [c for c in reader.connections if c.topic == topic]
+    try:
+        for _, _, raw in reader.messages(connections=chosen):
+            return bytes(raw)
+    except Exception as exc:  # the library's reader errors, and sqlite's
+        raise InputFileError(str(path), f"{topic}: cannot read its messages ({exc})") from None
+    return None
 
 
 def _unzstd(path: Path, topic: str, data: list[bytes]) -> list[bytes]:

@@ -3,10 +3,11 @@ reads (:mod:`diffobs.core.sim.observers.measurements`), which of them an estimat
 and which shipped estimators the recording can run (docs/recordings.md).
 
 A topic is a candidate for a kind by its type (a diffobs run: its contract channels); a
-JointState is a candidate for the torques if its first message has efforts, for the wheel
-speeds if it has velocities or positions. An estimate takes, for each kind its observer
-uses, the topic given on the command line, else the one candidate, and refuses in one
-line where there is none (naming what this recording can feed instead) or several.
+JointState is a candidate for the torques if a message of it (one, read alone) has
+efforts, for the wheel speeds if it has velocities or positions. An estimate takes, for
+each kind its observer uses, the topic given on the command line, else the one candidate,
+and refuses in one line where there is none (naming what this recording can feed instead)
+or several.
 """
 
 from __future__ import annotations
@@ -34,6 +35,14 @@ _TYPES = {
     "gyro": IMU_TYPES,
     "twist": TWIST_TYPES,
 }
+# What a recording lacks, in a phrase: "no torques (no JointState with efforts)".
+WITHOUT = {
+    "pose": "pose",
+    "torques": "torques (no JointState with efforts)",
+    "wheel_speeds": "wheel speeds (no JointState with velocities or positions)",
+    "gyro": "gyro (no Imu)",
+    "twist": "twist (no Odometry or TwistStamped)",
+}
 _CONTRACT = {
     "pose": "/robot/measurement",
     "torques": "/control",
@@ -59,10 +68,9 @@ def _joint_state_gives(rec: Recording, topic, kind: str) -> bool:
     it has velocities or positions; any other type gives what its type says."""
     if topic.type != "sensor_msgs/JointState":
         return True
-    first = rec.messages(topic)[:1]
-    if not first:
+    m = rec.first_message(topic)  # one message read, not the topic
+    if m is None:
         return False
-    m = first[0]
     return bool(len(m.effort)) if kind == "torques" else bool(len(m.velocity) or len(m.position))
 
 
@@ -78,7 +86,7 @@ def feedable(found: Mapping[str, list[str]]) -> tuple[list[str], list[str]]:
             can.append(f"{kind} ({what})")
         else:
             lacking = observer.needs - available
-            named = _named(lacking or observer.needs_one_of)
+            named = [WITHOUT[k] for k in _ordered(lacking or observer.needs_one_of)]
             cannot.append(f"{kind}: no {' or '.join(named) if lacking else ', '.join(named)}")
     return can, cannot
 
@@ -86,9 +94,6 @@ def feedable(found: Mapping[str, list[str]]) -> tuple[list[str], list[str]]:
 def _ordered(kinds) -> list[str]:
     return [k for k in FLAGS if k in kinds]
 
-
-def _named(kinds) -> list[str]:
-    return [k.replace("_", " ") for k in _ordered(kinds)]
 
 
 def choose_topics(

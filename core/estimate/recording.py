@@ -131,6 +131,27 @@ class Recording:
     def log_times(self, topic: Topic) -> np.ndarray:
         return self._raw(topic)[1].astype(np.int64)
 
+    def first_message(self, topic: Topic):
+        """One message of ``topic`` decoded (None if it has none), without reading the rest:
+        what a topic's messages hold, for ``diffobs info`` and the choice of topics."""
+        if topic.name in self._read:
+            data = self._read[topic.name][0][:1]
+        else:
+            found = (p.first(topic.name) for p in self.bag.parts if topic.name in p.connections)
+            data = [d for d in found if d is not None][:1]
+        if not data:
+            return None
+        try:
+            if topic.encoding == "json":
+                return orjson.loads(data[0])
+            return self._decoder(topic)(data[0])
+        except InputFileError:
+            raise
+        except Exception as exc:  # a broken message or definition, whatever the decoder raised
+            raise InputFileError(
+                str(self.path), f"{topic.name}: a {topic.type} message does not decode ({exc})"
+            ) from None
+
     def messages(self, topic: Topic) -> list:
         """Every message of ``topic`` decoded: dicts for JSON, message objects for ROS."""
         data = self._raw(topic)[0]

@@ -55,9 +55,9 @@ def wheel_speed_series(
         return found
     if topic.type not in WHEEL_TYPES:
         refuse_kinds(rec, topic, "wheel speeds", WHEEL_TYPES, WHEEL_FIELDS)
-    first = rec.messages(topic)[:1]
-    if first and len(first[0].velocity) == 0:
-        if len(first[0].position) == 0:
+    first = rec.first_message(topic)
+    if first is not None and len(first.velocity) == 0:
+        if len(first.position) == 0:
             raise InputFileError(
                 str(rec.path),
                 f"{topic.name}: its JointState messages have neither velocities nor positions, "

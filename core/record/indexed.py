@@ -79,6 +79,15 @@ class IndexedFile(RareRecords):
         ]
         return (min(s for s, _ in spans), max(e for _, e in spans)) if spans else None
 
+    def first(self, channel_id: int) -> bytes | None:
+        """One message of the channel (the first its first chunk holds), read alone."""
+        chunk = next((c for c in self.chunks if len(c.indexes.get(channel_id, ()))), None)
+        if chunk is None:
+            return None
+        with open(self.path, "rb") as stream:
+            data, _ = _cut(stream.fileno(), chunk, [channel_id])[channel_id]
+        return data[0]
+
     def messages(self, channel_ids: Iterable[int]) -> dict[int, Read]:
         """The messages of ``channel_ids`` in file order, and their log times [ns]; a record
         that is not what its index says makes the file :class:`~.scan.Corrupt`."""

@@ -59,6 +59,6 @@ def test_info_reads_the_indexes_alone(bags):
         done = run_measured([DIFFOBS, "info", str(bag)])
         assert done["code"] == 0, done["stderr"]
         assert "/camera/image_raw" in done["stdout"] or name == "plain"
-        assert "pose     /odom (nav_msgs/Odometry)" in done["stdout"]  # tf needs its frames
+        assert "pose         /odom (nav_msgs/Odometry)" in done["stdout"]  # tf needs its frames
         peak[name] = done["max_rss_kb"] / 1024
     assert peak["camera"] <= peak["plain"] + 20, peak

@@ -241,7 +241,8 @@ def test_a_bag_without_torques(bag, tmp_path):
     assert result.exit_code in (0, 1), result.output  # 1: a claim of the spec's checks fails
     assert load(tmp_path / "k.mcap").spec["observer"]["kind"] == "kinematic-ekf"
     info = _cli("info", path).output
-    assert "cannot feed\n    immersion-invariance: no torques\n    ekf: no torques" in info
+    no_torques = "no torques (no JointState with efforts)"
+    assert f"cannot feed\n    immersion-invariance: {no_torques}\n    ekf: {no_torques}" in info
     assert "    gyro         /imu/data (sensor_msgs/Imu)" in info
 
 
