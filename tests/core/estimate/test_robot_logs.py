@@ -292,3 +292,25 @@ def test_wrong_types_and_joint_states_without_speeds(bag, tmp_path):
     with pytest.raises(InputFileError, match="/joint_states: its JointState messages have "
                        "neither velocities nor positions, so no wheel speeds"):  # fmt: skip
         _estimate(bare, wheels, tmp_path, "e", wheel_speeds="/joint_states")
+
+
+def test_wheel_odometry_needs_no_pose(truth, tmp_path):
+    """A log of the wheels alone: the estimate spans the wheel speeds, writes no measurement
+    and no control, and reads as a run (report, info)."""
+    folder, state, robot = truth
+    log = robot_log(state, robot.wheel_radius, robot.half_axle)
+    wheels = [e for e in log.entries if e[0] == "/joint_states"]
+    path = write_rosbag2(tmp_path / "wheels-only", wheels)
+    result, run, plan = _estimate(path, ["observer={kind: wheel-odometry}"], tmp_path, "wo")
+    assert result.status == "ok"
+    assert plan.record["pose"] is None and plan.record["torques"] is None
+    assert "/robot/measurement" not in run.topics and "/control" not in run.topics
+    e = run.channel("/observer/estimate")
+    assert e["t"][-1] == pytest.approx((log.t_ns["wheel"][-1] - log.t_ns["wheel"][0]) / 1e9)
+    page = tmp_path / "wo.html"
+    assert _cli("report", tmp_path / "wo.mcap", "-o", page).exit_code == 0
+    assert "wheel-odometry" in page.read_text(encoding="utf-8")
+    assert (
+        "inputs      wheel speeds /joint_states, no truth"
+        in _cli("info", tmp_path / "wo.mcap").output
+    )
