@@ -95,7 +95,6 @@ def _ordered(kinds) -> list[str]:
     return [k for k in FLAGS if k in kinds]
 
 
-
 def choose_topics(
     rec: Recording, given: Mapping[str, str | None], used: frozenset[str], observer: str
 ) -> dict[str, str]:
