@@ -14,7 +14,10 @@ variants:
     observer: {friction: {fv1: 0.075, fv2: 0.07, alpha1: 120, fw1: 0.065, fw2: 0.075, alpha2: 110}}
   no-friction-model:
     observer: {friction: {fv1: 0, fv2: 0, alpha1: 120, fw1: 0, fw2: 0, alpha2: 110}}
-  finite-difference: {observer: {kind: finite-difference, cutoff_hz: 20}}   # chosen
+  # from the paper's observer's own start, v̂(0) = 2.77 m/s, ω̂(0) = 4 rad/s (its noise-free
+  # value at the paper's initial values): both estimators begin from the same error
+  finite-difference:
+    observer: {kind: finite-difference, cutoff_hz: 20, initial_estimate: {v: 2.77, omega: 4.0}}  # chosen
 checks:  # the paper's claim holds for the paper's observer; the others are for comparison
   - {name: "v̄ stays near zero under noise", signal: observer_error.v_bar, after: 2.0, max_abs: 0.5, variants: [base]}
   - {name: "ω̄ stays near zero under noise", signal: observer_error.omega_bar, after: 2.0, max_abs: 0.5, variants: [base]}

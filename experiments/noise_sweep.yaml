@@ -5,7 +5,10 @@ extends: paper_open_loop.yaml
 name: noise-sweep
 description: Noise levels 0, 0.01 (Fig. 1) and 0.05 for the paper's observer and a baseline.
 variants:
-  finite-difference: {observer: {kind: finite-difference, cutoff_hz: 20}}   # chosen
+  # from the paper's observer's own start, v̂(0) = 2.77 m/s, ω̂(0) = 4 rad/s (its noise-free
+  # value at the paper's initial values): both estimators begin from the same error
+  finite-difference:
+    observer: {kind: finite-difference, cutoff_hz: 20, initial_estimate: {v: 2.77, omega: 4.0}}  # chosen
 sweep:
   noise.std: [0.0, 0.01, 0.05]
 checks:
