@@ -29,7 +29,7 @@ import numpy as np
 from diffobs.core import second_half, settling_time
 
 from .metrics import MIN_SAMPLES, late_window_rms, noisy_reason, settling_text
-from .run_styles import observer_kind
+from .run_styles import observer_kind, observer_text, uses_pose
 from .runfile import RunFile
 
 Z95 = 1.959963984540054  # the normal quantile of 0.975
@@ -134,13 +134,13 @@ def estimator_row(run: RunFile, label: str) -> EstimatorRow | None:
     nees = nis = None
     if "nees" in err and enough:
         nees = consistency(err["nees"][late], NEES_DOF)
-    if run.has("/observer/estimate", "nis") and enough:
+    if run.has("/observer/estimate", "nis") and enough and uses_pose(run):
         est = run.signals("/observer/estimate")
         nis = consistency(est["nis"][_late(est["t"], window)], nis_dof(run.spec))
     noisy = noisy_reason(run)
     return EstimatorRow(
         label=label,
-        observer=observer_kind(run),
+        observer=observer_text(run),
         late_rms_v=late_window_rms(t, v),
         late_rms_w=late_window_rms(t, w),
         late_max_v=float(np.abs(v[late]).max()) if enough else None,

@@ -22,7 +22,7 @@ from .estimators import estimator_rows, mc_consistency_rows, spread_rows
 from .figure_set import figures_for
 from .metrics import SignalMetrics, is_monte_carlo, mc_final_stats, run_metrics, velocity_error_fit
 from .notes import PAPER_SLIPS
-from .run_styles import observer_kind
+from .run_styles import observer_text
 from .runfile import RunFile, run_label
 from .style import COLUMN_WIDTH, PAPER_RC
 
@@ -136,7 +136,7 @@ def render_report(
         {
             "run": run,
             "label": run_label(run, runs).replace(r"\$", "$"),
-            "observer": observer_kind(run),
+            "observer": observer_text(run),
             "metrics": m,
             "fit": velocity_error_fit(run),
             "spec_yaml": yaml.safe_dump(run.spec, sort_keys=False, allow_unicode=True),

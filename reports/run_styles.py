@@ -35,6 +35,23 @@ def observer_kind(run: RunFile) -> str:
     return str(run.spec.get("observer", {}).get("kind", DEFAULT_OBSERVER))
 
 
+def observer_text(run: RunFile) -> str:
+    """The observer's kind and, for a filter fed more than the pose (or not the pose), what
+    it corrects with: ``kinematic-ekf (pose, wheel speeds, gyro)``."""
+    kind = observer_kind(run)
+    given = run.spec.get("observer", {}).get("measurements")
+    if not isinstance(given, dict):
+        return kind
+    used = [k.replace("_", " ") for k in ("pose", "wheel_speeds", "gyro", "twist") if given.get(k)]
+    return kind if used == ["pose"] else f"{kind} ({', '.join(used)})"
+
+
+def uses_pose(run: RunFile) -> bool:
+    """Whether the run's observer corrects with the pose (its NIS is the pose's)."""
+    given = run.spec.get("observer", {}).get("measurements")
+    return not isinstance(given, dict) or bool(given.get("pose", True))
+
+
 def noisiness(run: RunFile) -> float:
     """The late RMS of v̄ (a Monte Carlo file: its runs' mean of it; 0 when the run has
     none: drawn as quiet)."""
