@@ -104,8 +104,9 @@ class FilterSpec(ObserverSpec):
     initial_std: InitialStd = Field(INITIAL_STD, description="P(0) = diag(initial_std²), chosen")
     measurements: Measurements = Field(
         Measurements(),
-        description="what the filter corrects with: the pose (R: measurement_noise) and, on "
-        "a recording, wheel speeds, gyro, twist (docs/design.md §Measurements of a filter)",
+        description="what the filter corrects with: the pose (R: measurement_noise), wheel "
+        "speeds and gyro (a recording's, or the run's sensors), twist (a recording's); "
+        "docs/design.md §Measurements of a filter",
     )
     update_hz: float = Field(
         UPDATE_HZ,
