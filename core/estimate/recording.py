@@ -139,22 +139,14 @@ class Recording:
         else:
             found = (p.first(topic.name) for p in self.bag.parts if topic.name in p.connections)
             data = [d for d in found if d is not None][:1]
-        if not data:
-            return None
-        try:
-            if topic.encoding == "json":
-                return orjson.loads(data[0])
-            return self._decoder(topic)(data[0])
-        except InputFileError:
-            raise
-        except Exception as exc:  # a broken message or definition, whatever the decoder raised
-            raise InputFileError(
-                str(self.path), f"{topic.name}: a {topic.type} message does not decode ({exc})"
-            ) from None
+        return self._decoded(topic, data)[0] if data else None
 
     def messages(self, topic: Topic) -> list:
         """Every message of ``topic`` decoded: dicts for JSON, message objects for ROS."""
-        data = self._raw(topic)[0]
+        return self._decoded(topic, self._raw(topic)[0])
+
+    def _decoded(self, topic: Topic, data: list[bytes]) -> list:
+        """The raw messages ``data`` of ``topic`` decoded (bad data: one line, exit 2)."""
         try:
             if topic.encoding == "json":
                 return orjson.loads(b"[" + b",".join(data) + b"]")

@@ -88,13 +88,11 @@ def gyro_series(rec: Recording, name: str, time: str) -> Series:
         return _with_unknown_variances(found, GYRO_FIELDS)
     if topic.type not in IMU_TYPES:
         refuse_kinds(rec, topic, "gyro", IMU_TYPES, GYRO_FIELDS[:1])
-    stamps, rows = [], []
-    for m in rec.messages(topic):
-        stamps.append(stamp_ns(m.header))
-        rows.append((m.angular_velocity.z, _variance(m.angular_velocity_covariance, 8)))
-    t, source = sample_times(rec, topic, stamps, time)
-    values = np.asarray(rows, dtype=float).reshape(-1, 2)
-    return checked(str(rec.path), Series(topic.name, t, values, GYRO_FIELDS, source))
+    return _stamped(rec, topic, time, GYRO_FIELDS, _gyro_row)
+
+
+def _gyro_row(m) -> tuple[float, float]:
+    return m.angular_velocity.z, _variance(m.angular_velocity_covariance, 8)
 
 
 def twist_series(rec: Recording, name: str, time: str) -> Series:
@@ -105,17 +103,25 @@ def twist_series(rec: Recording, name: str, time: str) -> Series:
         return _with_unknown_variances(found, TWIST_FIELDS)
     if topic.type not in TWIST_TYPES:
         refuse_kinds(rec, topic, "twist", TWIST_TYPES, TWIST_FIELDS[:2])
-    stamps, rows = [], []
-    for m in rec.messages(topic):
-        stamps.append(stamp_ns(m.header))
-        if topic.type == "geometry_msgs/TwistStamped":
-            twist, cov = m.twist, ()
-        else:
-            twist, cov = m.twist.twist, m.twist.covariance
-        rows.append((twist.linear.x, twist.angular.z, _variance(cov, 0), _variance(cov, 35)))
+    return _stamped(rec, topic, time, TWIST_FIELDS, _twist_row)
+
+
+def _twist_row(m) -> tuple[float, float, float, float]:
+    """v, ω of a TwistStamped, or with their variances of a Twist with covariance."""
+    if hasattr(m.twist, "covariance"):  # Odometry, TwistWithCovarianceStamped
+        twist, cov = m.twist.twist, m.twist.covariance
+    else:
+        twist, cov = m.twist, ()
+    return twist.linear.x, twist.angular.z, _variance(cov, 0), _variance(cov, 35)
+
+
+def _stamped(rec: Recording, topic, time: str, fields: tuple[str, ...], row) -> Series:
+    """``row(message)`` of every message of ``topic`` at its stamps, checked."""
+    messages = rec.messages(topic)
+    stamps = [stamp_ns(m.header) for m in messages]
     t, source = sample_times(rec, topic, stamps, time)
-    values = np.asarray(rows, dtype=float).reshape(-1, 4)
-    return checked(str(rec.path), Series(topic.name, t, values, TWIST_FIELDS, source))
+    values = np.asarray([row(m) for m in messages], dtype=float).reshape(-1, len(fields))
+    return checked(str(rec.path), Series(topic.name, t, values, fields, source))
 
 
 def _with_unknown_variances(series: Series, fields: tuple[str, ...]) -> Series:

@@ -15,7 +15,6 @@ where the recording has none). A simulated run gives it its wheel encoders
 
 from __future__ import annotations
 
-import math
 from collections import namedtuple
 from typing import Literal
 
@@ -25,6 +24,7 @@ from ...signals import ROW
 from ...spec.fields import InitialEstimate, ObserverSpec
 from ..numba_jit import jit
 from .base import Observer
+from .continuous_discrete import estimate, prepare  # cos θ̂, sin θ̂; v̂, ω̂ = o[3], o[4]
 from .measurements import WHEEL_SPEEDS
 
 KIND = "wheel-odometry"
@@ -52,16 +52,6 @@ def params(spec) -> WheelOdometryParams:
 def start(spec, first) -> tuple[float, ...]:
     e = spec.observer.initial_estimate
     return (*(float(value) for value in first), float(e.v), float(e.omega))
-
-
-@jit
-def prepare(p, o):
-    return math.cos(o[2]), math.sin(o[2])
-
-
-@jit
-def estimate(p, o, aux, m):
-    return o[3], o[4]
 
 
 @jit
