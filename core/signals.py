@@ -3,9 +3,11 @@
 The kernel fills rows in ``COLUMNS`` order (``sim.kernel.write_row``, by ``ROW``); the
 writer slices them into the channels of the MCAP contract (docs/mcap.md). Fields carry the
 contract's names; the measured position is stored in columns ``x_m``, ``y_m``, ``theta_m``
-and published as ``x``, ``y``, ``theta`` on ``/robot/measurement``. Three columns are no
+and published as ``x``, ``y``, ``theta`` on ``/robot/measurement``. Some columns are no
 field of a channel: ``x_est``, ``y_est``, ``theta_est``, the estimated pose that the 3D view
-draws as ``base_link_est`` (the measured pose unless the observer has its own).
+draws as ``base_link_est`` (the measured pose unless the observer has its own); the
+``innovation_*`` and ``corrections`` columns, a filter's latest correction, which the
+innovation tests read (:mod:`diffobs.core.runs.diagnostics`).
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ COLUMNS: tuple[str, ...] = (
     "x_hat", "y_hat", "sigma_v", "sigma_omega", "nis", "nees",
     "x_est", "y_est", "theta_est",
     "phi_r", "phi_l", "phi_dot_r", "phi_dot_l", "gyro_omega",
+    "innovation_kind", "corrections", "innovation_0", "innovation_1", "innovation_2",
+    "innovation_nis", "innovation_log_det",
 )  # fmt: skip
 N_COLUMNS = len(COLUMNS)
 COL = {name: i for i, name in enumerate(COLUMNS)}

@@ -14,7 +14,9 @@ from ..sim.observers import observer_of
 from ..spec.model import Spec
 from .channels import Layout, run_layout, summary_signals
 from .checks import CheckEvaluator, CheckResult
+from .innovations import InnovationTally
 from .metrics import RunningStats
+from .prediction import PosePrediction, pose_interval
 
 
 class RunTally:
@@ -22,7 +24,9 @@ class RunTally:
     checks), written as the channels of ``layout`` (by default a simulated run's);
     ``missing`` says why a channel the layout lacks is not there. ``label`` is the variant
     the summary names (an estimate's is ``estimate``); ``duration`` the run's (the spec's
-    unless given), whose second half gives the metrics' ``late_rms``."""
+    unless given), whose second half gives the metrics' ``late_rms``; ``interval`` the
+    pose's sample interval [s] (a simulated run's unless given), for the diagnostics'
+    pose prediction."""
 
     def __init__(
         self,
@@ -33,6 +37,7 @@ class RunTally:
         label: str | None = None,
         missing: str = "the controller has no target",
         duration: float | None = None,
+        interval: float | None = None,
     ) -> None:
         layout = layout or run_layout(spec)
         self.spec, self.variant, self.label = spec, variant, label or variant
@@ -54,10 +59,24 @@ class RunTally:
                 reason = f"{check.topic} is not written: {missing}"
             self.not_judged.append({"name": check.label, "signal": check.signal, "reason": reason})
         self._evaluator = CheckEvaluator(tuple(judged), variant)
+        tick = 1.0 / spec.log.rate_hz
+        interval = pose_interval(spec) if interval is None else interval
+        n_ticks = round(duration / tick) + 1
+        self._prediction = PosePrediction(spec, tick, interval, n_ticks)
+        self._innovations = InnovationTally() if observer_of(spec).is_filter else None
 
     def add(self, rows: np.ndarray) -> None:
         self._stats.add(rows)
         self._evaluator.add(rows)
+        self._prediction.add(rows)
+        if self._innovations is not None:
+            self._innovations.add(rows)
+
+    def diagnostics(self) -> dict:
+        """What can be judged without a truth (docs/design.md §Innovation tests, §Pose
+        prediction): a filter's innovation tests, every estimator's pose prediction."""
+        innovations = self._innovations.result() if self._innovations is not None else {}
+        return {**innovations, "prediction_rms": self._prediction.result()}
 
     def of_simulation(self, sim) -> tuple[list[CheckResult], dict]:
         """:meth:`summary` of a simulated run, once ``sim`` (a ``Simulation``) ended."""
@@ -78,4 +97,5 @@ class RunTally:
             "metrics": self._stats.result(),
             "checks": [r.as_dict() for r in results],
             "not_judged": list(self.not_judged),
+            "diagnostics": self.diagnostics(),
         }

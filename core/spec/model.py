@@ -25,6 +25,7 @@ from pydantic_core import PydanticCustomError
 
 from ..signals import CHANNELS
 from ..sim.observers import DEFAULT_KIND, OBSERVERS, observer_of, on_register
+from .diagnostics import Diagnostics
 from .excitation import ExcitationController
 from .fields import Angle, Friction, Model, ObserverSpec
 from .fields import num as _num
@@ -309,6 +310,9 @@ class Spec(Model):
     noise: Noise
     initial: Initial
     sensors: Sensors = Field(Sensors(), description="simulated wheel encoders and gyro")
+    diagnostics: Diagnostics = Field(
+        Diagnostics(), description="the truth-free diagnostics' pose prediction horizons"
+    )
     checks: tuple[Check, ...] = Field((), strict=False, description="claims checked after the run")
 
     @field_validator("initial")

@@ -22,7 +22,9 @@ At a measurement z = (x_m, y_m, θ_m), with H = [I₃ 0] (:func:`correct`):
 
 The filter's state tuple is x̂, then P's upper triangle row by row (15 numbers, so P is
 symmetric by construction), then the latest NIS (held between measurements; 0 at the start,
-when x̂'s pose is the first measurement itself). A correction fails (and the run ends
+when x̂'s pose is the first measurement itself) and the latest correction's innovation, for
+the innovation tests (:data:`~.kalman_algebra.TAIL`: e = L⁻¹·ỹ with S = L·Lᵀ, its NIS,
+ln det S, the count of corrections). A correction fails (and the run ends
 diverged) if S is not positive definite or the corrected P not positive semi-definite
 (:func:`positive_semidefinite`: with the paper's shared noise R is singular, and so is P
 after a correction).
@@ -40,15 +42,27 @@ from ...signals import ROW
 from ...spec.fields import InitialEstimate, Model, ObserverSpec, num
 from ..numba_jit import jit
 from .base import Observer
-from .kalman_algebra import N_MEAN, inverse3, mul, pack, positive_semidefinite, unpack, wrap
+from .kalman_algebra import (
+    N_MEAN,
+    N_TAIL,
+    TAIL,
+    TAIL_AT,
+    ZERO_TAIL,
+    innovation_tail,
+    inverse3,
+    mul,
+    pack,
+    positive_semidefinite,
+    unpack,
+    wrap,
+)
 from .measurements import MEASUREMENT_FIELDS, Measurements, measure, measurement_params
 
-N_COV = 15
-NIS = N_MEAN + N_COV  # index of the held NIS in the state tuple
+NIS = TAIL_AT  # index of the held NIS in the state tuple
 STATES = (
     "x_hat", "y_hat", "theta_hat", "v_hat", "omega_hat",
     "P_xx", "P_xy", "P_xtheta", "P_xv", "P_xomega", "P_yy", "P_ytheta", "P_yv", "P_yomega",
-    "P_thetatheta", "P_thetav", "P_thetaomega", "P_vv", "P_vomega", "P_omegaomega", "nis",
+    "P_thetatheta", "P_thetav", "P_thetaomega", "P_vv", "P_vomega", "P_omegaomega", *TAIL,
 )  # fmt: skip
 FIELDS = frozenset(
     {"theta_hat", "x_hat", "y_hat", "sigma_v", "sigma_omega", "nis", "theta_bar", "nees"}
@@ -172,15 +186,15 @@ def uses(spec) -> frozenset[str]:
 
 def start(spec, first) -> tuple[float, ...]:
     """x̂(0) = (x_m(0), y_m(0), θ_m(0), v̂(0), ω̂(0)) with the spec's ``initial_estimate``,
-    P(0) = diag(``initial_std``²), NIS 0."""
+    P(0) = diag(``initial_std``²), the tail 0 (NIS 0, no correction yet)."""
     o = spec.observer
     x, y, th = (float(value) for value in first)
     e, d = o.initial_estimate, o.initial_std
     s = [float(value) ** 2 for value in (d.x, d.y, d.theta, d.v, d.omega)]
     return (
         x, y, th, float(e.v), float(e.omega),
-        s[0], 0.0, 0.0, 0.0, 0.0, s[1], 0.0, 0.0, 0.0, s[2], 0.0, 0.0, s[3], 0.0, s[4], 0.0,
-    )  # fmt: skip
+        s[0], 0.0, 0.0, 0.0, 0.0, s[1], 0.0, 0.0, 0.0, s[2], 0.0, 0.0, s[3], 0.0, s[4],
+    ) + ZERO_TAIL  # fmt: skip
 
 
 def update_hz(spec) -> float:
@@ -258,7 +272,7 @@ def correct(o, m, r):
     cov = mul(mul(a, cov), a.T) + mul(mul(gain, big_r), gain.T)
     if not positive_semidefinite(0.5 * (cov + cov.T)):
         return o, False
-    return pack(x, cov, nis), True
+    return pack(x, cov, innovation_tail(o, 0, innovation, s, nis, nis)), True
 
 
 @jit
@@ -273,7 +287,8 @@ def update(p, o, m):
 @jit
 def log(p, o, aux, m, v_hat, w_hat, truth, row):
     """The filter's fields: x̂, ŷ, θ̂, σ_v, σ_ω, NIS; θ̄ = θ̂ − θ and the NEES of (v, ω),
-    ēᵀ·P_vω⁻¹·ē with ē = (v̂ − v, ω̂ − ω); the 3D view draws (X̂, Ŷ, θ̂)."""
+    ēᵀ·P_vω⁻¹·ē with ē = (v̂ − v, ω̂ − ω); the 3D view draws (X̂, Ŷ, θ̂); the latest
+    correction's innovation into the columns the innovation tests read (no channel's)."""
     p33, p34, p44 = o[17], o[18], o[19]
     ev, ew = v_hat - truth[3], w_hat - truth[4]
     det = p33 * p44 - p34 * p34
@@ -288,6 +303,8 @@ def log(p, o, aux, m, v_hat, w_hat, truth, row):
     row[ROW.x_est] = o[0]
     row[ROW.y_est] = o[1]
     row[ROW.theta_est] = o[2]
+    for j in range(N_TAIL - 1):
+        row[ROW.innovation_kind + j] = o[NIS + 1 + j]
 
 
 NOISE_FIELDS = ("q_v", "q_w", "r_xx", "r_xy", "r_xt", "r_yy", "r_yt", "r_tt",

@@ -32,6 +32,7 @@ from .continuous_discrete import (
     noise_params,
     process_noise_field,
 )
+from .kalman_algebra import ZERO_TAIL
 
 KIND = "ekf"
 # Chosen (docs/design.md §Kalman filters): the model is exact up to what the friction
@@ -69,7 +70,7 @@ def rates(p, o, aux, m, v_hat, w_hat, tv_hat, tw_hat, u1, u2):
     e = -p.fv1 - p.fv2 * p.alpha1 * (1.0 - tv_hat * tv_hat)
     g = -p.fw1 - p.fw2 * p.alpha2 * (1.0 - tw_hat * tw_hat)
     d_cov = covariance_rate(o, aux, e, g, p.q_v, p.q_w)
-    return (c * v, s * v, w, dv, dw) + d_cov + (0.0,)
+    return (c * v, s * v, w, dv, dw) + d_cov + ZERO_TAIL
 
 
 OBSERVER = filter_observer(

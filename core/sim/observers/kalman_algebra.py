@@ -32,14 +32,63 @@ def unpack(o):
 
 
 @jit
-def pack(x, cov, nis):
-    """The state tuple of x̂, P (its upper triangle of (P + Pᵀ)/2) and the NIS."""
+def pack(x, cov, tail):
+    """The state tuple of x̂, P (its upper triangle of (P + Pᵀ)/2) and the tail of the
+    latest correction (:func:`innovation_tail`)."""
     c = 0.5 * (cov + cov.T)
     return (
         x[0], x[1], x[2], x[3], x[4],
         c[0, 0], c[0, 1], c[0, 2], c[0, 3], c[0, 4], c[1, 1], c[1, 2], c[1, 3], c[1, 4],
-        c[2, 2], c[2, 3], c[2, 4], c[3, 3], c[3, 4], c[4, 4], nis,
+        c[2, 2], c[2, 3], c[2, 4], c[3, 3], c[3, 4], c[4, 4],
+    ) + tail  # fmt: skip
+
+
+# The state tuple's tail, after x̂ and P: the pose's NIS (held, the ``nis`` field), then the
+# latest correction of any kind: its code (0 the pose, else :data:`~.measurements.EVENT_CODE`),
+# the number of corrections so far, its normalised innovation e = L⁻¹·ỹ (S = L·Lᵀ; zeros
+# past its dimension), its NIS ỹᵀ·S⁻¹·ỹ and ln det S (docs/design.md §Innovation tests).
+TAIL = ("nis", "innovation_kind", "corrections", "innovation_0", "innovation_1",
+        "innovation_2", "innovation_nis", "innovation_log_det")  # fmt: skip
+N_TAIL = len(TAIL)
+TAIL_AT = N_MEAN + 15
+ZERO_TAIL = (0.0,) * N_TAIL  # the tail's rates, and its start
+
+
+@jit
+def innovation_tail(o, code, innovation, s, nis, pose_nis):
+    """The tail after a correction of ``code`` with innovation ỹ, its S and NIS;
+    ``pose_nis`` the pose's NIS to hold (the previous one after another kind)."""
+    e, log_det = whiten(s, innovation)
+    return (
+        pose_nis, float(code), o[TAIL_AT + 2] + 1.0, e[0], e[1], e[2], nis, log_det,
     )  # fmt: skip
+
+
+@jit
+def whiten(s, y):
+    """e = L⁻¹·y (zeros past y's length 1–3) and ln det S, for S = L·Lᵀ positive definite
+    (its Cholesky factor L, lower triangular)."""
+    n = s.shape[0]
+    low = np.zeros((n, n))
+    e = np.zeros(3)
+    log_det = 0.0
+    for j in range(n):
+        d = s[j, j]
+        for k in range(j):
+            d -= low[j, k] * low[j, k]
+        low[j, j] = math.sqrt(d)
+        log_det += 2.0 * math.log(low[j, j])
+        for i in range(j + 1, n):
+            v = s[i, j]
+            for k in range(j):
+                v -= low[i, k] * low[j, k]
+            low[i, j] = v / low[j, j]
+    for i in range(n):
+        v = y[i]
+        for k in range(i):
+            v -= low[i, k] * e[k]
+        e[i] = v / low[i, i]
+    return e, log_det
 
 
 @jit

@@ -28,6 +28,7 @@ from .continuous_discrete import (
     noise_params,
     process_noise_field,
 )
+from .kalman_algebra import ZERO_TAIL
 
 KIND = "kinematic-ekf"
 # Chosen (docs/design.md §Kalman filters): as the EKF's; experiments/estimators.yaml sweeps
@@ -57,7 +58,7 @@ def rates(p, o, aux, m, v_hat, w_hat, tv_hat, tw_hat, u1, u2):
     c, s = aux
     v, w = o[3], o[4]
     d_cov = covariance_rate(o, aux, 0.0, 0.0, p.q_v, p.q_w)
-    return (c * v, s * v, w, 0.0, 0.0) + d_cov + (0.0,)
+    return (c * v, s * v, w, 0.0, 0.0) + d_cov + ZERO_TAIL
 
 
 OBSERVER = filter_observer(

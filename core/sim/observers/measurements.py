@@ -21,7 +21,8 @@ to wrap: S = H·P·Hᵀ + R, K = P·Hᵀ·S⁻¹, x̂ ← x̂ + K·(z − H·x̂
 symmetrised; it fails if S is not positive definite or P not positive semi-definite. Each
 kind corrects at its own instants; several at one instant correct one after another
 (sequential updates, in the order wheel speeds, gyro, twist after the pose). The held NIS
-is the pose's.
+is the pose's; every correction's normalised innovation, NIS and ln det S are the state's
+tail (:data:`~.kalman_algebra.TAIL`).
 """
 
 from __future__ import annotations
@@ -33,7 +34,16 @@ from pydantic import Field, model_validator
 
 from ...spec.fields import Model, num
 from ..numba_jit import jit
-from .kalman_algebra import N_MEAN, inverse_small, mul, pack, positive_semidefinite, unpack
+from .kalman_algebra import (
+    N_MEAN,
+    TAIL_AT,
+    innovation_tail,
+    inverse_small,
+    mul,
+    pack,
+    positive_semidefinite,
+    unpack,
+)
 
 KINDS = ("torques", "pose", "wheel_speeds", "gyro", "twist")
 # How a recording's sample of each measurement kind is handed to an observer's ``measure``.
@@ -123,9 +133,9 @@ MEASUREMENT_FIELDS = (
 
 
 @jit
-def correct_linear(o, h, z, r):
-    """The state corrected by z = H·x̂ + noise with R = r (the module's docstring), and
-    whether it succeeded; the held NIS (the pose's) is kept."""
+def correct_linear(o, code, h, z, r):
+    """The state corrected by z = H·x̂ + noise with R = r (the module's docstring), a
+    measurement of ``code``, and whether it succeeded; the held NIS (the pose's) is kept."""
     x, cov = unpack(o)
     ph = mul(cov, h.T)
     s = mul(h, ph) + r
@@ -139,7 +149,8 @@ def correct_linear(o, h, z, r):
     cov = mul(mul(a, cov), a.T) + mul(mul(gain, r), gain.T)
     if not positive_semidefinite(0.5 * (cov + cov.T)):
         return o, False
-    return pack(x, cov, o[N_MEAN + 15]), True
+    nis = mul(innovation.reshape(1, -1), mul(s_inv, innovation.reshape(-1, 1)))[0, 0]
+    return pack(x, cov, innovation_tail(o, code, innovation, s, nis, o[TAIL_AT])), True
 
 
 @jit
@@ -149,7 +160,7 @@ def measure(p, o, kind, z):
     h, values, r, used = velocity_model(p, kind, z)
     if not used:
         return o, True
-    return correct_linear(o, h, values, r)
+    return correct_linear(o, kind, h, values, r)
 
 
 @jit

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from diffobs.core import SpecError, load_spec
 from diffobs.core.sim.observers import observer_of
-from diffobs.core.sim.observers.kalman_algebra import pack, unpack
+from diffobs.core.sim.observers.kalman_algebra import TAIL, TAIL_AT, ZERO_TAIL, pack, unpack
 from diffobs.core.sim.observers.measurements import EVENT_CODE, measure
 
 SPEC = Path(__file__).resolve().parents[4] / "experiments" / "paper_open_loop.yaml"
@@ -33,7 +33,7 @@ def _numpy(x, P, kind, z, r, b):
     S = H @ P @ H.T + R
     K = np.linalg.solve(S, H @ P).T
     A = np.eye(5) - K @ H
-    return x + K @ (z - H @ x), A @ P @ A.T + K @ R @ K.T
+    return x + K @ (z - H @ x), A @ P @ A.T + K @ R @ K.T, z - H @ x, S
 
 
 @pytest.mark.parametrize("filter_kind", ["ekf", "kinematic-ekf"])
@@ -47,20 +47,29 @@ def test_one_correction_against_numpy(filter_kind, kind):
         P = a @ a.T + 0.1 * np.eye(5)
         x = rng.standard_normal(5)
         z = rng.standard_normal(2)
-        o = pack(x, P, 2.5)
+        o = pack(x, P, (2.5, 0.0, 7.0, 0.0, 0.0, 0.0, 0.0, 0.0))
         got, ok = measure(p, o, EVENT_CODE[kind], (z[0], z[1]))
         assert ok
         x_got, P_got = unpack(got)
-        x_ref, P_ref = _numpy(x, P, kind, z, spec.robot.wheel_radius, spec.robot.half_axle)
+        x_ref, P_ref, y, S = _numpy(x, P, kind, z, spec.robot.wheel_radius, spec.robot.half_axle)
         np.testing.assert_allclose(x_got, x_ref, rtol=0, atol=1e-12)
         np.testing.assert_allclose(P_got, 0.5 * (P_ref + P_ref.T), rtol=0, atol=1e-12)
-        assert got[-1] == 2.5  # the held NIS is the pose's
+        tail = dict(zip(TAIL, got[TAIL_AT:], strict=True))
+        assert tail["nis"] == 2.5  # the held NIS is the pose's
+        assert tail["innovation_kind"] == EVENT_CODE[kind]
+        assert tail["corrections"] == 8.0
+        # e = L⁻¹·ỹ with numpy's Cholesky factor, its NIS ỹᵀS⁻¹ỹ and ln det S
+        e = np.linalg.solve(np.linalg.cholesky(S), y)
+        e_got = [tail[f"innovation_{i}"] for i in range(3)]
+        np.testing.assert_allclose(e_got, np.pad(e, (0, 3 - len(e))), rtol=0, atol=1e-10)
+        assert tail["innovation_nis"] == pytest.approx(y @ np.linalg.solve(S, y), rel=1e-12)
+        assert tail["innovation_log_det"] == pytest.approx(np.linalg.slogdet(S)[1], rel=1e-12)
 
 
 def test_a_kind_the_filter_does_not_use_leaves_it_as_it_was():
     spec = load_spec(SPEC, ["observer={kind: kinematic-ekf}", "checks=[]"]).spec
     p = observer_of(spec).params(spec)
-    o = pack(np.arange(5.0), np.eye(5), 0.0)
+    o = pack(np.arange(5.0), np.eye(5), ZERO_TAIL)
     for code in EVENT_CODE.values():
         assert measure(p, o, code, (1.0, 2.0)) == (o, True)
 
@@ -83,3 +92,28 @@ def test_what_a_spec_may_ask(sets, key, words):
     assert caught.value.key == key and words in str(caught.value)
     if key != "observer.measurements" or "alone" not in words:
         assert load_spec(SPEC, [*sets, "checks=[]"], recording=True).spec  # a recording's: fine
+
+
+@pytest.mark.parametrize("shared", [False, True])
+def test_the_pose_correction_keeps_its_innovation(shared):
+    """The pose's tail (docs/design.md §Innovation tests) against numpy: e = L⁻¹·ỹ, the NIS
+    and ln det S with S = P_pose + R, R = σσᵀ when one noise is shared."""
+    from diffobs.core.sim.observers.continuous_discrete import correct, measurement_covariance
+
+    sigma = (0.01, 0.02, 0.015)
+    r = measurement_covariance(sigma, shared)
+    R = np.outer(sigma, sigma) if shared else np.diag(np.square(sigma))
+    rng = np.random.default_rng(3)
+    a = rng.standard_normal((5, 5))
+    P = 1e-4 * (a @ a.T + 0.1 * np.eye(5))
+    x = rng.standard_normal(5)
+    m = (x[0] + 0.01, x[1] - 0.02, x[2] + 0.03, 0.0, 0.0)
+    got, ok = correct(pack(x, P, ZERO_TAIL), m, r)
+    assert ok
+    tail = dict(zip(TAIL, got[TAIL_AT:], strict=True))
+    y, S = np.array([0.01, -0.02, 0.03]), P[:3, :3] + R
+    e = np.linalg.solve(np.linalg.cholesky(S), y)
+    np.testing.assert_allclose([tail[f"innovation_{i}"] for i in range(3)], e, rtol=1e-9)
+    assert tail["nis"] == tail["innovation_nis"] == pytest.approx(y @ np.linalg.solve(S, y))
+    assert tail["innovation_log_det"] == pytest.approx(np.linalg.slogdet(S)[1], rel=1e-12)
+    assert (tail["innovation_kind"], tail["corrections"]) == (0.0, 1.0)
