@@ -23,6 +23,7 @@ from .commands import (
     report,
     run,
     schema,
+    tune,
     validate,
 )
 
@@ -68,6 +69,7 @@ for command in (
     run.run,
     estimate.estimate,
     identify.identify,
+    tune.tune,
     report.report,
     validate.validate,
     info.info,

@@ -15,6 +15,10 @@ from .sim.timing import Timing as Timing
 from .sim.timing import timing as timing
 
 _EXPORTS = {
+    "Tuning": "tune.search",
+    "run_tune": "tune.search",
+    "tune_table": "tune.text",
+    "write_tuned": "tune.text",
     "BatchResult": "runs.batch",
     "run_experiment": "runs.batch",
     "DiffobsError": "errors",
@@ -75,6 +79,7 @@ _EXPORTS = {
     "TRUTH_TYPES": "estimate.sources",
     "DEFAULT_OBSERVER": "spec.model",
     "OBSERVERS": "sim.observers",
+    "observer_of": "sim.observers",
     "observer_colours": "sim.observers",
     "observer_labels": "sim.observers",
     "plan_identify": "identify.plan",

@@ -54,7 +54,16 @@ CHANNELS: dict[str, tuple[tuple[str, str], ...]] = {
     "/regulation/error": tuple((f, f) for f in ("t", "x_err", "y_err", "theta_err")),
     "/sensors/wheels": tuple((f, f) for f in ("t", "phi_r", "phi_l", "phi_dot_r", "phi_dot_l")),
     "/sensors/gyro": (("t", "t"), ("omega", "gyro_omega")),
+    "/observer/smoothed": tuple(
+        (f, f)
+        for f in (
+            "t", "v_hat", "omega_hat", "x_hat", "y_hat", "theta_hat", "sigma_v", "sigma_omega",
+            "v_bar", "omega_bar",
+        )
+    ),
 }  # fmt: skip
+# Only in an estimate with --smooth, written after the forward pass (docs/mcap.md).
+SMOOTHED_TOPIC = "/observer/smoothed"
 TARGET_TOPICS = ("/regulation/error",)  # only for runs whose controller has a target
 # Only for runs with the sensor (spec.sensors), each at its own rate (docs/mcap.md).
 SENSOR_TOPICS = {"/sensors/wheels": "wheel_encoders", "/sensors/gyro": "gyro"}

@@ -39,6 +39,11 @@ from .run import StopOnSignal, exit_as_result, progress_bar, summary_line
     type=click.Path(dir_okay=False, path_type=Path),
     help="The MCAP to write (default: OUT_DIR/<recording>-estimate-<observer kind>.mcap).",
 )
+@click.option(
+    "--smooth",
+    is_flag=True,
+    help="A Kalman filter's smoothed estimate too (RTS, over the whole log): /observer/smoothed.",
+)
 @out_dir_option
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar, no notes, no summary line.")
 def estimate(
@@ -54,6 +59,7 @@ def estimate(
     truth: str | None,
     time_source: str,
     output: Path | None,
+    smooth: bool,
     out_dir: Path,
     quiet: bool,
 ) -> None:
@@ -84,7 +90,10 @@ def estimate(
     controller, noise, duration, seed and the plant's initial state are not used.
 
     The output is a run (report, info, checks and Foxglove read it): the estimate, the
-    measurements and inputs as used and, with a truth, the errors. Bad input is refused in
+    measurements and inputs as used and, with a truth, the errors; its summary's
+    diagnostics judge the estimate without a truth (a filter's NIS and innovation
+    whiteness, every estimator's pose prediction error). --smooth adds a Kalman filter's
+    Rauch-Tung-Striebel smoothed estimate, the best a whole log gives. Bad input is refused in
     one line (exit 2); a gap in an input longer than ten of its sample intervals is a
     warning. Ctrl-C or SIGTERM finishes the file (exit 130 / 143).
 
@@ -96,10 +105,23 @@ def estimate(
     Examples:
       diffobs estimate runs/paper-open-loop.mcap --spec paper_open_loop.yaml
       diffobs estimate runs/paper-open-loop.mcap --spec paper_open_loop.yaml --truth none
+      diffobs estimate bags/day1 --spec robot.yaml --set observer.kind=kinematic-ekf --smooth
     """
-    from diffobs.core import InputFileError, Sources, load_spec, plan_estimate, run_estimate
+    from diffobs.core import (
+        InputFileError,
+        Sources,
+        load_spec,
+        observer_of,
+        plan_estimate,
+        run_estimate,
+    )
 
     loaded = load_spec(resolve_spec_path(spec_path), overrides, recording=True)
+    if smooth and not observer_of(loaded.spec).is_filter:
+        raise click.UsageError(
+            f"--smooth smooths a Kalman filter (ekf, kinematic-ekf); the spec's observer is "
+            f"{loaded.spec.observer.kind}"
+        )
     sources = Sources(
         pose=pose, effort=effort, truth=truth, joints=joints, time=time_source,
         wheel_speeds=wheel_speeds, gyro=gyro, twist=twist,
@@ -125,6 +147,7 @@ def estimate(
             progress=progress,
             should_stop=stop.requested,
             command=["diffobs", *sys.argv[1:]],
+            smooth=smooth,
         )
     if not quiet:
         not_judged = result.summary.get("not_judged", [])

@@ -32,15 +32,15 @@ from ..sim.timing import timing
 from ..spec.load import LoadedSpec
 from ..spec.model import NoNoise
 from .feeds import FLAGS, choose_topics
+from .forward import NO_STEPS, forward_pass
 from .inputs import Inputs, prepare
 from .noise import resolve_noise
 from .recording import Digest, open_recording
 from .sensors import gyro_series, pose_variances, twist_series, wheel_speed_series
 from .series import Series
+from .smooth import Smoother, write_smoothed
 from .sources import effort_series, pose_series, truth_series, understood
 
-BLOCK_TICKS = 1000  # at most this many rows per block
-BLOCK_STEPS = 100_000  # nor about more RK4 steps than this: a stop request is seen between blocks
 HOLD = (
     "zero-order hold: the pose and the torques are each held at their latest sample, as an "
     "observer running on the robot sees them; the other measurements correct at their own "
@@ -80,11 +80,16 @@ class Plan:
 
 
 def plan_estimate(
-    loaded: LoadedSpec, recording: str | Path, sources: Sources, needs: frozenset[str] | None = None
+    loaded: LoadedSpec,
+    recording: str | Path,
+    sources: Sources,
+    needs: frozenset[str] | None = None,
+    tune_r: bool = False,
 ) -> Plan:
     """Read from ``recording`` what the spec's observer uses and check it can drive it (bad
     input: exit 2); ``needs``: these kinds instead, for a caller that runs no observer
-    (identify), and the observer's noise is then not resolved."""
+    (identify), and the observer's noise is then not resolved; ``tune_r``: a pose R the
+    recording does not give is left for diffobs tune to search (:mod:`.noise`)."""
     spec = loaded.spec
     used = needs if needs is not None else observer_of(spec).used(spec)
     notes: list[str] = []
@@ -113,8 +118,10 @@ def plan_estimate(
             measured["twist"] = twist_series(rec, topics["twist"], time)
         truth = truth_series(rec, truth_name, time) if truth_name else None
         variances = pose_variances(rec, topics["pose"]) if pose is not None else None
-        spec, noise_sources = (resolve_noise(spec, rec, topics.get("pose"), variances, measured)
-                               if needs is None else (spec, {}))  # fmt: skip
+        spec, noise_sources = (
+            resolve_noise(spec, rec, topics.get("pose"), variances, measured, tune_r)
+            if needs is None else (spec, {})
+        )  # fmt: skip
         digest = Digest(rec.bag.files)
     loaded = replace(loaded, spec=spec)
     inputs = prepare(str(rec.path), spec, pose, effort, truth, timing(spec).tick_ns, measured)
@@ -183,23 +190,25 @@ def run_estimate(
     progress: Callable[[int, int], None] | None = None,
     should_stop: Callable[[], bool] | None = None,
     command: list[str] | None = None,
+    smooth: bool = False,
 ) -> RunResult:
-    """Run the planned estimate into ``out`` (via ``out.part``, renamed when whole)."""
-    from ..sim.offline import observe_ticks  # numba: loaded when an estimate runs
-
+    """Run the planned estimate into ``out`` (via ``out.part``, renamed when whole); with
+    ``smooth``, a Kalman filter's smoothed estimate too (:mod:`.smooth`)."""
+    if smooth and not observer_of(plan.loaded.spec).is_filter:
+        raise ValueError(
+            f"{plan.loaded.spec.observer.kind} is no Kalman filter: it has no smoother"
+        )
     plan.record["sha256"] = plan.digest.result()
     spec, inputs = plan.loaded.spec, plan.inputs
-    q, p = model_of(spec), observer_of(spec).params(spec)
-    g = timing(spec)
-    state = _initial(spec, inputs)
-    truth = np.zeros((0, 5)) if inputs.truth is None else np.nan_to_num(inputs.truth)
-    at = np.zeros(3, dtype=np.int64)
-    status, done = "ok", 0
-    layout = estimate_layout(spec, inputs.truth is not None, inputs.has_pose, inputs.has_torques)
+    whole_truth = inputs.truth is not None and (inputs.covered is None or inputs.covered.all())
+    layout = estimate_layout(
+        spec, inputs.truth is not None, inputs.has_pose, inputs.has_torques,
+        smoothed=smooth, smoothed_errors=whole_truth,
+    )  # fmt: skip
     duration = (inputs.n_ticks - 1) * inputs.tick_ns / 1e9
-    tally = RunTally(spec, layout=layout, label="estimate", missing=MISSING, duration=duration)
-    per_block = max(1, min(BLOCK_TICKS, BLOCK_STEPS * g.dt_ns // inputs.tick_ns))
-    buffer = np.zeros((min(per_block, inputs.n_ticks), N_COLUMNS))
+    tally = RunTally(spec, layout=layout, label="estimate", missing=MISSING, duration=duration,
+                     interval=inputs.pose_interval)  # fmt: skip
+    smoother = Smoother(Path(out).resolve().parent) if smooth else None
     with run_file(out) as stream:
         record = RunRecord(
             stream,
@@ -213,28 +222,24 @@ def run_estimate(
             covered=inputs.covered,
             noun="estimate",
         )
-        while done < inputs.n_ticks:
-            if should_stop and should_stop():
-                status = "interrupted"
-                break
-            n = min(len(buffer), inputs.n_ticks - done)
-            got, state = observe_ticks(
-                state, done, n, inputs.n_ticks - 1, inputs.tick_ns, g.dt_ns, inputs.pose_t,
-                inputs.pose, inputs.input_t, inputs.inputs, inputs.events_t, inputs.events_kind,
-                inputs.events_z, truth, q, p, at, buffer,
-            )  # fmt: skip
-            rows = buffer[:got]
-            record.block(done, rows)
-            covered = None if inputs.covered is None else inputs.covered[done : done + got]
-            tally.add(rows if covered is None else rows[covered])
-            done += got
-            if progress:
-                progress(done, inputs.n_ticks)
-            if got < n:
-                status = "diverged"
-                break
+
+        def on_block(first: int, rows: np.ndarray) -> None:
+            record.block(first, rows)
+            covered = None if inputs.covered is None else inputs.covered[first : first + len(rows)]
+            tally.add(rows, covered)
+
+        status, done = forward_pass(
+            spec, inputs, on_block, smoother=smoother, should_stop=should_stop, progress=progress
+        )
         t_reached = max(done - 1, 0) * inputs.tick_ns / 1e9
         results, summary = tally.summary(status, t_reached, done, duration)
+        if smoother and status == "ok":
+            errors = np.nan_to_num(inputs.truth) if whole_truth else None
+            summary["smoothed"] = write_smoothed(
+                record, smoother, done, inputs.tick_ns, errors, duration
+            )
+        elif smoother:
+            summary["smoothed"] = {"topic": None, "why": f"the estimate {status}: not smoothed"}
         record.finish(results, summary)
     return RunResult(path=Path(out), status=status, t_reached=t_reached, summary=summary)
 
@@ -281,13 +286,6 @@ def warm_up_estimate(spec) -> None:
         tuple(observer_of(spec).start(spec, (0.0, 0.0, 0.0))), 0, 1, 0, 1, 1, times,
         np.zeros((2, 3)), times, np.zeros((2, 4)), np.zeros(0, np.int64),
         np.zeros(0, np.int64), np.zeros((0, 2)), np.zeros((0, 5)), model_of(spec),
-        observer_of(spec).params(spec), np.zeros(3, dtype=np.int64), rows,
+        observer_of(spec).params(spec), np.zeros(4, dtype=np.int64), rows, NO_STEPS,
     )  # fmt: skip
     RunningStats(ERROR_SIGNALS).add(rows)
-
-
-def _initial(spec, inputs: Inputs) -> tuple[float, ...]:
-    """The observer's initial state, from the spec and the first measurement: the pose
-    sample held at t = 0, as a run's observer starts from z_m(0), θ_m(0)."""
-    first = int(np.searchsorted(inputs.pose_t, 0, side="right")) - 1
-    return tuple(observer_of(spec).start(spec, tuple(float(v) for v in inputs.pose[first])))

@@ -48,6 +48,13 @@ class Inputs:
     has_pose: bool = True
     has_torques: bool = True
 
+    @property
+    def pose_interval(self) -> float:
+        """Δ [s], the pose's median sample interval (the log tick without a pose)."""
+        if not self.has_pose or len(self.pose_t) < 2:
+            return self.tick_ns / 1e9
+        return float(np.median(np.diff(self.pose_t))) / 1e9
+
 
 def to_u(spec: Spec, tau1: np.ndarray, tau2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """u1, u2 = M⁻¹·B·τ with M = diag(m, I), B = (1/r)·[[1, 1], [2R, −2R]]."""

@@ -27,13 +27,18 @@ from ..spec.model import Noise, Spec
 from .recording import Recording
 from .series import Series
 
+# Where the pose's R came from when the recording has none and diffobs tune searches it.
+TUNED_R = "none in the recording: diffobs tune searches it"
+R_START = MeasurementNoise(x=0.01, y=0.01, theta=0.01)  # chosen: where that search starts
+
 
 def resolve_noise(
     spec: Spec, rec: Recording, pose_topic: str | None, variances: np.ndarray | None,
-    read: dict[str, Series],
+    read: dict[str, Series], tune_r: bool = False,
 ) -> tuple[Spec, dict[str, str]]:  # fmt: skip
     """``spec`` with its observer's ``auto`` standard deviations taken from the recording,
-    and where each came from (by measurement kind)."""
+    and where each came from (by measurement kind); ``tune_r``: a pose R the recording
+    does not give starts at :data:`R_START` (from :data:`TUNED_R`) instead of being refused."""
     o = spec.observer
     if not hasattr(o, "measurements"):
         return spec, {}
@@ -41,7 +46,14 @@ def resolve_noise(
     sources: dict[str, str] = {}
     path = str(rec.path)
     if o.measurements.pose and o.measurement_noise == "auto":
-        update["measurement_noise"], sources["pose"] = _pose_noise(spec, rec, pose_topic, variances)
+        try:
+            update["measurement_noise"], sources["pose"] = _pose_noise(
+                spec, rec, pose_topic, variances
+            )
+        except InputFileError:
+            if not tune_r:
+                raise
+            update["measurement_noise"], sources["pose"] = R_START, TUNED_R
     elif o.measurements.pose:
         sources["pose"] = "the spec's observer.measurement_noise"
     changed = {}

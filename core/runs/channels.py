@@ -20,6 +20,7 @@ from ..signals import (
     ERROR_SIGNALS,
     REGULATION_SIGNALS,
     SENSOR_TOPICS,
+    SMOOTHED_TOPIC,
     TARGET_TOPICS,
     channel_fields,
 )
@@ -42,6 +43,8 @@ class Layout:
     covered_only: frozenset[str] = frozenset()
     # topic -> (period, first): written at ticks first, first + period, … only (a sensor's)
     periodic: tuple[tuple[str, int, int], ...] = ()
+    # written after the forward pass, not block by block (an estimate's smoothed estimate)
+    later: frozenset[str] = frozenset()
 
     @property
     def topics(self) -> list[str]:
@@ -66,22 +69,36 @@ def run_layout(spec: Spec) -> Layout:
             periodic.append((topic, period, period if topic == "/sensors/wheels" else 0))
     written = {t for t, _, _ in periodic}
     topics = [t for t in CHANNELS if (has_target(spec) or t not in TARGET_TOPICS)
-              and (t not in SENSOR_TOPICS or t in written)]  # fmt: skip
+              and (t not in SENSOR_TOPICS or t in written) and t != SMOOTHED_TOPIC]  # fmt: skip
     return Layout(tuple((t, channel_fields(t, absent)) for t in topics), periodic=tuple(periodic))
 
 
 def estimate_layout(
-    spec: Spec, has_truth: bool, has_pose: bool = True, has_torques: bool = True
+    spec: Spec,
+    has_truth: bool,
+    has_pose: bool = True,
+    has_torques: bool = True,
+    smoothed: bool = False,
+    smoothed_errors: bool = False,
 ) -> Layout:
     """The channels an estimate with ``spec``'s observer writes over a recording (without
-    the measurement or the control where it read no pose or no torques)."""
+    the measurement or the control where it read no pose or no torques), and with
+    ``smoothed`` the smoother's (its errors with ``smoothed_errors``: a truth at every
+    tick)."""
     absent = observer_of(spec).absent
     left_out = {"/robot/measurement": not has_pose, "/control": not has_torques}
     channels = [(t, channel_fields(t, absent | NOISE_FIELDS)) for t in ESTIMATE_TOPICS
                 if not left_out.get(t)]  # fmt: skip
     if has_truth:
         channels += [(t, channel_fields(t, absent)) for t in TRUTH_TOPICS]
-    return Layout(tuple(channels), frozenset(TRUTH_TOPICS) if has_truth else frozenset())
+    if smoothed:
+        errors = frozenset() if smoothed_errors else frozenset({"v_bar", "omega_bar"})
+        channels.append((SMOOTHED_TOPIC, channel_fields(SMOOTHED_TOPIC, errors)))
+    return Layout(
+        tuple(channels),
+        frozenset(TRUTH_TOPICS) if has_truth else frozenset(),
+        later=frozenset({SMOOTHED_TOPIC}) if smoothed else frozenset(),
+    )
 
 
 def topics_of(spec: Spec) -> list[str]:

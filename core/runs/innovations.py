@@ -82,9 +82,11 @@ class Autocorrelation:
 
 
 class InnovationTally:
-    """The innovation tests of one filter's run, fed its rows as they come."""
+    """The innovation tests of one filter's run, fed its rows as they come; only the
+    corrections at t ≥ ``since`` [s] count (all of them by default)."""
 
-    def __init__(self) -> None:
+    def __init__(self, since: float = 0.0) -> None:
+        self._since = since
         self._previous = 0.0
         self._seen = {k: 0 for k in KINDS.values()}
         self._nis = {k: 0.0 for k in KINDS.values()}
@@ -95,7 +97,7 @@ class InnovationTally:
     def add(self, rows: np.ndarray) -> None:
         count = rows[:, COL["corrections"]]
         before = np.concatenate([[self._previous], count[:-1]])
-        fresh = count > before
+        fresh = (count > before) & (rows[:, COL["t"]] >= self._since)
         if len(count):
             self._previous = max(self._previous, float(count.max()))
             self._made = int(self._previous)

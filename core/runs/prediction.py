@@ -35,9 +35,12 @@ def pose_interval(spec) -> float:
 
 class PosePrediction:
     """The pose prediction error of one run of ``spec`` on log ticks of ``tick`` [s], its
-    pose every ``interval`` [s], over about ``n_ticks`` ticks."""
+    pose every ``interval`` [s], over about ``n_ticks`` ticks; only from starts at
+    t ≥ ``since`` [s] (all by default)."""
 
-    def __init__(self, spec, tick: float, interval: float, n_ticks: int) -> None:
+    def __init__(
+        self, spec, tick: float, interval: float, n_ticks: int, since: float = 0.0
+    ) -> None:
         from ..sim.predict import prediction_sums  # numba: loaded when a run is tallied
 
         self._sums_of = prediction_sums
@@ -52,12 +55,14 @@ class PosePrediction:
         self.ranked_by = spec.diagnostics.ranking_horizon
         self.steps = np.array([max(1, round(k * interval / tick)) for k in self.horizons])
         per_pose = max(1, round(interval / tick))
-        self._stride = max(1, math.ceil(n_ticks / per_pose / MAX_STARTS))
+        counted = n_ticks - min(n_ticks, round(since / tick))
+        self._stride = max(1, math.ceil(counted / per_pose / MAX_STARTS))
         self._sums = np.zeros((len(self.steps), 3))
         self._counts = np.zeros(len(self.steps), dtype=np.int64)
         self._tail = np.zeros((0, len(_COLUMNS) + 1))
         self._last_pose = None
         self._fresh = 0
+        self._since = since
 
     def add(self, rows: np.ndarray) -> None:
         if not len(rows):
@@ -69,7 +74,7 @@ class PosePrediction:
         self._last_pose = pose[-1:]
         ordinal = self._fresh + np.cumsum(fresh) - 1
         self._fresh += int(fresh.sum())
-        start = fresh & (ordinal % self._stride == 0)
+        start = fresh & (ordinal % self._stride == 0) & (rows[:, COL["t"]] >= self._since)
         block = rows[:, _COLUMNS].copy()
         block[:, :3] = rows[:, self._pose]
         block = np.hstack([block, start[:, None].astype(float)])

@@ -63,13 +63,15 @@ class RunRecord:
         self._tick_ns, self._covered, self._noun = tick_ns, covered, noun
         encoders = [ContractEncoder(t, f) for t, f in layout.channels]
         self._periodic = {t: (period, start) for t, period, start in layout.periodic}
-        self._every = [e for e in encoders if e.topic not in layout.covered_only
-                       and e.topic not in self._periodic]  # fmt: skip
+        apart = layout.covered_only | set(self._periodic) | layout.later
+        self._every = [e for e in encoders if e.topic not in apart]
+        self._later = {e.topic: e for e in encoders if e.topic in layout.later}
         self._sparse = [e for e in encoders if e.topic in layout.covered_only]
         self._sampled = [e for e in encoders if e.topic in self._periodic]
         self._tf = TfEncoder(tick_ns, n_ticks)
         self._scene = PathsAndScene(tick_ns, n_ticks, target)
         channels = [e.channel() for e in self._every + self._sparse + self._sampled]
+        channels += [e.channel() for e in self._later.values()]
         channels += foxglove_channels(target is not None)
         self.writer = writer = FastRunWriter(stream, channels, version("diffobs"))
         for name, text in loaded.sources or ((loaded.path.name, loaded.text),):
@@ -100,6 +102,11 @@ class RunRecord:
             messages = encoder.encode(rows[kept])
             sparse += [(int(i), encoder.topic, m) for i, m in zip(kept, messages, strict=True)]
         self.writer.write_ticks(times, dense, sparse)
+
+    def later(self, topic: str, first: int, rows: np.ndarray) -> None:
+        """The messages of ticks ``first …`` of a topic the layout writes after the pass."""
+        times = [(first + i) * self._tick_ns for i in range(len(rows))]
+        self.writer.write_ticks(times, [(topic, self._later[topic].encode(rows))])
 
     def finish(self, results: list[CheckResult], summary: dict) -> None:
         writer = self.writer

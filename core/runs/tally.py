@@ -65,9 +65,12 @@ class RunTally:
         self._prediction = PosePrediction(spec, tick, interval, n_ticks)
         self._innovations = InnovationTally() if observer_of(spec).is_filter else None
 
-    def add(self, rows: np.ndarray) -> None:
-        self._stats.add(rows)
-        self._evaluator.add(rows)
+    def add(self, rows: np.ndarray, covered: np.ndarray | None = None) -> None:
+        """A block of rows; ``covered``: those a truth covers, for the metrics and checks
+        (the diagnostics need none)."""
+        judged = rows if covered is None else rows[covered]
+        self._stats.add(judged)
+        self._evaluator.add(judged)
         self._prediction.add(rows)
         if self._innovations is not None:
             self._innovations.add(rows)

@@ -23,11 +23,15 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from ..signals import ROW
 from . import controller, rk4
 from .kernel import DIVERGENCE_BOUND
 from .numba_jit import jit, jit_inline
 from .observers import calls as observer
+from .observers.kalman_algebra import mul
+from .smoothing import store_step
 
 
 @jit_inline
@@ -80,7 +84,7 @@ def _events(p, state, ev_t, ev_kind, ev_z, ie, now):
 @jit
 def observe_ticks(
     o, k0, n_ticks, last_tick, tick_ns, dt_ns, pose_t, pose, input_t, inputs, ev_t, ev_kind,
-    ev_z, truth, q, p, at, out,
+    ev_z, truth, q, p, at, out, steps,
 ):  # fmt: skip
     """Log rows ``out[0:n_ticks]`` of ticks ``k0 …`` (tick k at k·tick_ns), integrating the
         observer's state tuple ``o`` from each tick to the next; no integration past tick
@@ -94,7 +98,9 @@ def observe_ticks(
         (x, y, θ, v, ω) per tick of the whole estimate, or no rows: then the measured pose and
         v = ω = 0 stand in for it (the errors are not published). ``at`` holds the index of the
         current pose and input samples and of the next event, and is updated for the next
-        block. Fewer rows than
+        block; ``at[3]`` counts the smoother's steps stored into ``steps`` (rows of
+        :mod:`.smoothing`'s layout: one at every tick after ``k0`` and at every correction
+        instant; none when ``steps`` has no rows). Fewer rows than
         ``n_ticks`` means the observer diverged (a state non-finite or beyond the simulation's
         bound, or a filter's correction failed).
     """
@@ -102,6 +108,8 @@ def observe_ticks(
     ip, iu, ie = at[0], at[1], at[2]
     done = 0
     filtering = observer.is_filter(p)
+    smoothing = filtering and len(steps) > 0
+    phi = np.eye(5)
     for i in range(n_ticks):
         k = k0 + i
         t = k * tick_ns
@@ -109,6 +117,10 @@ def observe_ticks(
         state, ie, ok = _events(p, state, ev_t, ev_kind, ev_z, ie, t)
         if not ok:
             break
+        if smoothing and k == 0:
+            here = observer.filter_state(p, state)
+            store_step(steps, at[3], t, True, here, here, phi)
+            at[3] += 1
         m = _measured(pose, ip)
         u1, u2 = inputs[iu, 0], inputs[iu, 1]
         aux, v_hat, w_hat = held_rhs(state, m, u1, u2, q, p)[1]
@@ -141,20 +153,31 @@ def observe_ticks(
                 stop = min(stop, input_t[iu + 1])
             if ie < len(ev_t):
                 stop = min(stop, ev_t[ie])
-            state = held_step(state, (stop - now) / 1e9, m, u1, u2, q, p)
+            h = (stop - now) / 1e9
+            if smoothing:
+                phi = mul(observer.transition(p, state, h), phi)
+            state = held_step(state, h, m, u1, u2, q, p)
             now = stop
+            prior, corrected = state, False
             if ip + 1 < len(pose_t) and pose_t[ip + 1] <= now:
                 ip += 1
                 m = _measured(pose, ip)
                 if filtering:
                     state, ok = observer.update(p, state, m)
+                    corrected = True
                     if not ok:
                         at[0], at[1], at[2] = ip, iu, ie
                         return done, state
+            seen = ie
             state, ie, ok = _events(p, state, ev_t, ev_kind, ev_z, ie, now)
             if not ok:
                 at[0], at[1], at[2] = ip, iu, ie
                 return done, state
+            if smoothing and (corrected or ie > seen or now == end):
+                before, after = observer.filter_state(p, prior), observer.filter_state(p, state)
+                store_step(steps, at[3], now, now == end, before, after, phi)
+                at[3] += 1
+                phi = np.eye(5)
             if iu + 1 < len(input_t) and input_t[iu + 1] <= now:
                 iu += 1
                 u1, u2 = inputs[iu, 0], inputs[iu, 1]

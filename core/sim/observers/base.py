@@ -22,6 +22,9 @@ no dispatch per step), then its state tuple ``o``:
   measured pose) into the log row; ``truth`` = (x, y, θ, v, ω);
 - ``update(p, o, m) -> (o, ok)``, only for a filter that corrects at measurement instants:
   the corrected state (``ok`` false if the correction failed, which ends the run diverged);
+- ``transition(p, o, h) -> Φ`` and ``filter_state(p, o) -> (x̂, P)``, only for a filter:
+  its mean's transition Jacobian over h and its mean and covariance, what the smoother
+  (:mod:`..smoothing`) stores;
 - ``measure(p, o, kind, z) -> (o, ok)``, for an observer fed a recording's other
   measurements (:mod:`.measurements`): its state after one sample z = (z0, z1) of the
   measurement of code ``kind`` (wheel speeds, gyro, twist), at that sample's instant.
@@ -58,6 +61,16 @@ def _no_branch(spec: Any) -> float | None:
 
 def _fine(spec: Any) -> tuple[str, str] | None:
     return None
+
+
+@dataclass(frozen=True)
+class Knob:
+    """A setting ``diffobs tune`` may change: its spec keys (several: one value for each),
+    and the bounds it searches between (in log space)."""
+
+    keys: tuple[str, ...]
+    low: float
+    high: float
 
 
 @dataclass(frozen=True)
@@ -98,6 +111,9 @@ class Observer:
     check: Callable[[Any], tuple[str, str] | None] = _fine
     check_simulated: Callable[[Any], tuple[str, str] | None] = _fine
     measure: Callable | None = None
+    transition: Callable | None = None
+    filter_state: Callable | None = None
+    tunable: tuple[Knob, ...] = ()  # what diffobs tune searches (docs/design.md §Tuning)
     needs: frozenset[str] = frozenset({"pose"})
     uses: Callable[[Any], frozenset[str]] | None = None
     can_use: frozenset[str] = frozenset()
@@ -113,8 +129,12 @@ class Observer:
                 f"observer {self.kind!r} declares fields no channel has: {sorted(unknown)}; "
                 f"the optional fields are {sorted(OPTIONAL_FIELDS)}"
             )
-        if (self.update is None) != (self.update_hz is None):
-            raise ValueError(f"observer {self.kind!r}: a filter declares update and update_hz")
+        parts = (self.update, self.update_hz, self.transition, self.filter_state)
+        if len({part is None for part in parts}) > 1:
+            raise ValueError(
+                f"observer {self.kind!r}: a filter declares update, update_hz, transition and "
+                "filter_state"
+            )
         module = sys.modules.get(self.params_type.__module__)
         if getattr(module, self.params_type.__qualname__, None) is not self.params_type:
             raise ValueError(

@@ -9,6 +9,8 @@ choice is made per call.
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..numba_jit import by_type, jit
 from . import by_params
 
@@ -21,6 +23,16 @@ def _no_update(p, o, m):
 @jit
 def _no_measure(p, o, kind, z):
     return o, True
+
+
+@jit
+def _no_transition(p, o, h):
+    return np.eye(5)
+
+
+@jit
+def _no_filter_state(p, o):
+    return (0.0,) * 20
 
 
 @jit
@@ -42,6 +54,10 @@ def _compiled(params: type, name: str):
         return _no_update
     if name == "measure" and observer.measure is None:
         return _no_measure
+    if name == "transition" and observer.transition is None:
+        return _no_transition
+    if name == "filter_state" and observer.filter_state is None:
+        return _no_filter_state
     return getattr(observer, name)
 
 
@@ -91,3 +107,19 @@ def measure(p, o, kind, z):
     that takes none)."""
     observer = by_params(type(p))
     return observer.measure(p, o, kind, z) if observer.measure is not None else (o, True)
+
+
+@by_type(_compiled)
+def transition(p, o, h):
+    """A filter's transition Jacobian of its mean over h [s] from its state o, to fourth
+    order (:func:`~..smoothing.transition_step`); I for an observer that is no filter."""
+    observer = by_params(type(p))
+    return observer.transition(p, o, h) if observer.transition is not None else np.eye(5)
+
+
+@by_type(_compiled)
+def filter_state(p, o):
+    """A filter's x̂ and P's upper triangle (its state less the tail); zeros for an
+    observer that is no filter."""
+    observer = by_params(type(p))
+    return observer.filter_state(p, o) if observer.filter_state is not None else (0.0,) * 20

@@ -41,7 +41,7 @@ from pydantic import Field
 from ...signals import ROW
 from ...spec.fields import InitialEstimate, Model, ObserverSpec, num
 from ..numba_jit import jit
-from .base import Observer
+from .base import Knob, Observer
 from .kalman_algebra import (
     N_MEAN,
     N_TAIL,
@@ -197,6 +197,12 @@ def start(spec, first) -> tuple[float, ...]:
     ) + ZERO_TAIL  # fmt: skip
 
 
+@jit
+def filter_state(p, o):
+    """x̂ and P's upper triangle: the state less its tail."""
+    return o[:TAIL_AT]
+
+
 def update_hz(spec) -> float:
     return spec.observer.update_hz
 
@@ -328,8 +334,15 @@ def filter_observer(**own) -> Observer:
     params, rates, and ``needs``: the torques for a filter on the model)."""
     return Observer(
         states=STATES, fields=FIELDS, start=start, prepare=prepare, estimate=estimate,
-        log=log, update=update, update_hz=update_hz, check=check,
+        log=log, update=update, update_hz=update_hz, check=check, filter_state=filter_state,
         check_simulated=check_simulated, measure=measure, uses=uses,
         can_use=frozenset({"pose", "wheel_speeds", "gyro", "twist"}),
-        needs_one_of=frozenset({"pose", "wheel_speeds", "twist"}), **own,
+        needs_one_of=frozenset({"pose", "wheel_speeds", "twist"}), tunable=PROCESS_KNOBS, **own,
     )  # fmt: skip
+
+
+# diffobs tune's search (docs/design.md §Tuning): q_v and q_ω, each over fourteen decades.
+PROCESS_KNOBS = (
+    Knob(("observer.process_noise.v",), 1e-10, 1e4),
+    Knob(("observer.process_noise.omega",), 1e-10, 1e4),
+)

@@ -16,6 +16,7 @@ wheel speeds, gyro and twist it is given) corrects both at every measurement ins
 
 from __future__ import annotations
 
+import math
 from collections import namedtuple
 from typing import Literal
 
@@ -23,6 +24,7 @@ from pydantic import Field
 
 from ...spec.fields import FrictionBelief, belief_field
 from ..numba_jit import jit
+from ..smoothing import transition_step
 from .continuous_discrete import (
     NOISE_FIELDS,
     FilterSpec,
@@ -67,10 +69,30 @@ def rates(p, o, aux, m, v_hat, w_hat, tv_hat, tw_hat, u1, u2):
     v, w = o[3], o[4]
     dv = u1 - p.fv1 * v - p.fv2 * tv_hat
     dw = u2 - p.fw1 * w - p.fw2 * tw_hat
-    e = -p.fv1 - p.fv2 * p.alpha1 * (1.0 - tv_hat * tv_hat)
-    g = -p.fw1 - p.fw2 * p.alpha2 * (1.0 - tw_hat * tw_hat)
+    e, g = friction_slopes(p, tv_hat, tw_hat)
     d_cov = covariance_rate(o, aux, e, g, p.q_v, p.q_w)
     return (c * v, s * v, w, dv, dw) + d_cov + ZERO_TAIL
+
+
+@jit
+def friction_slopes(p, tv_hat, tw_hat):
+    """−f̂_v′(v̂), −f̂_ω′(ω̂) from tanh(α̂1·v̂), tanh(α̂2·ω̂): F's friction entries."""
+    e = -p.fv1 - p.fv2 * p.alpha1 * (1.0 - tv_hat * tv_hat)
+    g = -p.fw1 - p.fw2 * p.alpha2 * (1.0 - tw_hat * tw_hat)
+    return e, g
+
+
+@jit
+def transition(p, o, h):
+    """Φ over h from o: exp(F·h) to fourth order with this filter's friction entries."""
+    e, g = slopes(p, o)
+    return transition_step(o, e, g, h)
+
+
+@jit
+def slopes(p, o):
+    """F's friction entries at the state o (:func:`friction_slopes`)."""
+    return friction_slopes(p, math.tanh(p.alpha1 * o[3]), math.tanh(p.alpha2 * o[4]))
 
 
 OBSERVER = filter_observer(
@@ -83,5 +105,6 @@ OBSERVER = filter_observer(
     params=params,
     rates=rates,
     uses_hat_tanh=lambda spec: True,
+    transition=transition,
     needs=frozenset({"torques"}),
 )

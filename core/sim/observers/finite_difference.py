@@ -19,7 +19,7 @@ from pydantic import Field
 from ...signals import ROW
 from ...spec.fields import InitialEstimate, ObserverSpec, initial_estimate_field
 from ..numba_jit import jit
-from .base import Observer
+from .base import Knob, Observer
 
 KIND = "finite-difference"
 QX, QY, QTH = range(3)
@@ -88,6 +88,7 @@ def log(p, o, aux, m, v_hat, w_hat, truth, row):
 
 
 OBSERVER = Observer(
+    tunable=(Knob(("observer.cutoff_hz",), 0.05, 100.0),),
     kind=KIND,
     colour="#7F7F7F",  # Okabe-Ito
     label="finite differences",

@@ -40,7 +40,7 @@ from ...spec.fields import (
     num,
 )
 from ..numba_jit import jit
-from .base import Observer
+from .base import Knob, Observer
 
 KIND = "immersion-invariance"
 VI, WI, THH, RV = range(4)  # the observer's state tuple
@@ -160,6 +160,7 @@ def log(p, o, aux, m, v_hat, w_hat, truth, row):
 
 
 OBSERVER = Observer(
+    tunable=(Knob(("observer.a1",), 0.05, 200.0), Knob(("observer.a3",), 0.05, 200.0)),
     kind=KIND,
     colour="#0072B2",  # Okabe-Ito
     label="the paper's I&I observer",

@@ -19,6 +19,7 @@ from typing import Literal
 from pydantic import Field
 
 from ..numba_jit import jit
+from ..smoothing import transition_step
 from .continuous_discrete import (
     NOISE_FIELDS,
     FilterSpec,
@@ -61,6 +62,19 @@ def rates(p, o, aux, m, v_hat, w_hat, tv_hat, tw_hat, u1, u2):
     return (c * v, s * v, w, 0.0, 0.0) + d_cov + ZERO_TAIL
 
 
+@jit
+def transition(p, o, h):
+    """Φ over h from o: exp(F·h) to fourth order with this filter's friction entries."""
+    e, g = slopes(p, o)
+    return transition_step(o, e, g, h)
+
+
+@jit
+def slopes(p, o):
+    """No friction: F's friction entries are 0."""
+    return 0.0, 0.0
+
+
 OBSERVER = filter_observer(
     kind=KIND,
     colour="#009E73",  # Okabe-Ito
@@ -70,5 +84,6 @@ OBSERVER = filter_observer(
     params_type=KinematicEkfParams,
     params=params,
     rates=rates,
+    transition=transition,
     needs=frozenset(),
 )
