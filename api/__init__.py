@@ -6,6 +6,7 @@
     run.channel("/observer/error")["v_bar"]                        # a numpy array
     sweep = diffobs.load_experiment("runs/noise-sweep")            # an experiment's index
     fit = diffobs.identify("runs/robot.mcap", "robot.yaml")        # the robot's model
+    tuned = diffobs.tune("runs/robot.mcap", "robot.yaml")          # its estimator, no truth
 
 This file makes ``diffobs`` a regular package (pyproject.toml maps ``api/`` to it), so an
 installed diffobs is found before a ``diffobs/`` folder in the current directory, such as a
@@ -24,6 +25,8 @@ _EXPORTS = {
     "simulate": "_simulate",
     "Fit": "_identify",
     "identify": "_identify",
+    "Tuned": "_tune",
+    "tune": "_tune",
     "ExperimentIndex": "_index",
     "load_experiment": "_index",
     "DiffobsError": "core",

@@ -50,6 +50,13 @@ class Run:
         self._read = read
 
     @property
+    def diagnostics(self) -> dict:
+        """What the run's summary judges without a truth (docs/design.md §Innovation tests,
+        §Pose prediction): a filter's ``nis_mean``, ``innovation_whiteness`` and
+        ``log_likelihood``, every estimator's ``prediction_rms``; {} for a file without."""
+        return self.summary.get("diagnostics", {})
+
+    @property
     def topics(self) -> list[str]:
         """The channels of signals, in the file's order (Foxglove's own, such as ``/tf`` and
         ``/log``, are not among them)."""

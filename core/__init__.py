@@ -15,6 +15,8 @@ from .sim.timing import Timing as Timing
 from .sim.timing import timing as timing
 
 _EXPORTS = {
+    "position_rms": "runs.prediction",
+    "SMOOTHED_TOPIC": "signals",
     "Tuning": "tune.search",
     "run_tune": "tune.search",
     "tune_table": "tune.text",

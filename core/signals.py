@@ -7,7 +7,7 @@ and published as ``x``, ``y``, ``theta`` on ``/robot/measurement``. Some columns
 field of a channel: ``x_est``, ``y_est``, ``theta_est``, the estimated pose that the 3D view
 draws as ``base_link_est`` (the measured pose unless the observer has its own); the
 ``innovation_*`` and ``corrections`` columns, a filter's latest correction, which the
-innovation tests read (:mod:`diffobs.core.runs.diagnostics`).
+innovation tests read (:mod:`diffobs.core.runs.innovations`).
 """
 
 from __future__ import annotations

@@ -105,7 +105,7 @@ def estimate(
     Examples:
       diffobs estimate runs/paper-open-loop.mcap --spec paper_open_loop.yaml
       diffobs estimate runs/paper-open-loop.mcap --spec paper_open_loop.yaml --truth none
-      diffobs estimate bags/day1 --spec robot.yaml --set observer.kind=kinematic-ekf --smooth
+      diffobs estimate runs/paper-open-loop.mcap --spec paper_open_loop.yaml --set observer.kind=kinematic-ekf --smooth
     """
     from diffobs.core import (
         InputFileError,

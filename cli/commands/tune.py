@@ -80,8 +80,8 @@ def tune(
 
     \b
     Examples:
-      diffobs tune runs/ekf.mcap --spec paper_open_loop.yaml --set observer.kind=ekf
-      diffobs estimate runs/ekf.mcap --spec runs/ekf-tuned-ekf.yaml --smooth
+      diffobs tune runs/paper-open-loop.mcap --spec paper_open_loop.yaml --set observer.kind=ekf
+      diffobs estimate runs/paper-open-loop.mcap --spec runs/paper-open-loop-tuned-ekf.yaml --smooth
     """
     from diffobs.core import (
         InputFileError,

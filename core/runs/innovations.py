@@ -23,7 +23,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.stats import chi2
 
 from ..signals import COL
 
@@ -121,6 +120,8 @@ class InnovationTally:
 
     def result(self) -> dict:
         """The ``diagnostics`` entries of the innovation tests (module docstring)."""
+        from scipy.stats import chi2  # scipy.stats imports scipy.linalg: only when asked
+
         nis_mean, whiteness = {}, {}
         for kind, n in self._seen.items():
             if not n:

@@ -53,7 +53,7 @@ class Tuned:
 
 @dataclass(frozen=True)
 class Tuning:
-    """What :func:`tune` found: each setting before and after, the objective it used and its
+    """What :func:`run_tune` found: each setting before and after, the objective it used and its
     value before and after, and the diagnostics of both passes."""
 
     spec: Spec  # the spec with the tuned values

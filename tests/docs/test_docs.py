@@ -141,6 +141,8 @@ def test_mcap_md_names_each_observers_fields(kind):
     absent = OBSERVERS[kind].absent
     phrases = []
     for topic in signals.CHANNELS:
+        if topic == signals.SMOOTHED_TOPIC:  # a Kalman filter's alone, every field
+            continue
         fields = [f for f, _ in signals.channel_fields(topic, absent)]
         if len(fields) < len(signals.CHANNELS[topic]):
             phrases.append(f"`{topic}` is " + ", ".join(f"`{f}`" for f in fields))

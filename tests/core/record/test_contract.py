@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 import pytest
-from diffobs.core import CHANNELS, COL, load_spec, run_spec, simulate_arrays
+from diffobs.core import CHANNELS, COL, SMOOTHED_TOPIC, load_spec, run_spec, simulate_arrays
 from diffobs.core.signals import ERROR_SIGNALS, SENSOR_TOPICS, channel_fields
 from diffobs.core.sim.observers import OBSERVERS
 from mcap.reader import make_reader
@@ -43,8 +43,8 @@ def runs(tmp_path_factory):
 def test_every_channel_and_field_round_trips(runs, name):
     loaded, result, (summary, messages, _, _), rows = runs[name]
     closed = name == "paper_closed_loop.yaml"
-    expected = [t for t in CHANNELS
-                if (closed or t != "/regulation/error") and t not in SENSOR_TOPICS]  # fmt: skip
+    expected = [t for t in CHANNELS if (closed or t != "/regulation/error")
+                and t not in SENSOR_TOPICS and t != SMOOTHED_TOPIC]  # fmt: skip
     counts = {
         ch.topic: summary.statistics.channel_message_counts[i] for i, ch in summary.channels.items()
     }
