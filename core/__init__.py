@@ -18,6 +18,7 @@ _EXPORTS = {
     "position_rms": "runs.prediction",
     "SMOOTHED_TOPIC": "signals",
     "Tuning": "tune.search",
+    "LIKELIHOOD": "tune.search",
     "run_tune": "tune.search",
     "tune_table": "tune.text",
     "write_tuned": "tune.text",

@@ -76,3 +76,9 @@ tradeoff:
     - {name: "t_s ≤ 5 s, friction known: the paper's observer's ≤ 0.005 (0.0035)", estimator: immersion-invariance, settles_within: 5.0, late_rms_below: 0.005}
     - {name: "t_s ≤ 5 s: the kinematic EKF's ≤ 0.1 (0.080)", estimator: kinematic-ekf, settles_within: 5.0, late_rms_below: 0.1}
     - {name: "t_s ≤ 5 s: finite differences' ≥ 0.3 (0.64)", estimator: finite-difference, settles_within: 5.0, late_rms_at_least: 0.3}
+    # With no truth, the pose prediction error at 100·Δ ranks each estimator's settings as
+    # their late RMS of v̄ does (Spearman's ρ; docs/design.md §Pose prediction).
+    - {name: "no truth: the pose prediction ranks the paper's observer's settings as the truth does (ρ 1.00)", estimator: immersion-invariance, spearman_at_least: 0.9}
+    - {name: "no truth: … the EKF's (ρ 1.00)", estimator: ekf, spearman_at_least: 0.9}
+    - {name: "no truth: … the kinematic EKF's (ρ 0.96)", estimator: kinematic-ekf, spearman_at_least: 0.9}
+    - {name: "no truth: … finite differences' (ρ 1.00)", estimator: finite-difference, spearman_at_least: 0.9}

@@ -32,6 +32,7 @@ COMPARATORS = {
     "mean_below": "≤",
     "mean_at_least": "≥",
     "late_rms_below": "≤",  # a trade-off study's (core/runs/tradeoff.py)
+    "spearman_at_least": "≥",
     "late_rms_at_least": "≥",
 }
 # A summary without the check's kind: its detail ends "… = value R bound", R the relation

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from .figures import FigureDef, run_figures_for
+from .figures_diagnostics import diagnostic_figures_for
 from .figures_mc import MC_ERR, mc_figures_for
 from .runfile import RunFile
 
@@ -20,3 +21,9 @@ def figures_for(runs: Sequence[RunFile]) -> list[FigureDef]:
     if runs and all(run.has(MC_ERR) for run in runs):
         return mc_figures_for(runs)
     return run_figures_for(runs)
+
+
+def page_figures_for(runs: Sequence[RunFile]) -> list[FigureDef]:
+    """The figures of ``runs``' page: :func:`figures_for`'s, then those of the section of
+    diagnostics without a truth (a single filter run's whiteness)."""
+    return figures_for(runs) + diagnostic_figures_for(runs)

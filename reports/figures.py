@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from diffobs.core import fit_exponential
+from diffobs.core import SMOOTHED_TOPIC, fit_exponential
 from matplotlib.figure import Figure
 
 from .comparison import compared
@@ -51,6 +51,7 @@ class FigureDef:
     needs: tuple[tuple[str, str], ...] = ()  # (topic, field) at least one run must have
     estimates_only: bool = False  # drawn only for estimates over recordings (diffobs estimate)
     shown: Callable[[Sequence[RunFile]], bool] | None = None  # drawn only when this holds
+    section: str = "figures"  # the page's section: "figures", or "diagnostics" (no truth)
 
 
 def new_figure(panels: int) -> tuple[Figure, list]:
@@ -74,23 +75,27 @@ def _legend(axes: Sequence, where: str = "best") -> None:
 
 
 def _time_panels(
-    panels: Sequence[Sequence[Signal]],
+    panels: Sequence[Sequence[Signal]], ylabels: Sequence[str] | None = None
 ) -> Callable[[Sequence[RunFile], Sequence[str]], Figure]:
-    """Stacked panels, each with some signals of one run, told apart by colour; several runs
-    get one panel a signal (:mod:`.comparison`)."""
+    """Stacked panels, each with some signals of one run, told apart by colour (each
+    panel's y label ``ylabels``, or its signals' labels); several runs get one panel a
+    signal (:mod:`.comparison`)."""
 
     def build(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
         (run,) = runs
         fig, axes = new_figure(len(panels))
         drawn = []
-        for ax, signals in zip(axes, panels, strict=True):
+        for p, (ax, signals) in enumerate(zip(axes, panels, strict=True)):
             for s, (topic, field, label, _unit) in enumerate(signals):
                 if run.has(topic, field):  # the finite-difference baseline has no θ̄, r̄_v
                     data = run.signals(topic)
                     _plot(ax, data["t"], data[field], label, RUN_COLOURS[s % len(RUN_COLOURS)])
             units = {unit for *_, unit in signals}
             labels = ", ".join(label for _, _, label, _ in signals)
-            ax.set_ylabel(f"{labels} [{units.pop()}]" if len(units) == 1 else labels)
+            if ylabels is not None:
+                ax.set_ylabel(ylabels[p])
+            else:
+                ax.set_ylabel(f"{labels} [{units.pop()}]" if len(units) == 1 else labels)
             if ax.lines:
                 drawn.append(ax)
         for ax in axes:
@@ -218,6 +223,11 @@ def _lyapunov(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
 
 V_BAR: Signal = (ERR, "v_bar", r"$\bar v$", "m/s")
 W_BAR: Signal = (ERR, "omega_bar", r"$\bar\omega$", "rad/s")
+# The smoothed estimate of ``diffobs estimate --smooth`` and, with a truth, its errors.
+SMOOTHED_V: Signal = (SMOOTHED_TOPIC, "v_hat", r"$\hat v$, smoothed", "m/s")
+SMOOTHED_W: Signal = (SMOOTHED_TOPIC, "omega_hat", r"$\hat\omega$, smoothed", "rad/s")
+SMOOTHED_V_BAR: Signal = (SMOOTHED_TOPIC, "v_bar", r"$\bar v$, smoothed", "m/s")
+SMOOTHED_W_BAR: Signal = (SMOOTHED_TOPIC, "omega_bar", r"$\bar\omega$, smoothed", "rad/s")
 
 FIGURES: tuple[FigureDef, ...] = (
     FigureDef(
@@ -313,21 +323,39 @@ FIGURES: tuple[FigureDef, ...] = (
     FigureDef(
         "figA4_estimates",
         "A4",
-        "The estimates v̂, ω̂ over the recording, beside the truth v, ω where there is one",
+        "The estimates v̂, ω̂ over the recording (and the smoothed estimate, with --smooth), "
+        "beside the truth v, ω where there is one",
         ("/observer/estimate",),
         _time_panels(
             [
                 [
                     ("/observer/estimate", "v_hat", r"$\hat v$", "m/s"),
                     ("/robot/state", "v", "$v$", "m/s"),
+                    SMOOTHED_V,
                 ],
                 [
                     ("/observer/estimate", "omega_hat", r"$\hat\omega$", "rad/s"),
                     ("/robot/state", "omega", r"$\omega$", "rad/s"),
+                    SMOOTHED_W,
                 ],
-            ]
+            ],
+            ["$v$ [m/s]", r"$\omega$ [rad/s]"],
+        ),  # fmt: skip
+        paper=False,
+        estimates_only=True,
+    ),
+    FigureDef(
+        "figA8_smoothed_errors",
+        "A8",
+        "v̄ and ω̄ of the filter beside those of its smoothed estimate (--smooth), which "
+        "uses the whole recording",
+        (ERR,),
+        _time_panels(
+            [[V_BAR, SMOOTHED_V_BAR], [W_BAR, SMOOTHED_W_BAR]],
+            [r"$\bar v$ [m/s]", r"$\bar\omega$ [rad/s]"],
         ),
         paper=False,
+        needs=((SMOOTHED_TOPIC, "v_bar"),),
         estimates_only=True,
     ),
 )

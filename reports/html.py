@@ -18,10 +18,12 @@ from jinja2 import Environment, PackageLoader, select_autoescape
 
 from .chosen import chosen_values, unused_keys
 from .describe import monte_carlo_plan
+from .diagnostics import diagnostics_of, has_truth, truth_note
 from .estimators import estimator_rows, mc_consistency_rows, spread_rows
-from .figure_set import figures_for
+from .figure_set import page_figures_for
 from .metrics import SignalMetrics, is_monte_carlo, mc_final_stats, run_metrics, velocity_error_fit
 from .notes import PAPER_SLIPS
+from .ranking import ranking_of
 from .run_styles import observer_text
 from .runfile import RunFile, run_label
 from .style import COLUMN_WIDTH, PAPER_RC
@@ -37,6 +39,7 @@ class RenderedFigure:
     paper: bool
     svg: str
     wide: bool = False  # wider than a column (small multiples): the page gives it its width
+    section: str = "figures"  # the page's section it is drawn in (FigureDef.section)
 
 
 def render_figures(
@@ -51,7 +54,7 @@ def render_figures(
     """
     global _JOB
     names = [run_label(run, runs) for run in runs]
-    definitions = figures_for(runs)
+    definitions = page_figures_for(runs)
     workers = min(len(definitions), os.cpu_count() or 1)
     _JOB = (runs, names, definitions, figures_dir, fmt)
     try:
@@ -97,6 +100,7 @@ def _render(i: int) -> RenderedFigure | None:
         definition.paper,
         SVG_HEAD.sub("", buffer.getvalue(), 1),
         fig.get_figwidth() > COLUMN_WIDTH,
+        definition.section,
     )
 
 
@@ -143,6 +147,7 @@ def render_report(
             "chosen": chosen_values(run),
             "unused": unused_keys(run),
             "checks": run.summary.get("checks", []),
+            "not_judged": run.summary.get("not_judged", []),
             # a Monte Carlo statistics file: its runs and its final-tick statistics
             "mc": monte_carlo_plan(run) if is_monte_carlo(run) else None,
             "mc_stats": mc_final_stats(run) if is_monte_carlo(run) else [],
@@ -155,13 +160,20 @@ def render_report(
     several = [(r, label) for r, label in zip(runs, labels, strict=True) if is_monte_carlo(r)]
     estimators = estimator_rows(*zip(*singles, strict=True)) if singles else []
     filters = any(e.nis is not None or e.nees is not None for e in estimators)
+    single = len(runs) == 1
     context = {  # one run's page shows the estimators table for a filter's NIS and NEES
         "estimators": estimators if len(runs) > 1 or filters else [],
         "spread": spread_rows(*zip(*several, strict=True)) if several else [],
         "mc_consistency": mc_consistency_rows(*zip(*several, strict=True)) if several else [],
         "runs": entries,
         "metric_runs": measured,
-        "figures": figures,
+        "figures": [f for f in figures if f.section == "figures"],
+        "diagnostic_figures": [f for f in figures if f.section == "diagnostics"],
+        # judged without a truth: one run's diagnostics, or the ranking of several
+        "diagnostics": diagnostics_of(runs[0], labels[0]) if single else None,
+        "ranking": None if single else ranking_of(runs, labels),
+        "truth_note": truth_note(runs, labels),
+        "lead_with_diagnostics": not any(has_truth(run) for run in runs),
         "signals": _common([e["metrics"] for e in measured]) if measured else [],
         "chosen": _chosen_groups(entries),
         "slips": PAPER_SLIPS,

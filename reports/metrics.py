@@ -17,7 +17,15 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from diffobs.core import UNITS, ExpFit, fit_exponential, late_rms, second_half, settling_time
+from diffobs.core import (
+    SMOOTHED_TOPIC,
+    UNITS,
+    ExpFit,
+    fit_exponential,
+    late_rms,
+    second_half,
+    settling_time,
+)
 
 from .runfile import RunFile
 
@@ -30,6 +38,14 @@ SIGNALS = (
     ("/regulation/error", "y_err", r"$\tilde y$", "m"),
     ("/regulation/error", "theta_err", r"$\tilde\theta$", "rad"),
 )
+# With ``diffobs estimate --smooth`` and a truth, the smoothed estimate's errors, each in the
+# table right after the filter's own.
+SMOOTHED = {
+    "v_bar": (SMOOTHED_TOPIC, "v_bar", "v_bar, smoothed", r"$\bar v$, smoothed", "m/s"),
+    "omega_bar": (
+        SMOOTHED_TOPIC, "omega_bar", "omega_bar, smoothed", r"$\bar\omega$, smoothed", "rad/s"
+    ),
+}  # fmt: skip
 TIGHT = 1e-6  # the second settling level, 1e-6 of |s(0)|: convergence to near rounding
 MIN_SAMPLES = 2  # a late RMS is over at least two samples
 
@@ -127,12 +143,17 @@ def signal_metrics(
 
 
 def run_metrics(run: RunFile) -> list[SignalMetrics]:
-    """Metrics of every error signal the run has, in the paper's order."""
+    """Metrics of every error signal the run has, in the paper's order; the smoothed
+    estimate's v̄, ω̄ each after the filter's."""
     out, noisy = [], noisy_reason(run)
     for topic, field, label, unit in SIGNALS:
         if run.has(topic, field):
             data = run.signals(topic)
             out.append(signal_metrics(data["t"], data[field], field, label, unit, noisy))
+        smoothed = SMOOTHED.get(field)
+        if smoothed is not None and run.has(smoothed[0], smoothed[1]):
+            data = run.signals(smoothed[0])
+            out.append(signal_metrics(data["t"], data[smoothed[1]], *smoothed[2:], noisy))
     return out
 
 

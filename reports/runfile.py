@@ -19,6 +19,7 @@ import orjson
 from diffobs.core import (
     CHANNELS,
     SENSOR_TOPICS,
+    SMOOTHED_TOPIC,
     InputFileError,
     check_mcap_file,
     metadata_of,
@@ -76,7 +77,8 @@ class RunFile:
         target = "target" in controller  # output- and state-feedback regulate to one
         sensors = self.spec.get("sensors") or {}
         expected = [t for t in CHANNELS if (target or t != "/regulation/error")
-                    and (t not in SENSOR_TOPICS or sensors.get(SENSOR_TOPICS[t]))]  # fmt: skip
+                    and (t not in SENSOR_TOPICS or sensors.get(SENSOR_TOPICS[t]))
+                    and t != SMOOTHED_TOPIC]  # fmt: skip
         return [t for t in expected if not self.has(t)]
 
     @property

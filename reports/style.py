@@ -43,3 +43,10 @@ MANY_COLOURS = (
     "#332288", "#8C564B", "#44AA99", "#117733", "#999933", "#B8860B", "#CC6677", "#882255",
     "#AA4499", "#661100", "#6699CC", "#E41A1C", "#7F3C8D", "#3969AC",
 )  # fmt: skip
+
+# A verdict in a figure's title, as the page's .pass and .fail cells: both above the 4.5:1
+# contrast on white that WCAG 2.1 AA asks of normal text (6.8:1 and 8.0:1; the palette's
+# orange and sky blue, 2.3:1, would not be), and the title says it in words as well.
+PASS_COLOUR = "#17692b"
+FAIL_COLOUR = "#a01818"
+BAND_GREY = "#c8c8c8"  # a band drawn behind the lines (the ±1.96/√N of a white sequence)

@@ -105,7 +105,6 @@ def estimate(
     Examples:
       diffobs estimate runs/paper-open-loop.mcap --spec paper_open_loop.yaml
       diffobs estimate runs/paper-open-loop.mcap --spec paper_open_loop.yaml --truth none
-      diffobs estimate runs/paper-open-loop.mcap --spec paper_open_loop.yaml --set observer.kind=kinematic-ekf --smooth
     """
     from diffobs.core import (
         InputFileError,

@@ -42,6 +42,12 @@ from ._common import (
     help="Score from this time of the log on (default: its second half, as late_rms; 0: "
     "the whole log).",
 )
+@click.option(
+    "--by",
+    type=click.Choice(["likelihood", "prediction"]),
+    help="What to optimise: a filter's innovation likelihood (its default) or the pose "
+    "prediction error at the ranking horizon (every other estimator's).",
+)
 @out_dir_option
 @click.option("-q", "--quiet", is_flag=True, help="No table, no notes, no progress: only errors.")
 def tune(
@@ -57,6 +63,7 @@ def tune(
     time_source: str,
     output: Path | None,
     since: float | None,
+    by: str | None,
     out_dir: Path,
     quiet: bool,
 ) -> None:
@@ -67,7 +74,10 @@ def tune(
     innovation log-likelihood of the filter over the log (the prediction-error method). The
     paper's observer (a1, a3) and finite differences (cutoff_hz): the lowest pose prediction
     error at the spec's ranking horizon (diagnostics.rank_by, default the longest of
-    diagnostics.horizons). Each value is searched in log space within its bounds, from the
+    diagnostics.horizons). --by prediction tunes a filter by that error too, which judges
+    v̂, ω̂ alone, where the likelihood judges the filter's whole prediction of the pose; a
+    long horizon (--set 'diagnostics.horizons=[1, 100, 1000]') weighs the velocity most.
+    Each value is searched in log space within its bounds, from the
     spec's value and three decades either side; every evaluation is one pass of the observer
     over the whole log, scored over its second half (past the transient of the initial
     estimate, which P(0) shapes, not q; as late_rms judges) unless --from says otherwise.
@@ -119,7 +129,7 @@ def tune(
 
     if not quiet:
         click.echo(f"tuning {kind} on {plan.inputs.n_ticks} log ticks …", err=True)
-    result = run_tune(plan, since, progress)
+    result = run_tune(plan, since, progress, by)
     if live:
         click.echo("", err=True)
     write_tuned(result, plan, out)

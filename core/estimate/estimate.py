@@ -38,7 +38,7 @@ from .noise import resolve_noise
 from .recording import Digest, open_recording
 from .sensors import gyro_series, pose_variances, twist_series, wheel_speed_series
 from .series import Series
-from .smooth import Smoother, write_smoothed
+from .smooth import smoothing_pass
 from .sources import effort_series, pose_series, truth_series, understood
 
 HOLD = (
@@ -201,14 +201,19 @@ def run_estimate(
     plan.record["sha256"] = plan.digest.result()
     spec, inputs = plan.loaded.spec, plan.inputs
     whole_truth = inputs.truth is not None and (inputs.covered is None or inputs.covered.all())
+    duration = (inputs.n_ticks - 1) * inputs.tick_ns / 1e9
+    smoothed, unsmoothed = None, None
+    if smooth:  # the smoother's pass first, so that the file's messages stay in time order
+        truth = np.nan_to_num(inputs.truth) if whole_truth else None
+        smoothed, unsmoothed = smoothing_pass(plan, Path(out), truth, duration, should_stop,
+                                              progress)  # fmt: skip
+        progress = None if progress is None else _second_half(progress)
     layout = estimate_layout(
         spec, inputs.truth is not None, inputs.has_pose, inputs.has_torques,
-        smoothed=smooth, smoothed_errors=whole_truth,
+        smoothed=smoothed is not None, smoothed_errors=whole_truth,
     )  # fmt: skip
-    duration = (inputs.n_ticks - 1) * inputs.tick_ns / 1e9
     tally = RunTally(spec, layout=layout, label="estimate", missing=MISSING, duration=duration,
                      interval=inputs.pose_interval)  # fmt: skip
-    smoother = Smoother(Path(out).resolve().parent) if smooth else None
     with run_file(out) as stream:
         record = RunRecord(
             stream,
@@ -224,24 +229,25 @@ def run_estimate(
         )
 
         def on_block(first: int, rows: np.ndarray) -> None:
-            record.block(first, rows)
+            also = smoothed.rows(first, len(rows)) if smoothed is not None else None
+            record.block(first, rows, also)
             covered = None if inputs.covered is None else inputs.covered[first : first + len(rows)]
             tally.add(rows, covered)
 
         status, done = forward_pass(
-            spec, inputs, on_block, smoother=smoother, should_stop=should_stop, progress=progress
+            spec, inputs, on_block, should_stop=should_stop, progress=progress
         )
         t_reached = max(done - 1, 0) * inputs.tick_ns / 1e9
         results, summary = tally.summary(status, t_reached, done, duration)
-        if smoother and status == "ok":
-            errors = np.nan_to_num(inputs.truth) if whole_truth else None
-            summary["smoothed"] = write_smoothed(
-                record, smoother, done, inputs.tick_ns, errors, duration
-            )
-        elif smoother:
-            summary["smoothed"] = {"topic": None, "why": f"the estimate {status}: not smoothed"}
+        if smooth:
+            summary["smoothed"] = smoothed.summary() if smoothed is not None else unsmoothed
         record.finish(results, summary)
     return RunResult(path=Path(out), status=status, t_reached=t_reached, summary=summary)
+
+
+def _second_half(progress: Callable[[int, int], None]) -> Callable[[int, int], None]:
+    """Progress of the writing pass after the smoother's: the second half of the bar."""
+    return lambda done, total: progress(total + done, 2 * total)
 
 
 # Why an estimate has no /robot/state, /observer/error (without a truth) or /regulation/error.

@@ -2,11 +2,13 @@
 forward pass (:mod:`diffobs.core.sim.smoothing`), written as ``/observer/smoothed``
 (docs/design.md §Smoother, docs/mcap.md).
 
-Memory stays bounded for a long log: the forward pass hands over its steps block by block
-and they are spilled to an unnamed temporary file beside the output (:data:`STEP` numbers,
-536 bytes a step); the backward pass reads them from the end :data:`BLOCK` steps at a
-time, and the smoothed ticks (7 numbers each) go to a second such file, read forward as
-the channel is written. Both files vanish when the estimate ends, whole or not.
+Memory stays bounded for a long log: a first forward pass hands over its steps block by
+block and they are spilled to an unnamed temporary file beside the output (:data:`STEP`
+numbers, 536 bytes a step); the backward pass reads them from the end :data:`BLOCK` steps
+at a time, and the smoothed ticks (7 numbers each) go to a second such file. The filter
+then runs again, the same to the bit, and writes the file with the smoothed ticks beside
+its own block by block, so the file's messages stay in log-time order (docs/mcap.md). Both
+temporary files vanish when the estimate ends, whole or not.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from ..runs.metrics import RunningStats
 from ..signals import COL, N_COLUMNS, SMOOTHED_TOPIC
 from ..sim.observers.kalman_algebra import N_MEAN, unpack
 from ..sim.smoothing import N_STATE, POSTERIOR, STEP, TICK
+from .forward import forward_pass
 
 BLOCK = 4096  # steps in memory at a time in the backward pass
 _SMOOTHED = ("x_hat", "y_hat", "theta_hat", "v_hat", "omega_hat", "sigma_v", "sigma_omega")
@@ -76,23 +79,44 @@ class Smoother:
         return out
 
 
-def write_smoothed(record, smoother: Smoother, n_ticks: int, tick_ns: int, truth, duration):
-    """Write ``/observer/smoothed`` for ``n_ticks`` ticks (its errors against ``truth``,
-    rows (x, y, θ, v, ω) per tick, if given) and return its summary entry: the smoothed
-    errors' metrics with a truth."""
-    smoothed = smoother.smooth(n_ticks)
-    stats = (
-        RunningStats(("v_bar", "omega_bar"), late_from=duration / 2) if truth is not None else None
-    )
-    for first in range(0, n_ticks, BLOCK):
-        part = np.asarray(smoothed[first : first + BLOCK])
+class SmoothedRows:
+    """The smoothed ticks (:meth:`Smoother.smooth`) as the rows of ``/observer/smoothed``,
+    handed out block by block as the writing pass goes, with their errors against ``truth``
+    (rows (x, y, θ, v, ω) per tick, if given) and those errors' metrics."""
+
+    def __init__(self, smoothed: np.ndarray, tick_ns: int, truth, duration: float) -> None:
+        self._smoothed, self._tick_ns, self._truth = smoothed, tick_ns, truth
+        late = duration / 2
+        self._stats = RunningStats(("v_bar", "omega_bar"), late) if truth is not None else None
+
+    def rows(self, first: int, n: int) -> np.ndarray:
+        part = np.asarray(self._smoothed[first : first + n])
         rows = np.zeros((len(part), N_COLUMNS))
-        rows[:, COL["t"]] = np.arange(first, first + len(part)) * tick_ns / 1e9
+        rows[:, COL["t"]] = np.arange(first, first + len(part)) * self._tick_ns / 1e9
         for j, name in enumerate(_SMOOTHED):
             rows[:, COL[name]] = part[:, j]
-        if truth is not None:
-            rows[:, COL["v_bar"]] = part[:, 3] - truth[first : first + len(part), 3]
-            rows[:, COL["omega_bar"]] = part[:, 4] - truth[first : first + len(part), 4]
-            stats.add(rows)
-        record.later(SMOOTHED_TOPIC, first, rows)
-    return {"topic": SMOOTHED_TOPIC, "metrics": stats.result() if stats else {}}
+        if self._truth is not None:
+            rows[:, COL["v_bar"]] = part[:, 3] - self._truth[first : first + len(part), 3]
+            rows[:, COL["omega_bar"]] = part[:, 4] - self._truth[first : first + len(part), 4]
+            self._stats.add(rows)
+        return rows
+
+    def summary(self) -> dict:
+        """The summary's ``smoothed``: its topic, and its errors' metrics with a truth."""
+        return {"topic": SMOOTHED_TOPIC, "metrics": self._stats.result() if self._stats else {}}
+
+
+def smoothing_pass(plan, out: Path, truth, duration: float, should_stop=None, progress=None):
+    """The forward pass that stores the smoother's steps and the backward pass over them
+    (as the first half of ``progress``): the :class:`SmoothedRows` and None, or None and
+    the summary's ``smoothed`` saying why there are none (the pass did not end ``ok``)."""
+    inputs = plan.inputs
+    smoother = Smoother(out.resolve().parent)
+    halved = None if progress is None else (lambda done, total: progress(done, 2 * total))
+    status, done = forward_pass(plan.loaded.spec, inputs, lambda first, rows: None,
+                                smoother=smoother, should_stop=should_stop,
+                                progress=halved)  # fmt: skip
+    if status != "ok":
+        return None, {"topic": None, "why": f"the filter's pass {status}: not smoothed"}
+    smoothed = smoother.smooth(done)
+    return SmoothedRows(smoothed, inputs.tick_ns, truth, duration), None

@@ -43,7 +43,7 @@ class Layout:
     covered_only: frozenset[str] = frozenset()
     # topic -> (period, first): written at ticks first, first + period, … only (a sensor's)
     periodic: tuple[tuple[str, int, int], ...] = ()
-    # written after the forward pass, not block by block (an estimate's smoothed estimate)
+    # from rows of their own, beside the others' (an estimate's smoothed estimate)
     later: frozenset[str] = frozenset()
 
     @property

@@ -5,8 +5,11 @@ and gives, for each measurement kind,
 
 - ``nis_mean``: the mean NIS over the kind's N corrections and its two-sided 95 % χ² band
   [χ²₀.₀₂₅(N·d), χ²₀.₉₇₅(N·d)] / N for the kind's d degrees of freedom (N·NIS̄ is χ²(N·d)
-  for a consistent filter: Bar-Shalom, Li & Kirubarajan, §5.4);
-- ``innovation_whiteness``: of each component of the normalised innovation e = L⁻¹·ỹ, the
+  for a consistent filter: Bar-Shalom, Li & Kirubarajan, §5.4); d is the measurement's
+  dimension, the pose's the rank of its R (:func:`~..sim.observers.continuous_discrete.pose_dof`:
+  1 with the paper's one noise shared by x, y and θ);
+- ``innovation_whiteness``: of each of the first d components of the normalised
+  innovation e = L⁻¹·ỹ (the Cholesky order x, y, θ), the
   sample autocorrelation ρ(ℓ) = Σₜ (eₜ − ē)(eₜ₊ℓ − ē) / Σₜ (eₜ − ē)² at lags ℓ = 1 … 50,
   the share of those lags outside ±1.96/√N, and ``white`` when that share is ≤ 10 %;
 - ``log_likelihood``: Σ −½·(NIS + ln det S + d·ln 2π), the filter's innovation likelihood
@@ -84,13 +87,14 @@ class InnovationTally:
     """The innovation tests of one filter's run, fed its rows as they come; only the
     corrections at t ≥ ``since`` [s] count (all of them by default)."""
 
-    def __init__(self, since: float = 0.0) -> None:
+    def __init__(self, since: float = 0.0, pose_dof: int = 3) -> None:
         self._since = since
+        self._components = {**COMPONENTS, "pose": COMPONENTS["pose"][:pose_dof]}
         self._previous = 0.0
         self._seen = {k: 0 for k in KINDS.values()}
         self._nis = {k: 0.0 for k in KINDS.values()}
         self._log_likelihood = {k: 0.0 for k in KINDS.values()}
-        self._whiteness = {k: [Autocorrelation() for _ in c] for k, c in COMPONENTS.items()}
+        self._whiteness = {k: [Autocorrelation() for _ in c] for k, c in self._components.items()}
         self._made = 0
 
     def add(self, rows: np.ndarray) -> None:
@@ -107,7 +111,7 @@ class InnovationTally:
             mine = rows[fresh][codes == code]
             if not len(mine):
                 continue
-            dof = len(COMPONENTS[kind])
+            dof = len(self._components[kind])
             nis = mine[:, COL["innovation_nis"]]
             log_det = mine[:, COL["innovation_log_det"]]
             self._seen[kind] += len(mine)
@@ -126,14 +130,14 @@ class InnovationTally:
         for kind, n in self._seen.items():
             if not n:
                 continue
-            dof = len(COMPONENTS[kind])
+            dof = len(self._components[kind])
             low, high = chi2.ppf([0.025, 0.975], n * dof) / n
             mean = self._nis[kind] / n
             nis_mean[kind] = {
                 "value": mean, "dof": dof, "corrections": n, "band": [float(low), float(high)],
                 "within": bool(low <= mean <= high),
             }  # fmt: skip
-            pairs = zip(COMPONENTS[kind], self._whiteness[kind], strict=True)
+            pairs = zip(self._components[kind], self._whiteness[kind], strict=True)
             rhos = {c: acf.result() for c, acf in pairs}
             if any(rho is None for rho in rhos.values()):
                 continue

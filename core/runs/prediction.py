@@ -1,10 +1,14 @@
 """The pose prediction error of a run's estimate, for every estimator and without a truth
 (docs/design.md §Pose prediction; MATLAB's ``compare``): from the estimate at a start t
-(the filter's own pose if it corrects with the pose, else the measured pose; v̂, ω̂), the
-pose is predicted k·Δ ahead (Δ the pose interval, k the spec's ``diagnostics.horizons``)
-with the spec's model and the logged inputs, or the kinematic model for an estimator
-without one (:mod:`diffobs.core.sim.predict`), and the RMS of the measured pose minus the
-prediction is given per component and horizon.
+(the measured pose there, and v̂, ω̂), the pose is predicted k·Δ ahead (Δ the pose
+interval, k the spec's ``diagnostics.horizons``) with the spec's model and the logged
+inputs, or the kinematic model for an estimator without one
+(:mod:`diffobs.core.sim.predict`), and the RMS of the measured pose minus the prediction
+is given per component and horizon.
+
+Every estimator starts from the measured pose, a filter too: the figure then judges the
+velocities alone, which every estimator estimates, and no estimator's start is less noisy
+than another's (a filter's own pose would start it from a filtered one).
 
 The starts are the ticks where a new pose arrived (the measured pose changed), at most
 :data:`MAX_STARTS` of them spread evenly over the run; the rows stream through, keeping
@@ -21,7 +25,7 @@ from ..signals import COL
 from ..sim.observers import observer_of
 
 MAX_STARTS = 1000  # chosen: an RMS to ≈ 2 % from 1000 starts, at a small cost a run
-_COLUMNS = [COL[c] for c in ("x_est", "y_est", "theta_est", "v_hat", "omega_hat", "u1", "u2",
+_COLUMNS = [COL[c] for c in ("x_m", "y_m", "theta_m", "v_hat", "omega_hat", "u1", "u2",
                              "x_m", "y_m", "theta_m")]  # fmt: skip
 _MEASURED = [COL[c] for c in ("x_m", "y_m", "theta_m")]
 
@@ -44,10 +48,7 @@ class PosePrediction:
         from ..sim.predict import prediction_sums  # numba: loaded when a run is tallied
 
         self._sums_of = prediction_sums
-        declared = observer_of(spec)
-        self.model = "torques" in declared.needs
-        own_pose = declared.is_filter and "pose" in declared.used(spec)
-        self._pose = _COLUMNS[:3] if own_pose else _MEASURED
+        self.model = "torques" in observer_of(spec).needs
         f = spec.observer_friction
         self._friction = np.array([f.fv1, f.fv2, f.alpha1, f.fw1, f.fw2, f.alpha2], float)
         self.tick, self.interval = tick, interval
@@ -75,9 +76,7 @@ class PosePrediction:
         ordinal = self._fresh + np.cumsum(fresh) - 1
         self._fresh += int(fresh.sum())
         start = fresh & (ordinal % self._stride == 0) & (rows[:, COL["t"]] >= self._since)
-        block = rows[:, _COLUMNS].copy()
-        block[:, :3] = rows[:, self._pose]
-        block = np.hstack([block, start[:, None].astype(float)])
+        block = np.hstack([rows[:, _COLUMNS], start[:, None].astype(float)])
         buffer = np.vstack([self._tail, block])
         last = int(self.steps[-1])
         done = max(0, len(buffer) - last)
@@ -112,3 +111,17 @@ def position_rms(prediction: dict, k: int | None = None) -> float | None:
         if h["k"] == k and h["x"] is not None:
             return math.hypot(h["x"], h["y"])
     return None
+
+
+def prediction_score(prediction: dict, k: int | None = None) -> float | None:
+    """What ``diffobs tune`` minimises by the prediction: at horizon k (default the ranking
+    one) the RMS of x, y and θ each over its own at the shortest horizon (where the
+    measurement noise dominates), combined as √(mean of their squares); unit-free, so the
+    heading weighs as the position does."""
+    k = prediction["ranked_by"] if k is None else k
+    by_k = {h["k"]: h for h in prediction["horizons"]}
+    first, at = by_k[min(by_k)], by_k.get(k)
+    if at is None or at["x"] is None:
+        return None
+    ratios = [at[c] / first[c] for c in ("x", "y", "theta") if first[c]]
+    return math.sqrt(sum(r * r for r in ratios) / len(ratios)) if ratios else None

@@ -81,9 +81,13 @@ class RunRecord:
         for level, text in opening:
             writer.write_message(LOG, 0, log_message(0, level, text))
 
-    def block(self, first: int, rows: np.ndarray) -> None:
+    def block(self, first: int, rows: np.ndarray, also: np.ndarray | None = None) -> None:
+        """Ticks ``first …``: the layout's channels from ``rows``, its ``later`` topics (an
+        estimate's smoothed estimate) from the rows ``also`` of the same ticks."""
         times = [(first + i) * self._tick_ns for i in range(len(rows))]
         dense = [(e.topic, e.encode(rows)) for e in self._every]
+        if also is not None:
+            dense += [(e.topic, e.encode(also)) for e in self._later.values()]
         sparse = self._tf.block(first, times, rows) + self._scene.block(first, times, rows)
         if self._sparse:
             covered = None if self._covered is None else self._covered[first : first + len(rows)]
@@ -102,11 +106,6 @@ class RunRecord:
             messages = encoder.encode(rows[kept])
             sparse += [(int(i), encoder.topic, m) for i, m in zip(kept, messages, strict=True)]
         self.writer.write_ticks(times, dense, sparse)
-
-    def later(self, topic: str, first: int, rows: np.ndarray) -> None:
-        """The messages of ticks ``first …`` of a topic the layout writes after the pass."""
-        times = [(first + i) * self._tick_ns for i in range(len(rows))]
-        self.writer.write_ticks(times, [(topic, self._later[topic].encode(rows))])
 
     def finish(self, results: list[CheckResult], summary: dict) -> None:
         writer = self.writer

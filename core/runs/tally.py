@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..sim.observers import observer_of
+from ..sim.observers.continuous_discrete import pose_dof
 from ..spec.model import Spec
 from .channels import Layout, run_layout, summary_signals
 from .checks import CheckEvaluator, CheckResult
@@ -63,7 +64,8 @@ class RunTally:
         interval = pose_interval(spec) if interval is None else interval
         n_ticks = round(duration / tick) + 1
         self._prediction = PosePrediction(spec, tick, interval, n_ticks)
-        self._innovations = InnovationTally() if observer_of(spec).is_filter else None
+        self._innovations = (InnovationTally(pose_dof=pose_dof(spec))
+                             if observer_of(spec).is_filter else None)  # fmt: skip
 
     def add(self, rows: np.ndarray, covered: np.ndarray | None = None) -> None:
         """A block of rows; ``covered``: those a truth covers, for the metrics and checks

@@ -2,7 +2,10 @@
 (docs/design.md §Trade-off study; the plan is core/spec/tradeoff.py).
 
 A row holds the twin's v̄(0), ω̄(0) and settling times t_s and the noisy runs' late RMS of v̄
-and ω̄, their mean over the seeds and its standard error (core/runs/merit.py). The runs are
+and ω̄, their mean over the seeds and its standard error (core/runs/merit.py), and their
+pose prediction error over the same window, which needs no truth
+(:mod:`.prediction`); the study says how far the two rank each estimator's settings alike
+(``rank_agreement``: Spearman's ρ). The runs are
 held in memory, one at a time in each worker process, and only their figures are kept: the
 study writes ``tradeoff.csv`` (one row a setting, the columns of :data:`COLUMNS`) and
 ``tradeoff.json`` (the rows, each setting's marks, the frontiers and the study's checks),
@@ -24,17 +27,19 @@ import numpy as np
 from ..errors import DiffobsError
 from ..signals import COL
 from ..spec.experiment import Experiment
-from ..spec.tradeoff import FrontierCheck, Setting, TradeoffPlan
+from ..spec.tradeoff import FrontierCheck, RankCheck, Setting, TradeoffPlan
 from .batch import map_in_pool, worker_stop, workers_for
 from .folder_lock import folder_lock
 from .frame import run_file
 from .in_memory import run_in_memory
 from .merit import late_rms, settling_time
+from .prediction import PosePrediction, pose_interval, position_rms
 from .warm_up import warm_up
 
 COLUMNS = (
     "estimator", "setting", "v_bar_0", "omega_bar_0", "t_s_v", "t_s_omega",
     "late_rms_v", "late_rms_v_se", "late_rms_omega", "late_rms_omega_se",
+    "prediction_rms", "prediction_rms_se",
 )  # fmt: skip
 Progress = Callable[[int, int], None]  # (settings done, settings in all)
 
@@ -79,20 +84,24 @@ def setting_row(setting: Setting, window: tuple[float, float]) -> dict:
     }
     rms = np.array(
         [
-            [late_rms(e["t"], e["v_bar"], window), late_rms(e["t"], e["omega_bar"], window)]
-            for e in map(_errors, setting.noisy)
+            [late_rms(e["t"], e["v_bar"], window), late_rms(e["t"], e["omega_bar"], window),
+             e["prediction"]]
+            for e in (_errors(loaded, window) for loaded in setting.noisy)
         ]
-    )
+    )  # fmt: skip
     n = len(rms)
     mean, se = rms.mean(axis=0), rms.std(axis=0, ddof=1) / math.sqrt(n)
     row.update(
         late_rms_v=float(mean[0]), late_rms_v_se=float(se[0]),
         late_rms_omega=float(mean[1]), late_rms_omega_se=float(se[1]),
+        prediction_rms=float(mean[2]), prediction_rms_se=float(se[2]),
     )  # fmt: skip
     return row
 
 
-def _errors(loaded) -> dict[str, np.ndarray]:
+def _errors(loaded, window: tuple[float, float] | None = None) -> dict:
+    """The run's t, v̄, ω̄ and, over ``window``, its pose prediction error at the ranking
+    horizon [m] (:func:`~.prediction.position_rms`)."""
     run = run_in_memory(loaded, should_stop=worker_stop())
     status = run.summary["status"]
     if status == "interrupted":
@@ -103,7 +112,21 @@ def _errors(loaded) -> dict[str, np.ndarray]:
             f"t = {run.summary['t_end']:g} s; the study needs every run whole"
         )
     c = run.columns
-    return {"t": c[COL["t"]], "v_bar": c[COL["v_bar"]], "omega_bar": c[COL["omega_bar"]]}
+    errors = {"t": c[COL["t"]], "v_bar": c[COL["v_bar"]], "omega_bar": c[COL["omega_bar"]]}
+    if window is not None:
+        errors["prediction"] = window_prediction(loaded.spec, c.T, window)
+    return errors
+
+
+def window_prediction(spec, rows: np.ndarray, window: tuple[float, float]) -> float:
+    """The pose prediction error at the ranking horizon from the starts in ``window``."""
+    t = rows[:, COL["t"]]
+    kept = rows[t <= window[1] + 1e-9]
+    tick = 1.0 / spec.log.rate_hz
+    prediction = PosePrediction(spec, tick, pose_interval(spec), len(kept), since=window[0])
+    prediction.add(kept)
+    value = position_rms(prediction.result())
+    return math.nan if value is None else value
 
 
 def _row_of(setting: Setting, window: tuple[float, float]) -> dict | None:
@@ -178,9 +201,11 @@ def frontier_value(rows: Sequence[dict], estimator: str, signal: str, within: fl
     return min(values, default=math.inf)
 
 
-def judge(check: FrontierCheck, rows: Sequence[dict]) -> dict:
-    """One frontier claim, as a run's check is recorded (name, detail, value, threshold,
-    passed, its comparator)."""
+def judge(check: FrontierCheck | RankCheck, rows: Sequence[dict]) -> dict:
+    """One frontier or ranking claim, as a run's check is recorded (name, detail, value,
+    threshold, passed, its comparator)."""
+    if isinstance(check, RankCheck):
+        return judge_rank(check, rows)
     value = frontier_value(rows, check.estimator, check.signal, check.settles_within)
     if check.late_rms_below is not None:
         threshold, kind, passed = (
@@ -204,6 +229,24 @@ def judge(check: FrontierCheck, rows: Sequence[dict]) -> dict:
         "detail": detail,
         "value": value if math.isfinite(value) else None,
         "threshold": threshold,
+        "passed": bool(passed),
+    }
+
+
+def judge_rank(check: RankCheck, rows: Sequence[dict]) -> dict:
+    """Spearman's ρ of the estimator's settings ranked by pose prediction and by late RMS."""
+    mine = [r for r in rows if r["estimator"] == check.estimator]
+    key = "v" if check.signal == "v_bar" else "omega"
+    rho = rank_agreement(mine)[f"spearman_{key}"]
+    passed = rho is not None and rho >= check.spearman_at_least
+    shown = "undefined" if rho is None else f"{rho:.4g}"
+    return {
+        "name": check.name,
+        "kind": "spearman_at_least",
+        "detail": f"Spearman ρ of the pose prediction error and the late RMS of "
+        f"{check.signal} over {len(mine)} settings: {shown} ≥ {check.spearman_at_least:g}",
+        "value": rho,
+        "threshold": check.spearman_at_least,
         "passed": bool(passed),
     }
 
@@ -233,6 +276,8 @@ def write_study(folder: Path, plan: TradeoffPlan, rows: list[dict], checks: list
             points = [(rows[i][f"t_s_{key}"], rows[i][f"late_rms_{key}"]) for i in index]
             fronts.setdefault(kind, {})[key] = [index[j] for j in pareto_front(points)]
     study = plan.study
+    agreement = {kind: rank_agreement([r for r in rows if r["estimator"] == kind])
+                 for kind in fronts}  # fmt: skip
     document = {
         "kind": "tradeoff",
         "name": plan.name,
@@ -242,12 +287,27 @@ def write_study(folder: Path, plan: TradeoffPlan, rows: list[dict], checks: list
         "noise": plan.settings[0].noisy[0].spec.noise.model_dump(),
         "rows": [{**row, "marks": marks.get(i, [])} for i, row in enumerate(rows)],
         "frontier": fronts,
+        "rank_agreement": agreement,
         "checks": checks,
     }
     write_whole(folder / "tradeoff.csv", csv_text(rows))
     write_whole(
         folder / "tradeoff.json", json.dumps(_finite(document), indent=1, ensure_ascii=False)
     )
+
+
+def rank_agreement(rows: Sequence[dict]) -> dict:
+    """Spearman's ρ between one estimator's settings ranked by their pose prediction error
+    and by their late RMS of v̄ and of ω̄ (None with fewer than three settings)."""
+    from scipy.stats import spearmanr
+
+    prediction = [r["prediction_rms"] for r in rows]
+    out: dict = {"settings": len(rows)}
+    for key in ("v", "omega"):
+        late = [r[f"late_rms_{key}"] for r in rows]
+        rho = spearmanr(prediction, late).statistic if len(rows) >= 3 else None
+        out[f"spearman_{key}"] = None if rho is None or not math.isfinite(rho) else float(rho)
+    return out
 
 
 def _finite(value):

@@ -90,6 +90,17 @@ class FrontierCheck(Model):
         return self
 
 
+class RankCheck(Model):
+    """A claim that the pose prediction error, which needs no truth, ranks one estimator's
+    settings as their late RMS against the truth does: Spearman's ρ between the two over
+    its settings (docs/design.md §Pose prediction)."""
+
+    name: str = Field(description="the claim, as `diffobs checks` prints it")
+    estimator: str = Field(description="the observer kind whose settings are ranked")
+    signal: Literal["v_bar", "omega_bar"] = Field("v_bar", description="the error ranked by")
+    spearman_at_least: float = Field(gt=-1, le=1, description="holds when ρ ≥ this [1]")
+
+
 class Tradeoff(Model):
     """Each estimator over its own settings, from one start (docs/design.md §Trade-off study)."""
 
@@ -106,8 +117,9 @@ class Tradeoff(Model):
     only: list[str] | None = Field(
         None, description="run these of the estimators only (a study that extends another)"
     )
-    checks: list[FrontierCheck] = Field(
-        default_factory=list, description="claims on the frontiers, judged when all have run"
+    checks: list[FrontierCheck | RankCheck] = Field(
+        default_factory=list,
+        description="claims on the frontiers and on the rankings, judged when all have run",
     )
 
     @model_validator(mode="after")

@@ -7,8 +7,9 @@ forward pass over the log (the prediction-error method),
     ln L = Σₖ −½·(ỹₖᵀ·Sₖ⁻¹·ỹₖ + ln det Sₖ + dₖ·ln 2π),
 
 (:mod:`diffobs.core.runs.innovations`); any other estimator's settings (the paper's gains
-a1, a3, a cut-off) minimise the pose prediction error √(RMS_x² + RMS_y²) at the ranking
-horizon (:mod:`diffobs.core.runs.prediction`). Both are scored over the log's second half
+a1, a3, a cut-off) minimise the pose prediction error at the ranking horizon, x, y and θ
+each relative to its error at the shortest horizon
+(:func:`~..runs.prediction.prediction_score`). Both are scored over the log's second half
 by default, as ``late_rms`` judges an estimate: the start is the initial estimate's
 convergence, which P(0) and the initial error shape, not q. Every value is searched in
 log space within its bounds (:class:`~diffobs.core.sim.observers.base.Knob`) by scipy from
@@ -31,9 +32,10 @@ from ..estimate.estimate import Plan
 from ..estimate.forward import forward_pass
 from ..estimate.noise import TUNED_R
 from ..runs.innovations import InnovationTally
-from ..runs.prediction import PosePrediction, position_rms
+from ..runs.prediction import PosePrediction, prediction_score
 from ..sim.observers import observer_of
 from ..sim.observers.base import Knob
+from ..sim.observers.continuous_discrete import pose_dof
 from ..spec.model import Spec
 
 R_KNOBS = (
@@ -107,7 +109,8 @@ def diagnostics_of(spec: Spec, plan: Plan, since: float = 0.0) -> dict | None:
     """The innovation tests and pose prediction of the forward pass of ``spec`` over the
     plan's inputs, from t = ``since`` [s] on; None if it diverged."""
     inputs = plan.inputs
-    innovations = InnovationTally(since) if observer_of(spec).is_filter else None
+    filtering = observer_of(spec).is_filter
+    innovations = InnovationTally(since, pose_dof(spec)) if filtering else None
     tick = inputs.tick_ns / 1e9
     prediction = PosePrediction(spec, tick, inputs.pose_interval, inputs.n_ticks, since)
 
@@ -124,22 +127,27 @@ def diagnostics_of(spec: Spec, plan: Plan, since: float = 0.0) -> dict | None:
 
 
 def score(diagnostics: dict | None, by_likelihood: bool) -> float:
-    """What the search minimises: −ln L, or the pose prediction error [m]."""
+    """What the search minimises: −ln L, or the pose prediction score
+    (:func:`~..runs.prediction.prediction_score`)."""
     if diagnostics is None:
         return PENALTY
     if by_likelihood:
         value = diagnostics.get("log_likelihood")
         return -value if value is not None and math.isfinite(value) else PENALTY
-    error = position_rms(diagnostics["prediction_rms"])
+    error = prediction_score(diagnostics["prediction_rms"])
     return error if error is not None else PENALTY
 
 
 def run_tune(
-    plan: Plan, since: float | None = None, progress: Callable[[int, float], None] | None = None
+    plan: Plan,
+    since: float | None = None,
+    progress: Callable[[int, float], None] | None = None,
+    by: str | None = None,
 ) -> Tuning:
     """Search the plan's observer's settings (module docstring), scored from t = ``since``
-    [s] on (default: the log's second half, as ``late_rms``); ``progress(evaluations, best
-    score)`` after each forward pass."""
+    [s] on (default: the log's second half, as ``late_rms``); ``by`` "likelihood" or
+    "prediction" (default: the likelihood for a filter, else the prediction error; only a
+    filter has a likelihood); ``progress(evaluations, best score)`` after each pass."""
     spec = plan.loaded.spec
     knobs = knobs_of(plan)
     span = (plan.inputs.n_ticks - 1) * plan.inputs.tick_ns / 1e9
@@ -149,7 +157,15 @@ def run_tune(
             str(plan.record["recording"]),
             f"--from {since:g} s is outside the log's span [0, {span:g}) s",
         )
-    by_likelihood = observer_of(spec).is_filter
+    if by not in (None, "likelihood", "prediction"):
+        raise ValueError(f"by: 'likelihood' or 'prediction', not {by!r}")
+    if by == "likelihood" and not observer_of(spec).is_filter:
+        raise InputFileError(
+            plan.loaded.path.name,
+            f"the {spec.observer.kind} observer is no Kalman filter: it has no innovation "
+            "likelihood; tune it by the pose prediction error (--by prediction)",
+        )
+    by_likelihood = observer_of(spec).is_filter if by is None else by == "likelihood"
     low = np.log10([k.low for k in knobs])
     high = np.log10([k.high for k in knobs])
     start = np.clip(np.log10([_value(spec, k.keys[0]) for k in knobs]), low, high)
@@ -200,4 +216,4 @@ def run_tune(
 
 def pose_objective(spec: Spec) -> str:
     k = spec.diagnostics.ranking_horizon
-    return f"the pose prediction error at {k}·Δ"
+    return f"the pose prediction error at {k}·Δ (relative to the shortest horizon's)"

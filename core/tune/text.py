@@ -60,9 +60,7 @@ def tune_table(result: Tuning, source: str) -> str:
             ("log-likelihood", _g(-result.score_before, 10), _g(-result.score_after, 10), "")
         )
     else:
-        rows.append(
-            (result.objective + " [m]", _g(result.score_before), _g(result.score_after), "")
-        )
+        rows.append(("prediction score [1]", _g(result.score_before), _g(result.score_after), ""))
     before = dict(_nis(result.before) + _prediction(result.before))
     after = dict(_nis(result.after) + _prediction(result.after))
     for name in after:

@@ -45,7 +45,7 @@ def test_the_study_writes_its_csv_and_json(study):
     lines = (study / "tradeoff.csv").read_text().splitlines()
     assert lines[0] == (
         "estimator,setting,v_bar_0,omega_bar_0,t_s_v,t_s_omega,late_rms_v,late_rms_v_se,"
-        "late_rms_omega,late_rms_omega_se"
+        "late_rms_omega,late_rms_omega_se,prediction_rms,prediction_rms_se"
     )
     assert len(lines) == 1 + 10 + 7
     data = json.loads((study / "tradeoff.json").read_text())

@@ -61,6 +61,21 @@ def test_full_paper_runs_pass_the_foxglove_reader(tmp_path):
     assert "2 passed, 0 failed" in result.stdout
 
 
+def test_a_smoothed_estimate_passes_the_foxglove_reader(tmp_path):
+    """An estimate with --smooth: /observer/smoothed among the others, in log-time order."""
+    from diffobs.core import Sources, plan_estimate, run_estimate
+
+    sets = ["duration=2", "observer={kind: kinematic-ekf}", "checks=[]"]
+    loaded = load_spec(EXPERIMENTS / "paper_open_loop.yaml", sets)
+    log = run_spec(loaded, tmp_path / "log.mcap").path
+    plan = plan_estimate(load_spec(EXPERIMENTS / "paper_open_loop.yaml", sets, recording=True),
+                         log, Sources())  # fmt: skip
+    out = run_estimate(plan, tmp_path / "smoothed.mcap", smooth=True).path
+    result = _validate(out)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "1 passed, 0 failed" in result.stdout and "/observer/smoothed" in result.stdout
+
+
 def test_the_reader_rejects_a_broken_file(tmp_path):
     (good,) = _paper_runs(tmp_path, ["duration=1"])[:1]
     broken = tmp_path / "broken.mcap"

@@ -58,7 +58,8 @@ def test_closed_loop_page(tmp_path, closed_loop_mcap):
     for caption in CLOSED_CAPTIONS + EXTRA_CAPTIONS:
         assert caption in html, caption
     assert "Fig. 1." not in html
-    rows = re.findall(r"<tr><td>(\w+)</td><td>", html)
+    metrics = html.split('<table id="metrics">', 1)[1].split("</table>", 1)[0]
+    rows = re.findall(r"<tr><td>(\w+)</td><td>", metrics)
     assert rows == ["v_bar", "omega_bar", "theta_bar", "r_v_bar", "x_err", "y_err", "theta_err"]
 
 

@@ -141,6 +141,19 @@ def measurement_sigma(spec) -> tuple[tuple[float, float, float], bool]:
     return tuple(sigma if t in noise.targets else 0.0 for t in ("x", "y", "theta")), noise.shared
 
 
+def pose_dof(spec) -> int:
+    """The degrees of freedom of the pose's innovation: the rank of R, 1 when one noise is
+    shared by the targets (the paper's), else the number of targets with σ > 0 (at least
+    1). A direction R leaves exact is one P collapses onto after the first corrections, and
+    its innovation is ≈ 0 (docs/design.md §Innovation tests)."""
+    try:
+        sigma, shared = measurement_sigma(spec)
+    except AttributeError:  # no measurement noise: not a filter
+        return 3
+    nonzero = sum(1 for s in sigma if s > 0)
+    return max(min(nonzero, 1) if shared else nonzero, 1)
+
+
 def check(spec) -> tuple[str, str] | None:
     """A spec this filter cannot run at all: none (the measurements' own model refuses a
     filter that cannot see v)."""

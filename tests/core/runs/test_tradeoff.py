@@ -10,7 +10,13 @@ import math
 import numpy as np
 import pytest
 from diffobs.core import SpecError, load_experiment, load_spec, run_in_memory
-from diffobs.core.runs.tradeoff import COLUMNS, frontier_value, pareto_front, run_tradeoff
+from diffobs.core.runs.tradeoff import (
+    COLUMNS,
+    frontier_value,
+    pareto_front,
+    run_tradeoff,
+    window_prediction,
+)
 
 # A short study: 2 s runs, the late window [1, 2] s, two seeds, two settings an estimator.
 SHORT = [
@@ -67,6 +73,7 @@ def test_the_csv_holds_each_settings_figures_as_its_runs_replayed_alone(experime
     assert tuple(rows[0]) == COLUMNS == (
         "estimator", "setting", "v_bar_0", "omega_bar_0", "t_s_v", "t_s_omega",
         "late_rms_v", "late_rms_v_se", "late_rms_omega", "late_rms_omega_se",
+        "prediction_rms", "prediction_rms_se",
     )  # fmt: skip
     assert [r[0] for r in rows[1:]] == [
         "immersion-invariance", "immersion-invariance", "ekf", "kinematic-ekf",
@@ -91,16 +98,17 @@ def test_the_csv_holds_each_settings_figures_as_its_runs_replayed_alone(experime
     row = [float(x) for x in rows[2][2:]]
     assert row[0] == float(err["v_bar"][0]) and row[1] == float(err["omega_bar"][0])
     assert row[2] == t_s
-    late = []
+    late, prediction = [], []
     for i in range(2):
         seed = int(np.random.SeedSequence([1, 2, i]).generate_state(1)[0])
-        run = run_in_memory(
-            load_spec(experiments / "paper_open_loop.yaml", [*base, f"seed={seed}"])
-        )
+        loaded = load_spec(experiments / "paper_open_loop.yaml", [*base, f"seed={seed}"])
+        run = run_in_memory(loaded)
         e = run.channel("/observer/error")
         window = (e["t"] >= 1.0) & (e["t"] <= 2.0)
         late.append([np.sqrt(np.mean(e[k][window] ** 2)) for k in ("v_bar", "omega_bar")])
+        prediction.append(window_prediction(loaded.spec, run.columns.T, (1.0, 2.0)))
     late = np.array(late)
+    assert row[8] == pytest.approx(np.mean(prediction), rel=1e-15)  # the runs replayed alone
     assert row[4] == pytest.approx(late[:, 0].mean(), rel=1e-15)
     assert row[5] == pytest.approx(late[:, 0].std(ddof=1) / math.sqrt(2), rel=1e-12)
     assert row[6] == pytest.approx(late[:, 1].mean(), rel=1e-15)
