@@ -31,8 +31,8 @@ class ExperimentIndex:
     """The runs of one experiment folder: ``rows`` (``index.json``'s, each a dict with
     ``file``, ``variant``, ``overrides``, ``status``, ``t_end``, ``checks_passed``,
     ``checks_total``, ``checks`` and ``metrics``), the spec's ``name``, ``spec_file`` and
-    ``seed``. Iterating gives the rows; :meth:`load` reads a run's file, :meth:`to_pandas`
-    gives the table."""
+    ``seed``. Iterating gives the rows; :meth:`load` (or ``index[run]``) reads a run's file,
+    :meth:`to_pandas` gives the table."""
 
     def __init__(self, folder: Path, document: dict) -> None:
         self.folder = folder
@@ -47,9 +47,14 @@ class ExperimentIndex:
     def __iter__(self) -> Iterator[dict]:
         return iter(self.rows)
 
+    def __getitem__(self, run: int | str) -> Run:
+        """``index[run]`` is :meth:`load` (``run``)."""
+        return self.load(run)
+
     def load(self, run: int | str) -> Run:
-        """The run of row ``run`` (its position in ``rows``) or of the file named ``run``,
-        read from its MCAP (:func:`diffobs.load`)."""
+        """The run of row ``run`` (its position in ``rows``), of the file named ``run`` (with
+        or without ``.mcap``) or of the variant named ``run`` (when it has one run), read from
+        its MCAP (:func:`diffobs.load`)."""
         row = self._row(run)
         if not row.get("file"):
             raise InputFileError(
@@ -58,6 +63,26 @@ class ExperimentIndex:
                 "Carlo's run not kept",
             )
         return load(self.folder / row["file"])
+
+    def frame(self, topic: str) -> pandas.DataFrame:
+        """Every run's ``topic`` stacked in long format: a row per run and tick, its fields
+        as columns beside ``t`` [s], the run's ``file`` and ``variant`` and a column per
+        override (swept or drawn value), as seaborn and xarray take it; runs without a file
+        (not run, or not kept) are left out. Needs pandas: ``pip install diffobs[pandas]``."""
+        pd = import_pandas("ExperimentIndex.frame")
+        parts = []
+        for row in self.rows:
+            if not row.get("file"):
+                continue
+            part = self.load(row["file"]).to_pandas(topic).reset_index()
+            part.insert(0, "file", row["file"])
+            part.insert(1, "variant", row.get("variant"))
+            for i, (key, value) in enumerate((row.get("overrides") or {}).items()):
+                part.insert(2 + i, key, value)
+            parts.append(part)
+        if not parts:
+            raise InputFileError(str(self.folder / "index.json"), "no run of it has a file")
+        return pd.concat(parts, ignore_index=True)
 
     def to_pandas(self) -> pandas.DataFrame:
         """``index.csv`` as a DataFrame, one row per run: the file, variant, a column per
@@ -74,12 +99,22 @@ class ExperimentIndex:
         if isinstance(run, int):
             return self.rows[run]
         for row in self.rows:
-            if row.get("file") == run:
+            if row.get("file") in (run, f"{run}.mcap"):
                 return row
+        of_variant = [row for row in self.rows if row.get("variant") == run]
+        if len(of_variant) == 1:
+            return of_variant[0]
+        where = self.folder / "index.json"
+        if of_variant:
+            files = ", ".join(str(row.get("file")) for row in of_variant[:5])
+            raise KeyError(
+                f"{where}: variant {run!r} has {len(of_variant)} runs; name one by its file "
+                f"({files}{', …' if len(of_variant) > 5 else ''})."
+            )
         files = [str(row.get("file")) for row in self.rows if row.get("file")]
         close = difflib.get_close_matches(str(run), files, n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise KeyError(f"{self.folder / 'index.json'} lists no run of file {run!r}{hint}")
+        raise KeyError(f"{where} lists no run of file or variant {run!r}{hint}.")
 
     def __repr__(self) -> str:
         statuses: dict[str, int] = {}

@@ -87,16 +87,34 @@ class Run:
             return {name: _read_only(np.empty(0)) for name in names}
         return {name: _read_only(values[name]) for name in names or values}
 
-    def to_pandas(self, topic: str) -> pandas.DataFrame:
-        """``channel(topic)`` as a DataFrame indexed by ``t`` [s], one column per other field
-        (its own copy of the values). Needs pandas: ``pip install diffobs[pandas]``."""
+    def to_pandas(self, topic: str | None = None, *, time: str = "seconds") -> pandas.DataFrame:
+        """``channel(topic)`` as a DataFrame indexed by ``t``, one column per other field
+        (its own copy of the values); without a topic the whole run, a column per
+        ``topic.field`` in the checks' naming (``observer_error.v_bar``), aligned on the log
+        ticks (NaN where a channel has no message: a sensor's between its samples). ``time``
+        "seconds" indexes by t [s], "timedelta" by a ``TimedeltaIndex`` (for ``resample``).
+        Needs pandas: ``pip install diffobs[pandas]``."""
         pd = import_pandas("Run.to_pandas")
+        if time not in ("seconds", "timedelta"):
+            raise ValueError(f"time: 'seconds' or 'timedelta', not {time!r}")
+        if topic is not None:
+            frame = self._frame(pd, topic, lambda field: field)
+        else:
+            frames = [self._frame(pd, t, lambda field, t=t: f"{t[1:].replace('/', '_')}.{field}")
+                      for t in self.topics]  # fmt: skip
+            longest = max(frames, key=len, default=pd.DataFrame())
+            frame = pd.concat([f.reindex(longest.index) for f in frames], axis=1)
+        if time == "timedelta":  # whole nanoseconds: t is k·tick to the last digit
+            ns = np.rint(np.asarray(frame.index, dtype=float) * 1e9).astype(np.int64)
+            frame.index = pd.to_timedelta(ns, unit="ns").rename("t")
+        frame.attrs.update(run=self.name, topic=topic)
+        return frame
+
+    def _frame(self, pd, topic: str, column) -> pandas.DataFrame:
         values = self.channel(topic)
         t = values.pop("t", None)
         index = pd.Index(np.array(t), name="t") if t is not None else None
-        frame = pd.DataFrame({name: np.array(v) for name, v in values.items()}, index=index)
-        frame.attrs.update(run=self.name, topic=topic)
-        return frame
+        return pd.DataFrame({column(name): np.array(v) for name, v in values.items()}, index=index)
 
     def _fields_of(self, topic: str) -> tuple[str, ...]:
         if topic in self._fields:
@@ -105,7 +123,8 @@ class Run:
         close = difflib.get_close_matches(topic, self._fields, n=1)
         hint = f"; did you mean {close[0]!r}?" if close else ""
         raise KeyError(
-            f"{where} has no channel {topic!r}{hint} Its channels: {', '.join(self._fields)}"
+            f"{where} has no channel {topic!r}{hint or '.'} Its channels: "
+            f"{', '.join(self._fields)}."
         )
 
     def __repr__(self) -> str:

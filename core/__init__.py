@@ -24,6 +24,8 @@ _EXPORTS = {
     "write_tuned": "tune.text",
     "BatchResult": "runs.batch",
     "run_experiment": "runs.batch",
+    "outcome_counts": "runs.batch",
+    "row_outcome": "runs.batch",
     "DiffobsError": "errors",
     "InputFileError": "errors",
     "SpecError": "errors",

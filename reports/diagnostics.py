@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 from diffobs.core import position_rms
 
-from .estimators import Consistency, nis_dof
+from .estimators import Consistency
 from .metrics import is_monte_carlo
 from .run_styles import observer_text
 from .runfile import RunFile
@@ -41,11 +41,6 @@ NIS_LOW = (
     "it is too cautious (R or q too large)."
 )
 NO_FILTER = "No innovations to test: {observer} is no Kalman filter."
-RANK = (
-    "{kind}: the filter's R is of rank {rank}, so its NIS has {rank} degree(s) of freedom, "
-    "not the {dof} this band assumes (a direction R leaves exact carries no innovation): "
-    "judge its mean against {rank}, not {dof}."
-)
 NEEDS_TRUTH = "v̄, ω̄ and their RMS (late RMS, a filter's NEES) need one"
 
 
@@ -54,14 +49,11 @@ class NisRow:
     """One measurement kind's mean NIS against its band."""
 
     kind: str  # "pose", "wheel speeds", …
-    consistency: Consistency
-    rank: int | None = None  # the rank of the pose's R when below the band's dof
+    consistency: Consistency  # its dof the summary's: the pose's is the rank of R
 
     @property
     def line(self) -> str | None:
         """What a mean outside its band says, in one line; None inside it."""
-        if self.rank is not None:
-            return RANK.format(kind=self.kind, rank=self.rank, dof=self.consistency.dof)
         if self.consistency.inside:
             return None
         high = self.consistency.mean > self.consistency.band[1]
@@ -178,7 +170,7 @@ def diagnostics_of(run: RunFile, label: str) -> Diagnostics | None:
     if is_monte_carlo(run) or not isinstance(given, dict) or not given:
         return None
     try:
-        nis = [_nis_row(kind, n, run.spec) for kind, n in (given.get("nis_mean") or {}).items()]
+        nis = [_nis_row(kind, n) for kind, n in (given.get("nis_mean") or {}).items()]
         whiteness = [
             whiteness_row(kind, w) for kind, w in (given.get("innovation_whiteness") or {}).items()
         ]
@@ -198,14 +190,11 @@ def diagnostics_of(run: RunFile, label: str) -> Diagnostics | None:
     )
 
 
-def _nis_row(kind: str, n: dict, spec: dict) -> NisRow:
+def _nis_row(kind: str, n: dict) -> NisRow:
     low, high = (float(b) for b in n["band"])
-    dof = int(n["dof"])
-    rank = nis_dof(spec) if kind == "pose" else dof  # a rank-one R: one degree of freedom
     return NisRow(
         KIND_NAMES.get(kind, kind),
-        Consistency(float(n["value"]), dof, int(n["corrections"]), (low, high)),
-        rank if rank < dof else None,
+        Consistency(float(n["value"]), int(n["dof"]), int(n["corrections"]), (low, high)),
     )
 
 

@@ -98,6 +98,16 @@ class RunFile:
         return self.spec.get("name", self.path.stem)
 
     @property
+    def title(self) -> str:
+        """What its page is titled: an estimate after its recording and observer
+        (``day1: kinematic-ekf estimate``), a run after its spec."""
+        recording = self.estimate.get("recording") if self.is_estimate else None
+        if not recording:
+            return self.name
+        kind = self.spec.get("observer", {}).get("kind", "")
+        return f"{recording}: {kind} estimate".replace(":  estimate", ": estimate")
+
+    @property
     def status(self) -> str:
         return self.summary.get("status", "truncated" if self.truncated else "unknown")
 

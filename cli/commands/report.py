@@ -15,7 +15,8 @@ import click
     "-o",
     "--output",
     type=click.Path(dir_okay=False, path_type=Path),
-    help="The HTML file (default: the first run's name with .html, beside it).",
+    help="The HTML file (default: RUN.html beside RUN.mcap; for several runs "
+    "A_vs_B….html beside the first; for studies tradeoff.html beside the first).",
 )
 @click.option(
     "--figures-dir",

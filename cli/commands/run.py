@@ -210,9 +210,10 @@ def _run_many(experiment, out_dir: Path, quiet: bool, target=None) -> None:
             err=True,
         )
     if not quiet:
+        from diffobs.core import outcome_counts
+
         click.echo(
-            f"{len(result.rows)} runs, {len(result.failed)} failed -> {result.folder}/ "
-            "(index.json, index.csv"
+            f"{outcome_counts(result.rows)} -> {result.folder}/ (index.json, index.csv"
             + (f", {result.statistics.name}" if result.statistics else "")
             + ")"
         )
@@ -275,16 +276,21 @@ def _row_name(row: dict) -> str:
 
 
 def _row_failed(row: dict) -> bool:
-    """Whether an index row is a run that ended badly (a run never started is not)."""
-    failed_checks = any(not check["passed"] for check in row["checks"])
-    return row["status"] not in ("ok", "not-run") or failed_checks
+    """Whether an index row is said as it ends: a run that failed or was interrupted (a run
+    never started is only counted)."""
+    from diffobs.core import row_outcome
+
+    return row_outcome(row) in ("failed", "interrupted")
 
 
 def _failure_line(row: dict) -> str:
-    """One line for a failed run: how it ended, and each failed check with its value."""
+    """One line for a run that failed: how it ended, and each failed check with its value;
+    an interrupted run's says only that (its checks judged a part of it)."""
     failed = [f"{c['name']}: {c['detail']}" for c in row["checks"] if not c["passed"]]
     if row.get("error"):  # the run could not write its file
         return f"Error: {row['error']}"
+    if row["status"] == "interrupted":
+        return f"interrupted: {_row_name(row)} at t = {row['t_end']:g} s"
     if row["status"] != "ok":
         ended = f"{row['status']} at t = {row['t_end']:g} s"
         return f"Error: {_row_name(row)} {ended}" + (

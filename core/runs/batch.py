@@ -245,6 +245,29 @@ def row_failed(row: dict) -> bool:
     return row["status"] != "ok" or row["checks_passed"] < row["checks_total"]
 
 
+OUTCOMES = ("ok", "failed", "interrupted", "not run")
+
+
+def row_outcome(row: dict) -> str:
+    """How a run of the index ended, one of :data:`OUTCOMES`: ``ok`` (every check passed),
+    ``interrupted``, ``not run`` (never started), else ``failed`` (diverged, not written,
+    or a check failed)."""
+    if row["status"] == "interrupted":
+        return "interrupted"
+    if row["status"] == "not-run":
+        return "not run"
+    return "failed" if row_failed(row) else "ok"
+
+
+def outcome_counts(rows) -> str:
+    """``26 runs: 14 ok, 4 interrupted, 8 not run``: the outcomes that occur, in order."""
+    counts = {outcome: 0 for outcome in OUTCOMES}
+    for row in rows:
+        counts[row_outcome(row)] += 1
+    shown = [f"{n} {outcome}" for outcome, n in counts.items() if n or outcome == "failed"]
+    return f"{len(rows)} runs: " + ", ".join(shown)
+
+
 def index_row(run: PlannedRun, file: str, summary: dict) -> dict:
     """A run's row of the index: ``checks_passed`` of its ``checks_total`` checks passed."""
     checks = summary.get("checks", [])

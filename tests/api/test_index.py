@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import diffobs
+import numpy as np
 import pytest
 from click.testing import CliRunner
 from diffobs.cli.main import main
@@ -81,8 +82,23 @@ def test_a_row_loads_its_run(sweep):
     assert by_position.path == by_file.path == sweep / "base__noise.std=0.01.mcap"
     assert by_position.spec["noise"]["std"] == 0.01
     assert by_position.summary["metrics"] == index.rows[1]["metrics"]
-    with pytest.raises(KeyError, match="did you mean 'base__noise.std=0.01.mcap'"):
+    with pytest.raises(KeyError, match=r"did you mean 'base__noise.std=0.01.mcap'\?\."):
         index.load("base__noise.std=0.01.mcp")
+    # subscripted, by the file without .mcap; a variant of several runs names them
+    assert index["base__noise.std=0.01"].path == by_file.path
+    with pytest.raises(KeyError, match=r"variant 'base' has 2 runs; name one by its file"):
+        index["base"]
+
+
+def test_the_frame_stacks_every_runs_channel_in_long_format(sweep):
+    index = diffobs.load_experiment(sweep)
+    long = index.frame("/observer/error")
+    assert list(long.columns[:4]) == ["file", "variant", "noise.std", "t"]
+    for row in index.rows:
+        mine = long[long["file"] == row["file"]]
+        channel = index[row["file"]].channel("/observer/error")
+        assert np.array_equal(mine["v_bar"], channel["v_bar"])
+        assert (mine["noise.std"] == row["overrides"]["noise.std"]).all()
 
 
 def test_the_repr_lists_the_runs(sweep):

@@ -109,6 +109,22 @@ def test_to_pandas_is_the_channel_indexed_by_t(open_loop):
     assert frame.attrs == {"run": "paper-open-loop", "topic": "/observer/error"}
 
 
+def test_to_pandas_of_the_whole_run_is_every_channel_on_the_ticks(open_loop):
+    run = diffobs.load(open_loop)
+    whole = run.to_pandas()
+    columns = [f"{t[1:].replace('/', '_')}.{f}" for t in run.topics for f in run.channel(t)
+               if f != "t"]  # fmt: skip
+    assert list(whole.columns) == columns
+    assert np.array_equal(whole.index.to_numpy(), run.channel("/robot/state")["t"])
+    assert np.array_equal(whole["observer_error.v_bar"], run.channel("/observer/error")["v_bar"])
+    by_time = run.to_pandas("/control", time="timedelta")
+    ns = by_time.index.asi8  # whole nanoseconds, k·1 ms exactly
+    assert ns[0] == 0 and (np.diff(ns) == 1_000_000).all()
+    assert by_time.resample("100ms").mean().shape[0] == 11
+    with pytest.raises(ValueError, match="'seconds' or 'timedelta'"):
+        run.to_pandas(time="minutes")
+
+
 def test_to_pandas_without_pandas_says_how_to_get_it(open_loop, monkeypatch):
     run = diffobs.load(open_loop)
     monkeypatch.setitem(sys.modules, "pandas", None)  # `import pandas` fails as if absent
@@ -150,9 +166,25 @@ def test_simulate_reports_a_bad_override_as_the_cli_does():
     with pytest.raises(diffobs.SpecError, match="observer.a9: unknown key"):
         diffobs.simulate("paper_open_loop.yaml", "observer.a9=1")
     with pytest.raises(TypeError, match="KEY=VALUE strings, as --set takes them"):
-        diffobs.simulate("paper_open_loop.yaml", {"duration": 1})
+        diffobs.simulate("paper_open_loop.yaml", 1)
     with pytest.raises(diffobs.SpecError, match="nope.yaml: no such file"):
         diffobs.simulate("nope.yaml")
+
+
+def test_overrides_may_be_mappings_and_keywords():
+    """A mapping of dotted keys, and keywords whose mapping values patch the keys they
+    name, are the --set strings they spell: the same run to the bit."""
+    by_string = diffobs.simulate(
+        "paper_open_loop.yaml", "duration=0.05", "noise.std=0.02", "observer.a1=5", "seed=3"
+    )
+    by_mapping = diffobs.simulate(
+        "paper_open_loop.yaml", {"duration": 0.05, "noise.std": 0.02}, observer={"a1": 5}, seed=3
+    )
+    assert by_mapping.spec == by_string.spec
+    assert by_mapping.spec["observer"]["a3"] == 9.0  # patched, not replaced
+    for topic in by_string.topics:
+        for field, values in by_string.channel(topic).items():
+            assert (by_mapping.channel(topic)[field] == values).all(), (topic, field)
 
 
 def test_what_the_spec_gives_and_the_run_does_not_use_is_a_warning():

@@ -443,5 +443,5 @@ def test_several_runs_off_a_terminal_print_their_failures_and_a_summary(tmp_path
     assert failed == [f"check failed in base__observer.a1=0.5.mcap: {failed[0].split(': ', 1)[1]}"]
     assert "decay rate" in failed[0] and "< 7.13" in failed[0], failed
     assert result.stdout.strip().splitlines() == [
-        f"6 runs, 1 failed -> {tmp_path / 'out' / 'sweep'}/ (index.json, index.csv)"
+        f"6 runs: 5 ok, 1 failed -> {tmp_path / 'out' / 'sweep'}/ (index.json, index.csv)"
     ]

@@ -201,12 +201,20 @@ def test_sigint_stops_an_experiment_and_keeps_its_index(tmp_path):
     proc = _start_spec(spec, tmp_path)
     _wait_for_data(tmp_path / "big" / "base.mcap.part", proc)
     proc.send_signal(signal.SIGINT)
-    _, stderr = proc.communicate(timeout=60)
+    stdout, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130 and "Traceback" not in stderr, stderr
     index = json.loads((tmp_path / "big" / "index.json").read_text())
     statuses = [r["status"] for r in index["runs"]]
     assert len(statuses) == 7 and set(statuses) <= {"interrupted", "not-run"}, statuses
     assert statuses[0] == "interrupted"
+    # an interrupted run is said interrupted, never "checks failed"; the last line counts
+    # the outcomes apart
+    assert "checks failed" not in stderr and "interrupted: base.mcap at t = " in stderr, stderr
+    interrupted, not_run = statuses.count("interrupted"), statuses.count("not-run")
+    counts = f"7 runs: 0 failed, {interrupted} interrupted" + (
+        f", {not_run} not run" if not_run else ""
+    )
+    assert stdout.strip().splitlines()[-1].startswith(f"{counts} -> "), stdout
     for row in index["runs"]:
         if row["file"]:
             assert open_run(tmp_path / "big" / row["file"]).truncated is None  # whole files

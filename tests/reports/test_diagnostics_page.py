@@ -81,6 +81,7 @@ def test_a_page_without_a_truth_leads_with_what_can_be_judged(tmp_path, estimate
     page = _page(tmp_path, estimates["kekf"])
     diagnostics = diffobs.load(estimates["kekf"]).summary["diagnostics"]
     assert NO_TRUTH in page and JUDGED in page
+    assert "<h1>log.mcap: kinematic-ekf estimate</h1>" in page  # titled after its recording
     note = page.index(NO_TRUTH)
     assert note < page.index("<figure") < page.index("Diagnostics without a truth")
     assert page.index("Diagnostics without a truth") < page.index("<h2>Runs</h2>")
