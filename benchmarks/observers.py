@@ -1,8 +1,8 @@
 """``diffobs run`` of the paper's open loop with the EKF on its model against the same run
 with the paper's observer: the whole command (simulating, checking and writing every
-channel), taking turns within each round. The EKF integrates 21 states (its mean, the upper
-triangle of P and its NIS) to the paper's observer's 4, corrects them at every noise draw
-and writes five more fields."""
+channel), taking turns within each round. The EKF integrates 28 states (its mean, the upper
+triangle of P, its NIS and its latest innovation) to the paper's observer's 4, corrects them
+at every noise draw, writes five more fields and tallies its innovation tests."""
 
 from __future__ import annotations
 

@@ -124,14 +124,16 @@ class InnovationTally:
 
     def result(self) -> dict:
         """The ``diagnostics`` entries of the innovation tests (module docstring)."""
-        from scipy.stats import chi2  # scipy.stats imports scipy.linalg: only when asked
+        # χ²_k's quantile q is 2·P⁻¹(k/2, q), P the regularised lower incomplete gamma:
+        # scipy.special's, whose import is a fifth of scipy.stats's (which loads scipy.linalg)
+        from scipy.special import gammaincinv
 
         nis_mean, whiteness = {}, {}
         for kind, n in self._seen.items():
             if not n:
                 continue
             dof = len(self._components[kind])
-            low, high = chi2.ppf([0.025, 0.975], n * dof) / n
+            low, high = 2.0 * gammaincinv(0.5 * n * dof, np.array([0.025, 0.975])) / n
             mean = self._nis[kind] / n
             nis_mean[kind] = {
                 "value": mean, "dof": dof, "corrections": n, "band": [float(low), float(high)],
