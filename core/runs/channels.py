@@ -44,7 +44,7 @@ class Layout:
     # topic -> (period, first): written at ticks first, first + period, … only (a sensor's)
     periodic: tuple[tuple[str, int, int], ...] = ()
     # from rows of their own, beside the others' (an estimate's smoothed estimate)
-    later: frozenset[str] = frozenset()
+    own_rows: frozenset[str] = frozenset()
 
     @property
     def topics(self) -> list[str]:
@@ -97,7 +97,7 @@ def estimate_layout(
     return Layout(
         tuple(channels),
         frozenset(TRUTH_TOPICS) if has_truth else frozenset(),
-        later=frozenset({SMOOTHED_TOPIC}) if smoothed else frozenset(),
+        own_rows=frozenset({SMOOTHED_TOPIC}) if smoothed else frozenset(),
     )
 
 

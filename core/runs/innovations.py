@@ -106,9 +106,10 @@ class InnovationTally:
             self._made = int(self._previous)
         if not fresh.any():
             return
-        codes = rows[fresh, COL["innovation_kind"]]
+        seen = rows[fresh]
+        codes = seen[:, COL["innovation_kind"]]
         for code, kind in KINDS.items():
-            mine = rows[fresh][codes == code]
+            mine = seen[codes == code]
             if not len(mine):
                 continue
             dof = len(self._components[kind])

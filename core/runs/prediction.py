@@ -25,8 +25,7 @@ from ..signals import COL
 from ..sim.observers import observer_of
 
 MAX_STARTS = 1000  # chosen: an RMS to ≈ 2 % from 1000 starts, at a small cost a run
-_COLUMNS = [COL[c] for c in ("x_m", "y_m", "theta_m", "v_hat", "omega_hat", "u1", "u2",
-                             "x_m", "y_m", "theta_m")]  # fmt: skip
+_COLUMNS = [COL[c] for c in ("x_m", "y_m", "theta_m", "v_hat", "omega_hat", "u1", "u2")]
 _MEASURED = [COL[c] for c in ("x_m", "y_m", "theta_m")]
 
 

@@ -63,15 +63,15 @@ class RunRecord:
         self._tick_ns, self._covered, self._noun = tick_ns, covered, noun
         encoders = [ContractEncoder(t, f) for t, f in layout.channels]
         self._periodic = {t: (period, start) for t, period, start in layout.periodic}
-        apart = layout.covered_only | set(self._periodic) | layout.later
+        apart = layout.covered_only | set(self._periodic) | layout.own_rows
         self._every = [e for e in encoders if e.topic not in apart]
-        self._later = {e.topic: e for e in encoders if e.topic in layout.later}
+        self._own = {e.topic: e for e in encoders if e.topic in layout.own_rows}
         self._sparse = [e for e in encoders if e.topic in layout.covered_only]
         self._sampled = [e for e in encoders if e.topic in self._periodic]
         self._tf = TfEncoder(tick_ns, n_ticks)
         self._scene = PathsAndScene(tick_ns, n_ticks, target)
         channels = [e.channel() for e in self._every + self._sparse + self._sampled]
-        channels += [e.channel() for e in self._later.values()]
+        channels += [e.channel() for e in self._own.values()]
         channels += foxglove_channels(target is not None)
         self.writer = writer = FastRunWriter(stream, channels, version("diffobs"))
         for name, text in loaded.sources or ((loaded.path.name, loaded.text),):
@@ -82,12 +82,12 @@ class RunRecord:
             writer.write_message(LOG, 0, log_message(0, level, text))
 
     def block(self, first: int, rows: np.ndarray, also: np.ndarray | None = None) -> None:
-        """Ticks ``first …``: the layout's channels from ``rows``, its ``later`` topics (an
+        """Ticks ``first …``: the layout's channels from ``rows``, its ``own_rows`` topics (an
         estimate's smoothed estimate) from the rows ``also`` of the same ticks."""
         times = [(first + i) * self._tick_ns for i in range(len(rows))]
         dense = [(e.topic, e.encode(rows)) for e in self._every]
         if also is not None:
-            dense += [(e.topic, e.encode(also)) for e in self._later.values()]
+            dense += [(e.topic, e.encode(also)) for e in self._own.values()]
         sparse = self._tf.block(first, times, rows) + self._scene.block(first, times, rows)
         if self._sparse:
             covered = None if self._covered is None else self._covered[first : first + len(rows)]

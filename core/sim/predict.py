@@ -30,8 +30,8 @@ def prediction_sums(starts, rows, h, steps, friction, model, sums, counts):
     """Add to ``sums[k]`` the squared errors (x, y, θ wrapped) of the pose measured
     ``steps[k]`` ticks after each start against its prediction, and to ``counts[k]`` one.
 
-    ``rows`` holds per tick (X̂, Ŷ, θ̂, v̂, ω̂, u1, u2, x_m, y_m, θ_m): the start's pose and
-    velocities, the inputs held over the tick, the measured pose; ``steps`` increase and
+    ``rows`` holds per tick (x_m, y_m, θ_m, v̂, ω̂, u1, u2): the measured pose (a start's and
+    a target's), the velocities, the inputs held over the tick; ``steps`` increase and
     every start has ``steps[-1]`` ticks after it; ``h`` is the tick [s]."""
     last = steps[len(steps) - 1]
     for i in starts:
@@ -52,10 +52,10 @@ def prediction_sums(starts, rows, h, steps, friction, model, sums, counts):
             w += h / 6.0 * (a[4] + 2.0 * b[4] + 2.0 * c[4] + d[4])
             while k < len(steps) and steps[k] == j + 1:
                 m = rows[i + j + 1]
-                dth = m[9] - th
+                dth = m[2] - th
                 dth -= 2.0 * math.pi * math.ceil((dth - math.pi) / (2.0 * math.pi))
-                sums[k, 0] += (m[7] - x) ** 2
-                sums[k, 1] += (m[8] - y) ** 2
+                sums[k, 0] += (m[0] - x) ** 2
+                sums[k, 1] += (m[1] - y) ** 2
                 sums[k, 2] += dth * dth
                 counts[k] += 1
                 k += 1

@@ -146,10 +146,7 @@ def pose_dof(spec) -> int:
     shared by the targets (the paper's), else the number of targets with σ > 0 (at least
     1). A direction R leaves exact is one P collapses onto after the first corrections, and
     its innovation is ≈ 0 (docs/design.md §Innovation tests)."""
-    try:
-        sigma, shared = measurement_sigma(spec)
-    except AttributeError:  # no measurement noise: not a filter
-        return 3
+    sigma, shared = measurement_sigma(spec)
     nonzero = sum(1 for s in sigma if s > 0)
     return max(min(nonzero, 1) if shared else nonzero, 1)
 
