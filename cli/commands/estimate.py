@@ -15,7 +15,8 @@ from ._common import (
     resolve_spec_path,
 )
 from ._compile import warm_up
-from .run import StopOnSignal, exit_as_result, progress_bar, summary_line
+from ._progress import ProgressBar
+from .run import StopOnSignal, exit_as_result, summary_line
 
 
 @click.command()
@@ -138,7 +139,7 @@ def estimate(
         for note in [*loaded.notes, *plan.notes]:
             click.echo(f"note: {note}", err=True)
     stop = StopOnSignal()
-    with stop, progress_bar(not quiet and sys.stderr.isatty(), loaded.spec.name) as progress:
+    with stop, ProgressBar(not quiet and sys.stderr.isatty(), loaded.spec.name) as progress:
         warm_up(plan.loaded.spec, announce=not quiet, estimate=True)
         result = run_estimate(
             plan,

@@ -10,6 +10,7 @@ import click
 
 from ._common import out_dir_option, override_option, resolve_spec_path
 from ._compile import warm_up
+from ._progress import ProgressBar
 
 EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}  # 128 + signal number, as shells do
 
@@ -114,7 +115,7 @@ def run(
     out = output or out_dir / f"{loaded.spec.name}.mcap"
     stop = StopOnSignal()
     show_progress = not quiet and sys.stderr.isatty()
-    with stop, progress_bar(show_progress, loaded.spec.name) as progress:
+    with stop, ProgressBar(show_progress, loaded.spec.name) as progress:
         result = run_spec(
             loaded,
             out,
@@ -147,7 +148,7 @@ def exit_as_result(result, stop: StopOnSignal, name: str, what: str) -> None:
 def _run_many(experiment, out_dir: Path, quiet: bool, target=None) -> None:
     from diffobs.core import run_experiment, run_monte_carlo, run_on_cluster
 
-    bar = progress_bar(not quiet and sys.stderr.isatty(), experiment.name)
+    bar = ProgressBar(not quiet and sys.stderr.isatty(), experiment.name)
     monte_carlo = experiment.monte_carlo is not None
 
     live = not quiet and not bar.enabled  # not on a terminal: failures as they happen
@@ -233,7 +234,7 @@ def _run_tradeoff(experiment, out_dir: Path, quiet: bool) -> None:
             f"(a noise-free twin and {plan.study.seeds} noisy runs a setting)",
             err=True,
         )
-    bar = progress_bar(not quiet and sys.stderr.isatty(), experiment.name)
+    bar = ProgressBar(not quiet and sys.stderr.isatty(), experiment.name)
     live = not quiet and not bar.enabled
 
     def progress(done: int, total: int) -> None:
@@ -344,27 +345,3 @@ class StopOnSignal:
     def __exit__(self, *exc) -> None:
         for signum, handler in self._previous.items():
             signal.signal(signum, handler)
-
-
-class progress_bar:
-    """A click progress bar on a terminal; a no-op callback otherwise."""
-
-    def __init__(self, enabled: bool, label: str) -> None:
-        self.enabled, self.label, self._bar, self._shown = enabled, label, None, 0
-
-    def __enter__(self):
-        if not self.enabled:
-            return None
-        self._bar = click.progressbar(
-            length=1, label=self.label, file=sys.stderr, show_percent=True, show_eta=True
-        ).__enter__()
-        return self.update
-
-    def update(self, done: int, total: int) -> None:
-        self._bar.length = total
-        self._bar.update(done - self._shown)
-        self._shown = done
-
-    def __exit__(self, *exc) -> None:
-        if self._bar is not None:
-            self._bar.__exit__(*exc)
