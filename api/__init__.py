@@ -10,7 +10,8 @@
 
 This file makes ``diffobs`` a regular package (pyproject.toml maps ``api/`` to it), so an
 installed diffobs is found before a ``diffobs/`` folder in the current directory, such as a
-clone, which a namespace package would merge with it (docs/design.md §Layout). Its names are
+clone, which a namespace package would merge with it; the clone's own root ``__init__.py``
+hands an import that finds it on to this one (docs/design.md §Layout). Its names are
 imported on first use (PEP 562): ``diffobs --help`` and ``import diffobs.core`` run this
 file first, and pay nothing for it.
 """

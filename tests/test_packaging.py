@@ -159,3 +159,31 @@ def test_a_namespace_diffobs_would_be_merged_with_the_clone(site, tmp_path):
     _a_clone(here, "copy")
     out = _start_python_in(here, namespace)
     assert out.returncode != 0 and "imported the clone" in out.stderr, out.stdout + out.stderr
+
+
+def test_above_a_clone_the_editable_install_is_imported(tmp_path):
+    """Started above a clone named ``diffobs`` (here a symlink to this repository), the
+    environment `make` built imports its own api/, not the clone as a namespace package:
+    the clone's root ``__init__.py`` hands the import on to the installed diffobs."""
+    _a_clone(tmp_path, "symlink")
+    out = subprocess.run(
+        [sys.executable, "-c", WHICH], cwd=tmp_path, capture_output=True, text=True
+    )
+    assert out.returncode == 0, out.stdout + out.stderr
+    init, core, load = out.stdout.split(maxsplit=2)
+    assert init == str(REPO / "api" / "__init__.py"), out.stdout
+    assert core == str(REPO / "core" / "__init__.py"), out.stdout
+    assert load.startswith("<function load"), out.stdout
+
+
+def test_above_a_clone_without_an_install_the_error_names_the_folder(tmp_path):
+    """With no diffobs installed (-S: no site-packages, so no editable hook), the import
+    fails with one ImportError naming the clone's folder and how to install it."""
+    _a_clone(tmp_path, "symlink")
+    out = subprocess.run(
+        [sys.executable, "-S", "-c", "import diffobs"], cwd=tmp_path, capture_output=True, text=True
+    )
+    assert out.returncode == 1
+    last = out.stderr.strip().splitlines()[-1]
+    assert last.startswith("ImportError: `import diffobs` found " + str(tmp_path / "diffobs")), last
+    assert f"pip install -e {tmp_path / 'diffobs'}" in last, last
