@@ -203,6 +203,8 @@ class _Tracker:
         c = self.check
         if value is not None and not math.isfinite(value):
             value, passed = None, False
+        if c.bound_from is not None:
+            text += f" (the bound {c.bound_from})"
         if not complete:
             text += " (run incomplete)"
         return CheckResult(

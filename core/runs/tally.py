@@ -52,7 +52,7 @@ class RunTally:
                 continue
             fields = logged.get(check.topic)
             if fields is not None and check.field in fields:
-                judged.append(check)
+                judged.append(check.for_run(spec))
                 continue
             if check.field in observer_of(spec).absent:
                 reason = f"{check.signal} is not logged by the {kind} observer"

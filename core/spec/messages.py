@@ -57,8 +57,8 @@ def _problem(error: dict, data: Any, origins: dict, filename: str) -> _Problem:
     path = _data_path(error["loc"], data)
     if error["type"] == "observer_initial":  # the key the observer needs, under initial
         path = (*path, error["ctx"]["key"])
-    if error["type"] == "observer_spec":  # a spec the observer cannot run, at its key
-        path = tuple(error["ctx"]["key"].split("."))
+    if error["type"] in ("observer_spec", "spec_key"):  # a problem at a key of the spec
+        path = tuple(int(p) if p.isdigit() else p for p in error["ctx"]["key"].split("."))
     if error["type"] in ("union_tag_invalid", "union_tag_not_found") and isinstance(
         _at(data, path), dict
     ):
@@ -202,7 +202,14 @@ def _reason(error: dict, path: tuple, data: Any) -> str:
         return (
             f"{_show(given)} must match {error['ctx']['pattern']} (lower-case letters, digits, -)"
         )
-    if kind in ("check_kind", "check_window", "observer_initial", "observer_spec"):
+    if kind in (
+        "check_kind",
+        "check_window",
+        "check_plus",
+        "observer_initial",
+        "observer_spec",
+        "spec_key",
+    ):
         return error["msg"]
     if kind == "value_error":
         return str(error["ctx"].get("error", error["msg"]))

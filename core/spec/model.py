@@ -12,8 +12,10 @@ import typing
 from typing import Annotated, Any, Literal, Union
 
 from pydantic import (
+    BaseModel,
     Discriminator,
     Field,
+    PrivateAttr,
     Tag,
     ValidationInfo,
     create_model,
@@ -242,6 +244,16 @@ class Check(Model):
     variants: tuple[str, ...] | None = Field(
         None, strict=False, description="only for these variants (default: every run)"
     )
+    per: str | None = Field(
+        None,
+        pattern=r"^[a-z_]+(\.[A-Za-z_0-9]+)+$",
+        description="a dotted key of the spec (noise.std): the bound is the value times that "
+        "key's value in each run, plus `plus` (a claim over a sweep of that key)",
+    )
+    plus: float | None = Field(
+        None, ge=0, description="added to a bound that scales with `per` (default 0)"
+    )
+    _bound_from: str | None = PrivateAttr(None)  # set by for_run: how the bound was computed
 
     @field_validator("signal")
     @classmethod
@@ -274,7 +286,27 @@ class Check(Model):
             )
         if self.before is not None and self.before <= self.after:
             raise PydanticCustomError("check_window", "before must be later than after")
+        if self.plus is not None and self.per is None:
+            raise PydanticCustomError("check_plus", "plus adds to a bound scaled by per: give per")
         return self
+
+    def for_run(self, spec: Spec) -> Check:
+        """This check as judged on the run of ``spec``: a bound that scales with ``per`` becomes
+        value × spec[per] + plus, and the label and the result's detail say how."""
+        if self.per is None:
+            return self
+        scale = spec_number(spec, self.per)
+        plus = self.plus or 0.0
+        bound = self.threshold * scale + plus
+        how = f"{self.threshold:g} × {self.per} ({scale:g})" + (f" + {plus:g}" if plus else "")
+        judged = self.model_copy(update={self.kind: bound, "name": self.label})
+        judged._bound_from = how
+        return judged
+
+    @property
+    def bound_from(self) -> str | None:
+        """How a bound scaled by ``per`` was computed, on the check :meth:`for_run` made."""
+        return self._bound_from
 
     @property
     def kind(self) -> str:
@@ -289,7 +321,10 @@ class Check(Model):
         if self.name:
             return self.name
         window = f" over [{self.after:g}, {'T' if self.before is None else f'{self.before:g}'}] s"
-        return f"{self.signal} {self.kind} {self.threshold:g}" + (
+        bound = f"{self.threshold:g}"
+        if self.per is not None:
+            bound += f" × {self.per}" + (f" + {self.plus:g}" if self.plus else "")
+        return f"{self.signal} {self.kind} {bound}" + (
             window if self.kind not in ("bounded", "final_below") else ""
         )
 
@@ -344,12 +379,36 @@ class Spec(Model):
             raise PydanticCustomError("observer_spec", "{reason}", {"key": key, "reason": reason})
         return self
 
+    @model_validator(mode="after")
+    def _check_scales(self) -> Spec:
+        """A check's ``per`` names a number of this spec."""
+        for i, check in enumerate(self.checks):
+            if check.per is not None and spec_number(self, check.per) is None:
+                raise PydanticCustomError(
+                    "spec_key",
+                    "{per} is not a number of this spec; accepted: a dotted key whose value "
+                    "is a number, such as noise.std or friction.c_v",
+                    {"key": f"checks.{i}.per", "per": check.per},
+                )
+        return self
+
     @property
     def observer_friction(self) -> Friction:
         """The friction the observer (and the controller's compensation) believes in: its
         ``friction``, the plant's if it has none or says ``plant``."""
         belief = getattr(self.observer, "friction", "plant")
         return self.friction if belief == "plant" else belief
+
+
+def spec_number(spec: Spec, dotted: str) -> float | None:
+    """The number at the dotted key ``dotted`` of ``spec`` (``noise.std``); None if the key
+    does not exist or does not hold a number."""
+    value: Any = spec
+    for part in dotted.split("."):
+        value = getattr(value, part, None) if isinstance(value, BaseModel) else None
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return None
+    return float(value)
 
 
 def kind_keys(key: str, kind: Any) -> set[str] | None:

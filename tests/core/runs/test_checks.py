@@ -189,3 +189,26 @@ def test_paper_open_loop_checks(paper_open_loop_path):
     assert late.passed, late.detail
     assert rate.passed, rate.detail
     print(late.detail, rate.detail, sep="\n")
+
+
+def test_a_bound_per_swept_value_scales_with_it(paper_open_loop_path):
+    """``per: noise.std`` judges each run against b × its noise.std + plus: the analytic peak
+    A·exp(−2ρ) = 4.96e-3 passes against 10 × 6e-4 and fails against 10 × 4e-4; with no noise
+    the bound is ``plus`` alone."""
+    peak = A * math.exp(-2 * RHO)
+    check = v_bar(after=2.0, max_abs=10.0, per="noise.std")
+    assert check.label == "observer_error.v_bar max_abs 10 × noise.std over [2, T] s"
+    base = load_spec(paper_open_loop_path).spec
+    for std, passes in ((6e-4, True), (4e-4, False)):
+        spec = base.model_copy(update={"noise": base.noise.model_copy(update={"std": std})})
+        judged = check.for_run(spec)
+        (result,) = evaluate([judged], decay_rows())
+        assert judged.threshold == 10.0 * std and result.threshold == 10.0 * std
+        assert result.passed is passes and result.value == pytest.approx(peak, rel=1e-15)
+        assert result.detail.endswith(f"(the bound 10 × noise.std ({std:g}))"), result.detail
+        assert result.name == check.label
+    floor = v_bar(after=2.0, max_abs=10.0, per="noise.std", plus=6e-3).for_run(
+        base.model_copy(update={"noise": base.noise.model_copy(update={"std": 0.0})})
+    )
+    assert floor.threshold == 6e-3 and evaluate([floor], decay_rows())[0].passed
+    assert v_bar(max_abs=1.0).for_run(base).bound_from is None

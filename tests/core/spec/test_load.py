@@ -353,6 +353,19 @@ BAD_SPECS = {
         "required key is missing",
         sets=["observer.kind=finite-difference"],
     ),
+    "check-per-not-a-number": bad(
+        BASE + "checks:\n  - signal: observer_error.v_bar\n    max_abs: 40\n"
+        "    per: noise.level" + MARK + "\n",
+        "checks.0.per",
+        "noise.level is not a number of this spec",
+        "accepted: a dotted key whose value is a number",
+    ),
+    "check-plus-without-per": bad(
+        BASE + "checks:\n  - signal: observer_error.v_bar" + MARK + "\n    max_abs: 40\n"
+        "    plus: 1.0e-6\n",
+        "checks.0",
+        "plus adds to a bound scaled by per: give per",
+    ),
     "observer-initial-key-missing": bad(
         edit("  r_v: 3\n", ""),
         "initial.r_v",
