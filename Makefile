@@ -26,14 +26,22 @@ test-all: $(STAMP)  ## everything, the slow marker included (what .ci/run runs)
 
 # The paper's section IV, its noise-free claims, the ablations, a noise sweep, the estimators
 # at their shipped settings and the trade-off study of each over its own tuning: every run,
-# every report, the comparison pages, then the table of claims; fails if one does not hold.
+# every page (`diffobs report DIR`: each run's, each experiment's index), the comparison
+# pages, then the table of claims and the index of it all; fails if a claim does not hold.
+# Each step says which of how many it is.
 PAPER := $(RUNS)/paper
-reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/, checked
-	@rm -rf $(PAPER); mkdir -p $(PAPER); status=0; \
-	for spec in paper_open_loop paper_closed_loop; do \
-	  $(BIN)/diffobs run experiments/$$spec.yaml --out-dir $(PAPER) || status=1; done; \
+STEPS := 12
+reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/, checked; ends with its index
+	@rm -rf $(PAPER); mkdir -p $(PAPER); status=0; n=0; \
+	step() { n=$$((n + 1)); echo; echo "[$$n/$(STEPS)] $$*"; }; \
+	step "section IV-A, the open loop"; \
+	$(BIN)/diffobs run experiments/paper_open_loop.yaml --out-dir $(PAPER) || status=1; \
+	step "section IV-B, the closed loop"; \
+	$(BIN)/diffobs run experiments/paper_closed_loop.yaml --out-dir $(PAPER) || status=1; \
 	for spec in paper_noise_free ablations noise_sweep estimators estimators_mc; do \
+	  step "$$(echo $$spec | tr _ ' ') (experiments/$$spec.yaml)"; \
 	  $(BIN)/diffobs run experiments/$$spec.yaml --out-dir $(PAPER) -q || status=1; done; \
+	step "the Monte Carlo of the other estimators (ekf, kinematic-ekf, finite-difference)"; \
 	for kind in ekf kinematic-ekf; do \
 	  $(BIN)/diffobs run experiments/estimators_mc.yaml --out-dir $(PAPER) -q \
 	    --set name=estimators-mc-$$kind --set observer.kind=$$kind \
@@ -42,10 +50,12 @@ reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/, checked
 	$(BIN)/diffobs run experiments/estimators_mc.yaml --out-dir $(PAPER) -q \
 	  --set name=estimators-mc-finite-difference --set observer.kind=finite-difference \
 	  --set observer.cutoff_hz=5 || status=1; \
+	step "the trade-off studies (exact model, friction -50 %, +50 %)"; \
 	for spec in tradeoff tradeoff_friction_minus_50 tradeoff_friction_plus_50; do \
 	  $(BIN)/diffobs run experiments/$$spec.yaml --out-dir $(PAPER) -q || status=1; done; \
-	for run in $(PAPER)/*.mcap $(PAPER)/*/*.mcap; do \
-	  $(BIN)/diffobs report $$run || status=1; done; \
+	step "every run's page and each experiment's index"; \
+	$(BIN)/diffobs report $(PAPER) || status=1; \
+	step "the comparison pages"; \
 	$(BIN)/diffobs report $(PAPER)/ablations/*.mcap -o $(PAPER)/ablations.html || status=1; \
 	$(BIN)/diffobs report $(PAPER)/paper-noise-free/*.mcap -o $(PAPER)/no-coulomb.html || status=1; \
 	E=$(PAPER)/estimators; \
@@ -58,9 +68,11 @@ reproduce-paper: $(STAMP)  ## the paper's section IV into runs/paper/, checked
 	$(BIN)/diffobs report $(PAPER)/estimators-mc*/*-mc.mcap -o $(PAPER)/estimators-mc.html || status=1; \
 	$(BIN)/diffobs report $(PAPER)/tradeoff/tradeoff.json $(PAPER)/tradeoff-friction-*/tradeoff.json \
 	  -o $(PAPER)/tradeoff.html || status=1; \
-	echo; echo "== the paper's claims"; \
+	step "the paper's claims, and the index of it all"; \
 	$(BIN)/diffobs checks $(PAPER) || status=1; \
 	$(BIN)/python docs/readme_claims.py $(PAPER) || status=1; \
+	$(BIN)/diffobs report $(PAPER) || status=1; \
+	echo; echo "Open $(PAPER)/index.html: every experiment, page and run of the paper."; \
 	exit $$status
 
 # The bench measures diffobs as a user installs it (pip install '.[dask]': the extra its cluster

@@ -7,7 +7,7 @@ import multiprocessing
 import os
 import re
 import signal
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,6 +21,7 @@ from .describe import monte_carlo_plan
 from .diagnostics import diagnostics_of, has_truth, truth_note
 from .estimators import estimator_rows, mc_consistency_rows, spread_rows
 from .figure_set import page_figures_for
+from .index_links import back_link
 from .metrics import SignalMetrics, is_monte_carlo, mc_final_stats, run_metrics, velocity_error_fit
 from .notes import PAPER_SLIPS
 from .ranking import ranking_of
@@ -43,10 +44,14 @@ class RenderedFigure:
 
 
 def render_figures(
-    runs: Sequence[RunFile], figures_dir: Path | None = None, fmt: str = "pdf"
+    runs: Sequence[RunFile],
+    figures_dir: Path | None = None,
+    fmt: str = "pdf",
+    keys: Collection[str] | None = None,
 ) -> list[RenderedFigure]:
     """Every figure of ``runs`` as inline SVG (and saved to ``figures_dir``), in page order;
-    a figure with nothing drawn in it is left out.
+    a figure with nothing drawn in it is left out. ``keys``: only the figures of these keys
+    (an experiment's index draws a few of each comparison).
 
     The figures are drawn by a pool of forked processes, one per core: each figure is
     independent, and drawing is most of a report's time. The runs reach the workers by the
@@ -54,7 +59,7 @@ def render_figures(
     """
     global _JOB
     names = [run_label(run, runs) for run in runs]
-    definitions = page_figures_for(runs)
+    definitions = [d for d in page_figures_for(runs) if keys is None or d.key in keys]
     workers = min(len(definitions), os.cpu_count() or 1)
     _JOB = (runs, names, definitions, figures_dir, fmt)
     try:
@@ -131,9 +136,14 @@ def _num(value: float | None, digits: int = 3) -> str:
 
 
 def render_report(
-    runs: Sequence[RunFile], out: Path, figures_dir: Path | None = None, fmt: str = "pdf"
+    runs: Sequence[RunFile],
+    out: Path,
+    figures_dir: Path | None = None,
+    fmt: str = "pdf",
+    coming: Collection[Path] = (),
 ) -> Path:
-    """Write the page for ``runs`` (one → a run report, several → a comparison) to ``out``."""
+    """Write the page for ``runs`` (one → a run report, several → a comparison) to ``out``;
+    it links back to its folder's index, or one of ``coming`` (:func:`.index_links.back_link`)."""
     figures = render_figures(runs, figures_dir, fmt)
     metrics: list[list[SignalMetrics]] = [run_metrics(run) for run in runs]
     entries = [
@@ -179,6 +189,7 @@ def render_report(
         "slips": PAPER_SLIPS,
         "comparison": len(runs) > 1,
         "monte_carlo": any(e["mc"] for e in entries),
+        "back_link": back_link(out, coming),
     }
     html = page_environment().get_template("report.html").render(**context)
     out.parent.mkdir(parents=True, exist_ok=True)

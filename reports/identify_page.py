@@ -11,6 +11,7 @@ import numpy as np
 from diffobs.core import Identification, identify_diagnostics, identify_rows, write_whole
 
 from .html import inline_svg, page_environment
+from .index_links import back_link
 from .style import COLUMN_WIDTH, PANEL_HEIGHT, PAPER_RC
 
 POINTS = 3000  # samples drawn per trace at most (every k-th)
@@ -84,6 +85,7 @@ def render_identify(result: Identification, out: Path, title: str) -> Path:
             diagnostics=identify_diagnostics(result),
             warnings=result.warnings,
             figures=figures(result),
+            back_link=back_link(out),
         )
     )
     write_whole(out, html)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Collection
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,6 +16,7 @@ import matplotlib
 from diffobs.core import InputFileError, observer_colours, observer_labels, write_whole
 
 from .html import inline_svg, page_environment
+from .index_links import back_link
 from .style import COLUMN_WIDTH, PAPER_RC
 
 SIGNALS = (("v", r"$\bar v$", "m/s"), ("omega", r"$\bar\omega$", "rad/s"))
@@ -133,9 +135,14 @@ def caption(study: Study) -> str:
 
 
 def render_tradeoff(
-    studies: list[Study], out: Path, figures_dir: Path | None = None, fmt: str = "pdf"
+    studies: list[Study],
+    out: Path,
+    figures_dir: Path | None = None,
+    fmt: str = "pdf",
+    coming: Collection[Path] = (),
 ) -> Path:
-    """Write the page of ``studies`` to ``out`` whole; each figure also to ``figures_dir``."""
+    """Write the page of ``studies`` to ``out`` whole; each figure also to ``figures_dir``;
+    it links back to an index (:func:`.index_links.back_link`, ``coming`` as there)."""
     figures = []
     with matplotlib.rc_context({**PAPER_RC, "svg.hashsalt": "diffobs-tradeoff"}):
         for study in studies:
@@ -150,6 +157,7 @@ def render_tradeoff(
             figures=figures,
             names=observer_labels(),
             inf=math.inf,
+            back_link=back_link(out, coming),
         )
     )
     write_whole(out, html)

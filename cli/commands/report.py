@@ -1,7 +1,9 @@
-"""``diffobs report``: one self-contained HTML page per run, or a comparison of several."""
+"""``diffobs report``: one self-contained HTML page per run, a comparison of several, or
+the index of a folder of runs (``diffobs report DIR``)."""
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import click
@@ -9,7 +11,7 @@ import click
 
 @click.command()
 @click.argument(
-    "runs", metavar="RUN.mcap...", nargs=-1, required=True, type=click.Path(path_type=Path)
+    "runs", metavar="RUN.mcap...|DIR", nargs=-1, required=True, type=click.Path(path_type=Path)
 )
 @click.option(
     "-o",
@@ -41,11 +43,21 @@ def report(
     page instead: late RMS against settling time, each estimator's frontier
     (default: tradeoff.html beside the first).
 
+    A folder, alone, gives its index, DIR/index.html. An experiment's folder (written by
+    `diffobs run SPEC --out-dir D`: it has index.json) gets the experiment's name, spec, a
+    sortable table of its runs (swept and drawn values, status, checks, metrics with units),
+    each linked to its page, and its comparisons' figures. A folder of experiments (as
+    runs/paper/) gets an index of their indexes, its studies, pages and single runs. Every
+    run page (and study page) that is missing or older than its file is rendered first, one
+    progress bar over them on a terminal; each page links back to its index.
+
     \b
     Examples:
       diffobs report runs/paper-open-loop.mcap
       diffobs report runs/paper-open-loop.mcap clean.mcap -o compare.html --figures-dir figs
       diffobs report runs/tradeoff/tradeoff.json
+      diffobs report runs/noise-sweep
+              its runs' pages and the experiment's index, runs/noise-sweep/index.html
     """
     from diffobs.reports import default_report_path, open_run, render_report
 
@@ -58,6 +70,20 @@ def report(
     from diffobs.reports.tradeoff_page import is_tradeoff, open_study, render_tradeoff
 
     studies = [is_tradeoff(path) for path in runs]
+    folders = [path.is_dir() and not study for path, study in zip(runs, studies, strict=True)]
+    if any(folders):
+        if len(runs) > 1:
+            raise click.UsageError(
+                "a folder's index is a page of its own: give the folder alone "
+                "(diffobs report DIR), and runs in a report of their own"
+            )
+        if output is not None or figures_dir is not None:
+            raise click.UsageError(
+                "a folder's index is written as DIR/index.html, its figures inline: "
+                "-o and --figures-dir name a page of runs"
+            )
+        _index(runs[0])
+        return
     if any(studies):
         if not all(studies):
             raise click.UsageError(
@@ -72,3 +98,22 @@ def report(
     out = output or default_report_path(runs)
     render_report(opened, out, figures_dir, fmt)
     click.echo(f"report: {out}" + (f", figures in {figures_dir}/" if figures_dir else ""))
+
+
+def _index(folder: Path) -> None:
+    """``report DIR``: the stale pages, then the indexes; a bar on a terminal, otherwise a
+    line each tenth of the way."""
+    from diffobs.reports.folder_index import report_folder
+
+    from ._progress import ProgressBar
+
+    with ProgressBar(sys.stderr.isatty(), "report") as bar:
+
+        def progress(done: int, total: int, what: str) -> None:
+            if bar is not None:
+                bar(done, total)
+            elif done == total or done * 10 // total > (done - 1) * 10 // total:
+                click.echo(f"report: {done}/{total} {what}", err=True)
+
+        out, rendered, kept = report_folder(folder, progress)
+    click.echo(f"report: {out} ({rendered} pages rendered, {kept} up to date)")
