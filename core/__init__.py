@@ -74,6 +74,8 @@ _EXPORTS = {
     "run_on_cluster": "cluster.experiment",
     "check_mcap_file": "record.read",
     "metadata_of": "record.scan",
+    "file_summary": "record.summary",
+    "channel_counts": "record.summary",
     "open_recording": "estimate.recording",
     "default_topics": "estimate.sources",
     "candidates": "estimate.feeds",

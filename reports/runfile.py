@@ -4,7 +4,10 @@ The file is read front to back once (``diffobs.core.read_mcap``) with chunk CRCs
 the same code reads a whole file and the ``.part`` of a killed run: a file that ends early (no
 summary section, a last chunk cut short) yields every message up to its last complete chunk
 and says where it was cut; a chunk whose CRC does not match, or that does not decompress, is
-a corrupt file.
+a corrupt file. Each chunk's signal messages become float columns as it is read
+(:mod:`.columns`), so a run's memory is its values, not its messages' bytes; with
+``summary_only`` the messages are not kept at all (``diffobs info``: the counts come from the
+file's statistics, see ``diffobs.core.file_summary``).
 """
 
 from __future__ import annotations
@@ -18,13 +21,18 @@ import numpy as np
 import orjson
 from diffobs.core import (
     CHANNELS,
+    DEFAULT_OBSERVER,
     SENSOR_TOPICS,
     SMOOTHED_TOPIC,
     InputFileError,
+    channel_counts,
     check_mcap_file,
+    file_summary,
     metadata_of,
     read_mcap,
 )
+
+from .columns import ColumnReader
 
 
 class NotADiffobsRun(InputFileError):
@@ -54,8 +62,23 @@ class RunFile:
     truncated: str | None = None  # where and how the file ends early, None if whole
     sources: tuple[tuple[str, str], ...] = ()  # (file name, text) of each spec file, as source_text
     mc_record: dict[str, str] = field(default_factory=dict)  # diffobs.mc of a Monte Carlo file
-    raw: dict[str, list[bytes]] = field(default_factory=dict, repr=False)
+    firsts: dict[str, bytes] = field(default_factory=dict, repr=False)  # topic → its first message
+    _raw: dict[str, list[bytes]] | None = field(default=None, repr=False)  # see ``raw``
     _cache: dict[str, dict[str, np.ndarray]] = field(default_factory=dict, repr=False)
+    _failed: dict[str, Exception] = field(default_factory=dict, repr=False)  # did not parse
+    summary_only: bool = False  # opened for what ``diffobs info`` prints: no signals
+
+    @property
+    def raw(self) -> dict[str, list[bytes]]:
+        """Every message of every channel as bytes, in file order: the file read once more on
+        first use (what is kept of a run is its signals as columns, not its bytes)."""
+        if self._raw is None:
+            contents, _ = read_mcap(self.path)
+            self._raw = {
+                channel.topic: contents.messages.get(channel_id, [])
+                for channel_id, channel in contents.channels.items()
+            }
+        return self._raw
 
     def has(self, topic: str, field: str | None = None) -> bool:
         """Whether the run logged messages on ``topic`` (and, if given, that field of it)."""
@@ -116,9 +139,13 @@ class RunFile:
         if topic not in self._cache:
             if topic not in self.counts:
                 raise KeyError(f"{self.path} has no channel {topic}")
+            if self.summary_only:
+                raise ValueError(f"{self.path} was opened for its summary only (summary_only)")
             try:
-                self._cache[topic] = _columns(self.raw.get(topic, []))
-            except (ValueError, TypeError) as exc:  # orjson's errors, nesting past its bound
+                if topic in self._failed:
+                    raise self._failed[topic]
+                self._cache[topic] = _columns(self.raw.get(topic, []) if self.counts[topic] else [])
+            except (ValueError, TypeError, AttributeError, LookupError) as exc:  # not flat
                 raise InputFileError(
                     str(self.path), f"a message on {topic} is not a flat JSON object ({exc})"
                 ) from None
@@ -126,10 +153,21 @@ class RunFile:
 
 
 def run_label(run: RunFile, runs: Sequence[RunFile]) -> str:
-    """How a run is named in a comparison: its variant (spec name) or, if those clash, its file."""
+    """How a run is named in a comparison: its variant (spec name) or, if those clash, its
+    file; among runs of several observers, a run of the paper's whose name does not say so
+    is marked ``(paper's I&I)`` (a study's base variant is named after the study)."""
     names = [r.name for r in runs]
     label = run.name if names.count(run.name) == 1 else run.path.stem
+    kinds = {_observer(r) for r in runs}
+    words = set(label.lower().replace("_", "-").split("-"))
+    if len(kinds) > 1 and _observer(run) == DEFAULT_OBSERVER and not words & {"ii", "i&i"}:
+        label += " (paper's I&I)"
     return label.replace("$", r"\$")
+
+
+def _observer(run: RunFile) -> str:
+    given = run.spec.get("observer")
+    return str(given.get("kind", DEFAULT_OBSERVER)) if isinstance(given, dict) else DEFAULT_OBSERVER
 
 
 def _columns(messages: list[bytes]) -> dict[str, np.ndarray]:
@@ -150,27 +188,44 @@ def _columns(messages: list[bytes]) -> dict[str, np.ndarray]:
     return {k: np.asarray(v, dtype=float) for k, v in columns.items()}
 
 
-def open_run(path: str | Path) -> RunFile:
-    """Open a run written by diffobs; a missing file, a non-MCAP or a foreign MCAP is refused."""
+def open_run(path: str | Path, summary_only: bool = False) -> RunFile:
+    """Open a run written by diffobs; a missing file, a non-MCAP or a foreign MCAP is refused.
+
+    With ``summary_only``, what ``diffobs info`` prints: the metadata, attachments and each
+    channel's count, read from the file's summary and statistics (every chunk's CRC still
+    checked, one chunk at a time) or, for a file without them, counted by a scan that keeps
+    no message; :meth:`RunFile.signals` then refuses."""
     path = Path(path)
     check_mcap_file(path)
     if "diffobs.spec" not in (metadata_of(path) or {}):  # refused before reading its chunks
         raise NotADiffobsRun(str(path))
-    contents, truncated = read_mcap(path)
+    reader = None if summary_only else ColumnReader(channel_counts(path))
+    if summary_only:
+        contents, truncated = file_summary(path)
+    else:
+        contents, truncated = read_mcap(path, on_chunk=reader.take)
+        reader.finish(contents)
     metadata = contents.metadata
     library = contents.header.library if contents.header else ""
     if "diffobs.spec" not in metadata:  # whatever wrote the file: mcap's tools keep metadata
         raise NotADiffobsRun(str(path))
-    counts, fields, schemas, raw = {}, {}, {}, {}
+    counts, fields, schemas, firsts, cache, failed = {}, {}, {}, {}, {}, {}
     for channel_id, channel in contents.channels.items():
-        if channel.topic in raw:  # `mcap merge` of two runs: two channels on one topic
+        if channel.topic in counts:  # `mcap merge` of two runs: two channels on one topic
             raise InputFileError(
                 str(path),
                 f"two channels on {channel.topic}: the file holds more than one run (merged?); "
                 "give the runs as separate files (diffobs report A.mcap B.mcap compares them)",
             )
-        raw[channel.topic] = contents.messages.get(channel_id, [])
-        counts[channel.topic] = len(raw[channel.topic])
+        counts[channel.topic] = contents.count(channel_id)
+        if reader is not None and reader.is_columns(channel_id):
+            columns = reader.columns(channel_id)
+            counts[channel.topic] = reader.channels[channel_id].count
+            firsts[channel.topic] = reader.channels[channel_id].first
+            if isinstance(columns, Exception):
+                failed[channel.topic] = columns
+            else:
+                cache[channel.topic] = _shared_ticks(columns, cache.values())
         schema = contents.schemas.get(channel.schema_id)
         schemas[channel.topic] = schema.name if schema is not None else ""
         try:
@@ -206,8 +261,23 @@ def open_run(path: str | Path) -> RunFile:
         truncated=truncated,
         sources=sources,
         mc_record=metadata.get("diffobs.mc", {}),
-        raw=raw,
+        firsts=firsts,
+        _cache=cache,
+        _failed=failed,
+        summary_only=summary_only,
     )
+
+
+def _shared_ticks(columns: dict[str, np.ndarray], others) -> dict[str, np.ndarray]:
+    """``columns`` with its ``t`` the very array of an earlier channel's equal ``t`` (every
+    channel of a run is logged on the same ticks: one copy of them, not one a channel)."""
+    t = columns.get("t")
+    for other in others:
+        same = other.get("t")
+        if t is not None and same is not None and len(same) == len(t) and np.array_equal(same, t):
+            columns["t"] = same
+            break
+    return columns
 
 
 def record_json(path: Path, name: str, record: dict[str, str]) -> dict:

@@ -35,4 +35,7 @@ def info(run_file: Path) -> None:
         is_run = run_file.is_file() and "diffobs.spec" in (metadata_of(run_file) or {})
     except OSError:  # unreadable: describe_recording says why
         is_run = False
-    click.echo(describe_run(open_run(run_file)) if is_run else describe_recording(run_file))
+    if is_run:  # from the file's summary and statistics: no message is kept
+        click.echo(describe_run(open_run(run_file, summary_only=True)))
+    else:
+        click.echo(describe_recording(run_file))

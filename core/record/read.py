@@ -84,6 +84,7 @@ def read_mcap(
     wanted=None,
     sink=None,
     on_record=None,
+    on_chunk=None,
 ) -> tuple[Contents, str | None]:
     """Every record of the file, and a note if it ends early; corruption is an error.
 
@@ -91,12 +92,16 @@ def read_mcap(
     log_time, publish_time, data)`` in file order; with ``times``, ``times`` holds each
     channel's log times beside ``messages``; ``wanted`` as for :class:`Contents`. With
     ``sink``, each message goes to ``sink(message)`` as it is read and is kept nowhere (a
-    copy streams); ``on_record`` sees each rare record after it is kept."""
+    copy streams); ``on_record`` sees each rare record after it is kept, and
+    ``on_chunk(contents)`` runs after each chunk, its messages in ``contents.messages`` (it
+    may empty those lists: a reader that keeps columns, not bytes, holds one chunk's)."""
     path = Path(path)
     check_mcap_file(path)
     size = path.stat().st_size
     contents = Contents(ordered=keep_order, times=times, wanted=wanted)
     contents.sink = sink
+    if on_chunk is not None:
+        contents.on_chunk = lambda: on_chunk(contents)
 
     def keep(record) -> None:
         contents.keep(record)

@@ -78,6 +78,7 @@ class Scan:
         self.skip: set[int] = set()  # channels whose messages are only counted, not kept
         self.sink: Callable[[Message], None] | None = None  # each message, kept nowhere
         self.skipped: dict[int, int] = {}  # channel_id → messages counted
+        self.on_chunk: Callable[[], None] | None = None  # after each chunk's messages are kept
 
 
 def scan(path: Path, on_record: Callable[[object], None], into: Scan) -> Scan:
@@ -100,6 +101,8 @@ def scan(path: Path, on_record: Callable[[object], None], into: Scan) -> Scan:
                 raise Truncated(pos, size)
             if opcode == Opcode.CHUNK:
                 _read_chunk(stream.read(length), on_record, into)
+                if into.on_chunk is not None:  # a reader may take the chunk's messages away
+                    into.on_chunk()
             elif opcode == Opcode.MESSAGE:  # a message outside chunks (diffobs writes none)
                 _read_message(stream.read(length), into)
             elif opcode in PARSED:
