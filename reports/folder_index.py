@@ -12,6 +12,7 @@ writes it.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import re
 from collections.abc import Callable
@@ -31,6 +32,7 @@ TITLE = re.compile(r"<title>(.*?)</title>", re.S)
 STUDY = "tradeoff.json"
 BACK = 'id="back-link"'  # reports/templates/back_link.html
 HEAD = 16384  # characters of a page read for its title and back link
+DEPTH = 3  # levels of sub-folders of experiments indexed below DIR
 
 
 @dataclass
@@ -42,13 +44,19 @@ class Plan:
     studies: list[Path] = field(default_factory=list)  # folders holding tradeoff.json
     runs: list[Path] = field(default_factory=list)  # single runs at the folder's top
     pages: list[Path] = field(default_factory=list)  # other pages at its top
+    folders: list[Plan] = field(default_factory=list)  # sub-folders of experiments, indexed
     own: bool = False  # DIR is itself an experiment's folder
 
     @property
     def indexes(self) -> list[Path]:
         """Every index the command writes (the folder's last)."""
         subs = [] if self.own else [e / INDEX for e in self.experiments]
-        return subs + [self.folder / INDEX]
+        return [i for f in self.folders for i in f.indexes] + subs + [self.folder / INDEX]
+
+    @property
+    def every(self) -> list[Plan]:
+        """This plan and those of its sub-folders, the deepest first."""
+        return [p for f in self.folders for p in f.every] + [self]
 
 
 def stale(page: Path, *sources: Path) -> bool:
@@ -71,27 +79,32 @@ def _links_back(page: Path) -> bool:
         return False
 
 
-def plan(folder: Path) -> Plan:
-    """What ``folder`` holds to index; nothing is bad input (exit 2)."""
+def plan(folder: Path, depth: int = DEPTH) -> Plan:
+    """What ``folder`` holds to index, and its sub-folders that hold some (``depth`` levels
+    down); nothing is bad input (exit 2)."""
     folder = Path(folder)
     if not folder.is_dir():
         raise InputFileError(str(folder), "no such folder")
     if (folder / "index.json").is_file():
         return Plan(folder, experiments=[folder], own=True)
     found = Plan(folder)
-    for sub in sorted(p for p in folder.iterdir() if p.is_dir()):
+    for sub in sorted(p for p in folder.iterdir() if p.is_dir() and p.name[0] not in "._"):
         if (sub / "index.json").is_file():
             found.experiments.append(sub)
         elif (sub / STUDY).is_file():
             found.studies.append(sub)
+        elif depth > 0:
+            with contextlib.suppress(InputFileError):
+                found.folders.append(plan(sub, depth - 1))
     found.runs = sorted(folder.glob("*.mcap"))
     runs = {r.with_suffix(".html") for r in found.runs}
     found.pages = sorted(p for p in folder.glob("*.html") if p.name != INDEX and p not in runs)
-    if not (found.experiments or found.studies or found.runs or found.pages):
+    if not (found.experiments or found.studies or found.runs or found.pages or found.folders):
         raise InputFileError(
             str(folder),
             "nothing to index: no index.json (an experiment's folder), and no experiment "
-            "folders, trade-off studies, runs (.mcap) or pages (.html) in it",
+            "folders, trade-off studies, runs (.mcap) or pages (.html) in it or in its "
+            "sub-folders",
         )
     return found
 
@@ -101,12 +114,18 @@ def report_folder(folder: Path, progress: Progress | None = None) -> tuple[Path,
     pages were rendered and how many were up to date."""
     found = plan(folder)
     coming = found.indexes
-    runs = [r for e in found.experiments for r in run_files(e, read_index(e))] + found.runs
+    plans = found.every
+    runs = [r for f in plans for e in f.experiments for r in run_files(e, read_index(e))]
+    runs += [r for f in plans for r in f.runs]
+    every_study = [s for f in plans for s in f.studies]
     pages = [r for r in runs if stale(r.with_suffix(".html"), r)]
-    studies = [s for s in found.studies if stale(s / "tradeoff.html", s / STUDY)]
-    experiments = [e for e in found.experiments if found.own or _index_stale(e, set(pages))]
+    studies = [s for s in every_study if stale(s / "tradeoff.html", s / STUDY)]
+    experiments = [
+        e for f in plans for e in f.experiments if found.own or _index_stale(e, set(pages))
+    ]
     comparisons = sum(len(groups(e, read_index(e))) for e in experiments)
-    total = len(pages) + len(studies) + comparisons + len(experiments) + (not found.own)
+    folders = [] if found.own else plans
+    total = len(pages) + len(studies) + comparisons + len(experiments) + len(folders)
     done = 0
 
     def step(what: str) -> None:
@@ -125,18 +144,26 @@ def report_folder(folder: Path, progress: Progress | None = None) -> tuple[Path,
         render_experiment_index(experiment, coming, lambda e=experiment: step(f"{e}: a comparison"))
         step(str(experiment / INDEX))
     rendered = len(pages) + len(studies)
-    kept = len(runs) + len(found.studies) - rendered
-    if found.own:
-        return found.folder / INDEX, rendered, kept
-    out = render_folder_index(found, coming)
-    step(str(out))
-    return out, rendered, kept
+    kept = len(runs) + len(every_study) - rendered
+    for each in folders:
+        step(str(render_folder_index(each, coming)))
+    return found.folder / INDEX, rendered, kept
 
 
 def _index_stale(experiment: Path, rendered: set[Path]) -> bool:
     runs = run_files(experiment, read_index(experiment))
     sources = [experiment / "index.json", *runs, *(r.with_suffix(".html") for r in runs)]
     return any(r in rendered for r in runs) or stale(experiment / INDEX, *sources)
+
+
+def _holds(found: Plan) -> str:
+    """``3 experiments, 1 study, 2 pages, 1 run``: what a folder's index lists."""
+    counts = [
+        (len(found.folders), "folder"), (len(found.experiments), "experiment"),
+        (len(found.studies), "study"), (len(found.pages), "page"), (len(found.runs), "run"),
+    ]  # fmt: skip
+    words = {"study": "studies"}
+    return ", ".join(f"{n} {words.get(w, w + 's') if n != 1 else w}" for n, w in counts if n)
 
 
 def _title(page: Path) -> str:
@@ -217,6 +244,10 @@ def render_folder_index(found: Plan, coming=()) -> Path:
             experiments=[_experiment_row(e, top) for e in found.experiments],
             studies=studies,
             pages=[{"href": p.name, "title": _title(p)} for p in found.pages],
+            folders=[
+                {"name": f.folder.name, "href": f"{f.folder.name}/{INDEX}", "holds": _holds(f)}
+                for f in found.folders
+            ],
             runs=[_run_row(r) for r in found.runs],
             back_link=back_link(out, coming),
         )

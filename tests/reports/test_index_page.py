@@ -206,3 +206,18 @@ def test_the_folder_index_lists_experiments_pages_and_runs(small):
     assert "4 runs: 4 ok, 0 failed" in text
     assert '<a href="compare.html">comparison: a, b</a>' in text
     assert "Two estimators at two noise levels." in text
+
+
+def test_a_folder_of_folders_indexes_each_sub_folder_that_holds_something(tmp_path):
+    runs = tmp_path / "runs"
+    for sub in ("paper", "empty", ".hidden"):
+        (runs / sub).mkdir(parents=True)
+    (runs / "paper" / "a.html").write_text("<title>diffobs comparison: a, b</title>")
+    (runs / ".hidden" / "b.html").write_text("")
+    found = plan(runs)
+    assert [f.folder for f in found.folders] == [runs / "paper"]
+    assert found.indexes == [runs / "paper" / "index.html", runs / "index.html"]
+    sub = render_folder_index(found.folders[0], found.indexes).read_text("utf-8")
+    assert '<a href="../index.html">↑ Index of runs</a>' in sub
+    top = render_folder_index(found, found.indexes).read_text("utf-8")
+    assert '<a href="paper/index.html">paper</a> <span class="note">(1 page)</span>' in top
