@@ -31,6 +31,7 @@ from benchmarks import (  # noqa: E402
     estimate,
     identify,
     kernel,
+    long_read,
     long_run,
     monte_carlo,
     observers,
