@@ -59,6 +59,8 @@ TARGETS: list[tuple[str, float, Measurement]] = [
     ("run with the EKF / with the paper's observer", observers.LIMIT, observers.measure),
     ("estimate over a bag with a camera / without", bags.TIME_LIMIT, bags.measure),
     ("identify of a log / run of it", identify.LIMIT, identify.measure),
+    ("peak RSS of info long / short run", long_read.INFO_LIMIT, long_read.info),
+    ("peak RSS of report long / short run", long_read.REPORT_LIMIT, long_read.report),
 ]
 
 
