@@ -23,7 +23,7 @@ from .estimators import estimator_rows, mc_consistency_rows, spread_rows
 from .figure_set import page_figures_for
 from .index_links import back_link
 from .metrics import SignalMetrics, is_monte_carlo, mc_final_stats, run_metrics, velocity_error_fit
-from .notes import PAPER_SLIPS
+from .notes import is_paper, slips_for
 from .ranking import ranking_of
 from .run_styles import observer_text
 from .runfile import RunFile, run_label
@@ -152,7 +152,8 @@ def render_report(
             "label": run_label(run, runs).replace(r"\$", "$"),
             "observer": observer_text(run),
             "metrics": m,
-            "fit": velocity_error_fit(run),
+            "fit": velocity_error_fit(run) if is_paper(run) else None,  # eq. (13): the paper's
+            "paper": is_paper(run),
             "spec_yaml": yaml.safe_dump(run.spec, sort_keys=False, allow_unicode=True),
             "chosen": chosen_values(run),
             "unused": unused_keys(run),
@@ -186,7 +187,8 @@ def render_report(
         "lead_with_diagnostics": not any(has_truth(run) for run in runs),
         "signals": _common([e["metrics"] for e in measured]) if measured else [],
         "chosen": _chosen_groups(entries),
-        "slips": PAPER_SLIPS,
+        "slips": slips_for(runs),  # about the paper's observer: its runs' pages alone
+        "paper_fits": any(is_paper(run) for run in runs),  # the ρ, m of eq. (13)
         "comparison": len(runs) > 1,
         "monte_carlo": any(e["mc"] for e in entries),
         "back_link": back_link(out, coming),

@@ -116,4 +116,5 @@ def _index(folder: Path) -> None:
                 click.echo(f"report: {done}/{total} {what}", err=True)
 
         out, rendered, kept = report_folder(folder, progress)
-    click.echo(f"report: {out} ({rendered} pages rendered, {kept} up to date)")
+    pages = "1 page" if rendered == 1 else f"{rendered} pages"
+    click.echo(f"report: {out} ({pages} rendered, {kept} up to date)")
