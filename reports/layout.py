@@ -11,6 +11,12 @@ Figs. 1–7 from the message paths of docs/mcap.md, titled as the apps read titl
 - With several runs: each signal of every run in one panel, labelled by run, from the
   runs' topics under ``/<label>`` (the side-by-side file of :mod:`.side_by_side`: Foxglove
   merges the topics of files opened together, so it cannot tell two runs apart itself).
+
+The plots a run's observer declares (``plots`` of its declaration, by key:
+:data:`.layout_plots.OBSERVER_PLOTS`) follow the paper's: a filter's v̂ and ω̂ with ±2σ over
+the truth, its NIS and NEES over their 95 % χ² bands, computed by the layout's User Scripts
+from the run's own channels (:mod:`.layout_plots`); the run's file is unchanged. The generic
+layout has the plots of every registered observer.
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from .layout_plots import DERIVED, SCRIPT_ROOT, observer_panels, plot_path, script
 from .runfile import RunFile
 
 SHIPPED = Path(__file__).with_name("foxglove_layout.json")
@@ -223,17 +230,22 @@ def build_layout(runs: Sequence[RunFile] = (), labels: Sequence[str] = ()) -> di
         members = [("", "", runs[0] if runs else None)]
     config: dict[str, dict] = {}
     plots = []
-    for panel, title, series in PLOTS:
+    scripts: dict[str, dict] = {}
+    for panel, title, series in (*PLOTS, *observer_panels(runs)):
         if panel == "Plot!sensors" and not any(
             r and r.has("/sensors/wheels") or r and r.has("/sensors/gyro") for _, _, r in members
         ):
             continue  # a run without the sensors, or the layout for any run
         paths = [
-            (f"{prefix}{topic}.{field}", f"{symbol} ({name})" if name else symbol)
+            (plot_path(prefix, topic, field), f"{symbol} ({name})" if name else symbol)
             for topic, field, symbol in series
             for prefix, name, run in members
-            if run is None or run.has(topic, field)
+            if run is None or run.has(topic, DERIVED.get(field, field))
         ]
+        for topic, field, _ in series:
+            for prefix, _, run in members:
+                if field in DERIVED and (run is None or run.has(topic, DERIVED[field])):
+                    scripts.setdefault(f"diffobs{prefix}{topic}", script(prefix, topic, run))
         if paths:
             config[panel] = _plot(title, paths)
             plots.append(panel)
@@ -254,7 +266,7 @@ def build_layout(runs: Sequence[RunFile] = (), labels: Sequence[str] = ()) -> di
     }
     view_and_log = {"first": THREE_D, "second": LOG, "direction": "column", "splitPercentage": 75}
     if not plots:  # a file with none of the figures' signals (a Monte Carlo's statistics)
-        return _document(config, view_and_log)
+        return _document(config, view_and_log, scripts)
     half = (len(plots) + 1) // 2
     charts = (
         _stack(plots)
@@ -267,15 +279,15 @@ def build_layout(runs: Sequence[RunFile] = (), labels: Sequence[str] = ()) -> di
         }
     )
     layout = {"first": view_and_log, "second": charts, "direction": "row", "splitPercentage": 40}
-    return _document(config, layout)
+    return _document(config, layout, scripts)
 
 
-def _document(config: dict, layout) -> dict:
-    """A layout file: the panels' configs and their arrangement."""
+def _document(config: dict, layout, scripts: dict | None = None) -> dict:
+    """A layout file: the panels' configs, their arrangement and its User Scripts."""
     return {
         "configById": config,
         "globalVariables": {},
-        "userNodes": {},
+        "userNodes": scripts or {},
         "playbackConfig": {"speed": 1},
         "layout": layout,
     }
@@ -285,13 +297,15 @@ def layout_json(runs: Sequence[RunFile] = (), labels: Sequence[str] = ()) -> str
     return json.dumps(build_layout(runs, labels), indent=2, ensure_ascii=False) + "\n"
 
 
-def message_paths(layout: dict) -> list[str]:
-    """Every ``/topic.field`` a layout's Plot panels name."""
+def message_paths(layout: dict, scripts: bool = False) -> list[str]:
+    """Every ``/topic.field`` of the runs' files a layout's Plot panels name (with
+    ``scripts``, also those its User Scripts publish)."""
     return [
         p["value"]
         for key, c in layout["configById"].items()
         if key.startswith("Plot!")
         for p in c["paths"]
+        if scripts or not p["value"].startswith(SCRIPT_ROOT)
     ]
 
 

@@ -123,10 +123,14 @@ class RunFile:
     @property
     def title(self) -> str:
         """What its page is titled: an estimate after its recording and observer
-        (``day1: kinematic-ekf estimate``), a run after its spec."""
+        (``day1: kinematic-ekf estimate``), a run after its spec and its observer's short
+        name (``paper-open-loop — EKF on the model``)."""
         recording = self.estimate.get("recording") if self.is_estimate else None
         if not recording:
-            return self.name
+            from diffobs.core import DEFAULT_OBSERVER, observer_labels  # the registry: on use
+
+            kind = str(self.spec.get("observer", {}).get("kind", DEFAULT_OBSERVER))
+            return f"{self.name} — {observer_labels().get(kind, kind)}"
         kind = self.spec.get("observer", {}).get("kind", "")
         return f"{recording}: {kind} estimate".replace(":  estimate", ": estimate")
 

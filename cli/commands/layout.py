@@ -17,12 +17,15 @@ import click
 )
 def layout(runs: tuple[Path, ...], output: Path | None) -> None:
     """A Foxglove layout: a 3D view of the robot and its estimate from above, the paper's
-    plots (Figs. 1–7, titled), the log.
+    plots (Figs. 1–7, titled), the plots the run's observer declares (a Kalman filter's
+    v̂ and ω̂ with ±2σ over the truth, its NIS and NEES over their 95 % χ² bands), the log.
 
-    Without RUN: the generic layout, every figure. With one RUN: only the figures whose
-    signals it has, the view framed on its path. With several: each signal of every run in
-    one panel, labelled by run; Foxglove merges the topics of files opened together, so this
-    also writes FILE's .mcap, the runs side by side under /<run>/..., to open with it.
+    Without RUN: the generic layout, every figure and every observer's plots. With one
+    RUN: only the plots whose signals it has, the view framed on its path. With several:
+    each signal of every run in one panel, labelled by run; Foxglove merges the topics of
+    files opened together, so this also writes FILE's .mcap, the runs side by side under
+    /<run>/..., to open with it. v̂ ± 2σ and the χ² bands are not in the run's file: the
+    layout's User Scripts compute them from it (under /studio_script/diffobs/).
 
     In Foxglove: open the run (Open local file), then import the layout from the Layouts
     sidebar (Import layout). In Lichtblick use that same Layouts sidebar button: the app

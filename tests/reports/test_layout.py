@@ -45,13 +45,18 @@ def test_layout_has_the_classic_shape_and_titled_panels():
     assert set(layout) >= {"configById", "layout"}
     panels = set(layout["configById"])
     assert THREE_D in panels and LOG in panels
-    assert sum(p.startswith("Plot!") for p in panels) == 6
+    # the paper's six figures, then the four plots the shipped filters declare
+    plots = [p for p in layout["configById"] if p.startswith("Plot!")]
+    assert plots[6:] == ["Plot!filter_v", "Plot!filter_omega", "Plot!nis", "Plot!nees"]
     assert sorted(_leaves(layout["layout"])) == sorted(panels)
     for panel, config in layout["configById"].items():
         assert all(config[key] for key in TITLE_KEYS), panel
         assert "title" not in config, panel  # no code of the apps reads it
-    titles = [c[TITLE_KEYS[0]] for p, c in layout["configById"].items() if p.startswith("Plot!")]
-    assert titles[0].startswith("Fig. 1 ") and titles[-1].startswith("Fig. 7 ")
+    titles = [layout["configById"][p][TITLE_KEYS[0]] for p in plots]
+    assert titles[0].startswith("Fig. 1 ") and titles[5].startswith("Fig. 7 ")
+    # each User Script in the apps' shape (types/panels.ts UserScript: name, sourceCode)
+    assert set(layout["userNodes"]) == {"diffobs/observer/estimate", "diffobs/observer/error"}
+    assert all(set(s) == {"name", "sourceCode"} for s in layout["userNodes"].values())
 
 
 # The config keys each panel type reads, from the visualizer's source (Lichtblick, the

@@ -49,6 +49,8 @@ OPTIONAL_FIELDS = frozenset(
 )
 
 Measured = tuple[float, float, float]  # x_m, y_m, θ_m
+# A Kalman filter's figures and Foxglove plots: v̂, ω̂ with ±2σ over the truth, NIS, NEES.
+FILTER_VIEWS = ("filter_sigma", "nis", "nees")
 
 
 def _never(spec: Any) -> bool:
@@ -87,6 +89,11 @@ class Observer:
     None; the spec's validation reports it at that key; ``check_simulated(spec)`` the same
     for what only a simulated run cannot do (a spec for ``diffobs estimate`` is not asked).
 
+    What its run's page and Foxglove layout show beyond the figures every run gets:
+    ``figures`` and ``plots``, keys that the reports map to a figure and a Plot panel (a
+    filter: ``filter_sigma``, v̂ and ω̂ with ±2σ over the truth, ``nis`` and ``nees`` with
+    their χ² bands); ``paper`` marks the paper's observer.
+
     What it is fed (:mod:`.measurements`' kinds): ``needs``, always; ``uses(spec)``, what
     this spec's configuration adds; ``can_use``, every kind it can take, and
     ``needs_one_of``, of which one is needed at least (a filter must see v).
@@ -121,6 +128,12 @@ class Observer:
     summary: str = ""  # one line for reports and `diffobs examples`
     colour: str | None = None  # how comparison pages draw it (None: the palette's next)
     label: str = ""  # its short name in a figure's legend (empty: its kind)
+    # What its run's page and Foxglove layout add, by key (reports/ maps the keys to their
+    # drawing: docs/design.md §Reports); ``paper``: the paper's observer, whose page alone
+    # has eq. (13)'s fitted bound, H_z and the paper's slips.
+    figures: tuple[str, ...] = ()
+    plots: tuple[str, ...] = ()
+    paper: bool = False
 
     def __post_init__(self) -> None:
         unknown = self.fields - OPTIONAL_FIELDS

@@ -25,6 +25,7 @@ from pydantic import Field
 from ...spec.fields import FrictionBelief, belief_field
 from ..numba_jit import jit
 from ..smoothing import transition_step
+from .base import FILTER_VIEWS
 from .continuous_discrete import (
     NOISE_FIELDS,
     FilterSpec,
@@ -101,6 +102,8 @@ OBSERVER = filter_observer(
     label="EKF on the model",
     spec=EkfSpec,
     summary="an extended Kalman filter on the paper's model, torques in, pose measured",
+    figures=FILTER_VIEWS,  # v̂, ω̂ ± 2σ, NIS and NEES (docs/design.md §Reports)
+    plots=FILTER_VIEWS,
     params_type=EkfParams,
     params=params,
     rates=rates,

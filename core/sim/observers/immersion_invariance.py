@@ -164,6 +164,7 @@ OBSERVER = Observer(
     kind=KIND,
     colour="#0072B2",  # Okabe-Ito
     label="the paper's I&I observer",
+    paper=True,  # eq. (13)'s fitted bound, H_z and the paper's slips are its own
     spec=ImmersionInvarianceSpec,
     summary="the paper's immersion-and-invariance observer (Proposition 1)",
     states=("v_I", "omega_I", "theta_hat", "r_v"),

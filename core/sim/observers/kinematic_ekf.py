@@ -20,6 +20,7 @@ from pydantic import Field
 
 from ..numba_jit import jit
 from ..smoothing import transition_step
+from .base import FILTER_VIEWS
 from .continuous_discrete import (
     NOISE_FIELDS,
     FilterSpec,
@@ -81,6 +82,8 @@ OBSERVER = filter_observer(
     label="kinematic EKF",
     spec=KinematicEkfSpec,
     summary="the kinematic (constant-velocity) EKF, robot_localization's model",
+    figures=FILTER_VIEWS,  # v̂, ω̂ ± 2σ, NIS and NEES (docs/design.md §Reports)
+    plots=FILTER_VIEWS,
     params_type=KinematicEkfParams,
     params=params,
     rates=rates,
