@@ -66,7 +66,7 @@ _EXPORTS = {
     "Spec": "spec.model",
     "warm_up": "runs.warm_up",
     "read_mcap": "record.read",
-    "Sources": "estimate.estimate",
+    "Sources": "estimate.recorded",
     "plan_estimate": "estimate.estimate",
     "run_estimate": "estimate.estimate",
     "warm_up_estimate": "estimate.estimate",

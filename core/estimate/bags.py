@@ -29,11 +29,11 @@ import yaml
 import zstandard
 
 from ..errors import InputFileError
-from ..record.indexed import IndexedFile, open_indexed
-from ..record.read import Contents, check_mcap_file, read_mcap
-from ..record.scan import MCAP_MAGIC, Corrupt
+from ..record.indexed import open_indexed
+from ..record.read import check_mcap_file, read_mcap
+from ..record.scan import MCAP_MAGIC
+from .part_readers import IndexedReader, PartReader, Read, RosbagsReader, ScannedReader
 
-Read = tuple[list[bytes], np.ndarray]  # a topic's raw messages in order, their log times [ns]
 Wanted = Callable[[str, str], bool] | None  # (message encoding, type name) → keep its messages
 SQLITE_MAGIC = b"SQLite format 3\x00"
 ROS1_MAGIC = b"#ROSBAG V2.0\n"
@@ -61,27 +61,12 @@ class Part:
     truncated: str | None = None  # how a cut MCAP ends (the messages up to the cut are read)
     library: str = ""  # the MCAP header's library and profile
     profile: str = ""
-    _reader: object = field(default=None, repr=False)
+    _reader: PartReader | None = field(default=None, repr=False)
     _decompress_messages: bool = False
 
     def read(self, topics: list[str]) -> dict[str, Read]:
         """The raw messages of ``topics`` (each a topic this part has) and their log times."""
-        reader = self._reader
-        if isinstance(reader, IndexedFile):
-            ids = {t: self._channel_ids[t] for t in topics}
-            try:
-                found = reader.messages(ids.values())
-            except Corrupt as exc:
-                raise InputFileError(str(self.path), f"corrupt MCAP: {exc}") from None
-            out = {t: found[i] for t, i in ids.items()}
-        elif isinstance(reader, Contents):
-            out = {}
-            for t in topics:
-                i = self._channel_ids[t]
-                times = np.asarray(reader.times.get(i, []), dtype=np.uint64)
-                out[t] = list(reader.messages.get(i, [])), times
-        else:
-            out = _rosbags_read(self.path, reader, topics)
+        out = self._reader.read(topics)
         if self._decompress_messages:
             out = {t: (_unzstd(self.path, t, data), times) for t, (data, times) in out.items()}
         return {t: (data, np.asarray(times, dtype=np.int64)) for t, (data, times) in out.items()}
@@ -89,16 +74,7 @@ class Part:
     def first(self, topic: str) -> bytes | None:
         """One raw message of ``topic`` (a topic this part has), read alone: what its
         messages hold, without reading them all."""
-        reader = self._reader
-        if isinstance(reader, IndexedFile):
-            try:
-                data = reader.first(self._channel_ids[topic])
-            except Corrupt as exc:
-                raise InputFileError(str(self.path), f"corrupt MCAP: {exc}") from None
-        elif isinstance(reader, Contents):
-            data = next(iter(reader.messages.get(self._channel_ids[topic], [])), None)
-        else:
-            data = _rosbags_first(self.path, reader, topic)
+        data = self._reader.first(topic)
         if data is not None and self._decompress_messages:
             data = _unzstd(self.path, topic, [data])[0]
         return data
@@ -106,30 +82,14 @@ class Part:
     @property
     def attachments(self) -> list:
         """The MCAP file's attachments (none for the other forms)."""
-        return list(getattr(self._reader, "attachments", []))
+        return self._reader.attachments
 
     def close(self) -> None:
-        close = getattr(self._reader, "close", None)  # rosbags' readers hold the file open
-        if close is not None:
-            close()
-
-    @property
-    def _channel_ids(self) -> dict[str, int]:
-        return {c.topic: c.id for c in self._reader.channels.values()}
+        self._reader.close()
 
     def time_range(self) -> tuple[int, int] | None:
         """The earliest and latest log time [ns], from the indexes where there are some."""
-        reader = self._reader
-        if isinstance(reader, IndexedFile):
-            return reader.time_range()
-        if isinstance(reader, Contents):
-            times = [t for ts in reader.times.values() for t in ts]
-            if reader.first_time is not None:
-                times += [reader.first_time, reader.last_time]
-            return (min(times), max(times)) if times else None
-        if reader.message_count == 0:
-            return None
-        return reader.start_time, reader.end_time - (reader.end_time > reader.start_time)
+        return self._reader.time_range()
 
 
 @dataclass
@@ -191,6 +151,9 @@ def _mcap_part(path: Path, wanted: Wanted, decompress_messages: bool = False) ->
             lambda channel, schema: wanted(channel.message_encoding, schema.name if schema else "")
         )  # fmt: skip
         reader, truncated = read_mcap(path, times=True, wanted=accept)
+        part_reader: PartReader = ScannedReader(reader)
+    else:
+        part_reader = IndexedReader(path, reader)
     connections = {}
     for channel in sorted(reader.channels.values(), key=lambda c: c.id):
         if channel.topic in connections:
@@ -212,7 +175,7 @@ def _mcap_part(path: Path, wanted: Wanted, decompress_messages: bool = False) ->
     return Part(
         path, connections, reader.metadata, truncated,
         header.library if header else "", header.profile if header else "",
-        _reader=reader, _decompress_messages=decompress_messages,
+        _reader=part_reader, _decompress_messages=decompress_messages,
     )  # fmt: skip
 
 
@@ -243,36 +206,14 @@ def _rosbags_part(path: Path, ros1: bool, decompress_messages: bool = False) -> 
         connections[c.topic] = Connection(
             c.topic, c.msgtype, "ros1" if ros1 else _serialization(c), definition, count
         )
-    return Part(path, connections, _reader=reader, _decompress_messages=decompress_messages)
+    return Part(
+        path, connections, _reader=RosbagsReader(path, reader),
+        _decompress_messages=decompress_messages,
+    )  # fmt: skip
 
 
 def _serialization(connection) -> str:
     return getattr(connection.ext, "serialization_format", "cdr") or "cdr"
-
-
-def _rosbags_read(path: Path, reader, topics: list[str]) -> dict[str, Read]:
-    out = {}
-    for topic in topics:
-        chosen = [c for c in reader.connections if c.topic == topic]
-        data, times = [], []
-        try:
-            for _, timestamp, raw in reader.messages(connections=chosen):
-                data.append(bytes(raw))
-                times.append(timestamp)
-        except Exception as exc:  # the library's reader errors, and sqlite's
-            raise InputFileError(str(path), f"{topic}: cannot read its messages ({exc})") from None
-        out[topic] = data, np.asarray(times, dtype=np.int64)
-    return out
-
-
-def _rosbags_first(path: Path, reader, topic: str) -> bytes | None:
-    chosen = [c for c in reader.connections if c.topic == topic]
-    try:
-        for _, _, raw in reader.messages(connections=chosen):
-            return bytes(raw)
-    except Exception as exc:  # the library's reader errors, and sqlite's
-        raise InputFileError(str(path), f"{topic}: cannot read its messages ({exc})") from None
-    return None
 
 
 def _unzstd(path: Path, topic: str, data: list[bytes]) -> list[bytes]:

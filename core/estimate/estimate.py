@@ -26,45 +26,25 @@ from ..runs.run import RunResult
 from ..runs.tally import RunTally
 from ..signals import ERROR_SIGNALS, N_COLUMNS
 from ..sim.observers import observer_of
-from ..sim.observers.measurements import WHAT
 from ..sim.params import model_of
 from ..sim.timing import timing
 from ..spec.load import LoadedSpec
 from ..spec.model import NoNoise
-from .feeds import FLAGS, choose_topics
+from .feeds import FLAGS
 from .forward import NO_STEPS, forward_pass
 from .inputs import Inputs, prepare
 from .noise import resolve_noise
-from .recording import Digest, open_recording
-from .sensors import gyro_series, pose_variances, twist_series, wheel_speed_series
+from .recorded import Sources, read_recording
+from .recording import Digest
+from .sensors import pose_variances
 from .series import Series
 from .smooth import smoothing_pass
-from .sources import effort_series, pose_series, truth_series, understood
 
 HOLD = (
     "zero-order hold: the pose and the torques are each held at their latest sample, as an "
     "observer running on the robot sees them; the other measurements correct at their own "
     "instants"
 )
-
-
-@dataclass(frozen=True)
-class Sources:
-    """What to read from the recording; None means the default (:mod:`.feeds`)."""
-
-    pose: str | None = None
-    effort: str | None = None
-    truth: str | None = None  # "none": no truth even where the default has one
-    joints: tuple[str, str] | None = None
-    time: str = "header"  # header | log
-    wheel_speeds: str | None = None
-    gyro: str | None = None
-    twist: str | None = None
-
-    def given(self) -> dict[str, str | None]:
-        """The topics given, by the kind of signal (:data:`~.feeds.FLAGS`)."""
-        return {"pose": self.pose, "torques": self.effort, "wheel_speeds": self.wheel_speeds,
-                "gyro": self.gyro, "twist": self.twist}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -80,56 +60,24 @@ class Plan:
 
 
 def plan_estimate(
-    loaded: LoadedSpec,
-    recording: str | Path,
-    sources: Sources,
-    needs: frozenset[str] | None = None,
-    tune_r: bool = False,
+    loaded: LoadedSpec, recording: str | Path, sources: Sources, tune_r: bool = False
 ) -> Plan:
     """Read from ``recording`` what the spec's observer uses and check it can drive it (bad
-    input: exit 2); ``needs``: these kinds instead, for a caller that runs no observer
-    (identify), and the observer's noise is then not resolved; ``tune_r``: a pose R the
-    recording does not give is left for diffobs tune to search (:mod:`.noise`)."""
+    input: exit 2), its noise resolved from the recording where the spec says auto;
+    ``tune_r``: a pose R the recording does not give is left for diffobs tune to search
+    (:mod:`.noise`)."""
     spec = loaded.spec
-    used = needs if needs is not None else observer_of(spec).used(spec)
-    notes: list[str] = []
-    with open_recording(recording, understood) as rec:
-        topics = choose_topics(rec, sources.given(), used, spec.observer.kind)
-        truth_name = _truth_topic(rec, sources)
-        for kind, name in sources.given().items():
-            if name and kind not in used and kind != "pose":
-                notes.append(f"{name}: {spec.observer.kind} does not use {WHAT[kind]}; not read")
-                topics.pop(kind, None)
-        named = [(topics[k].partition(":")[0], k.replace("_", " ")) for k in topics]
-        rec.load([rec.topic(name, what) for name, what in named + [(truth_name, "truth")]
-                  if name])  # fmt: skip
-        time = sources.time
-        pose = pose_series(rec, topics["pose"], time) if "pose" in topics else None
-        effort = (effort_series(rec, topics["torques"], sources.joints, time)
-                  if "torques" in topics else None)  # fmt: skip
-        measured = {}
-        if "wheel_speeds" in topics:
-            measured["wheel_speeds"] = wheel_speed_series(
-                rec, topics["wheel_speeds"], sources.joints, time, notes
-            )
-        if "gyro" in topics:
-            measured["gyro"] = gyro_series(rec, topics["gyro"], time)
-        if "twist" in topics:
-            measured["twist"] = twist_series(rec, topics["twist"], time)
-        truth = truth_series(rec, truth_name, time) if truth_name else None
-        variances = pose_variances(rec, topics["pose"]) if pose is not None else None
-        spec, noise_sources = (
-            resolve_noise(spec, rec, topics.get("pose"), variances, measured, tune_r)
-            if needs is None else (spec, {})
-        )  # fmt: skip
+    used = observer_of(spec).used(spec)
+    with read_recording(recording, sources, used, spec.observer.kind) as got:
+        rec, pose, effort, measured, truth = got.rec, got.pose, got.effort, got.measured, got.truth
+        variances = pose_variances(rec, got.topics["pose"]) if pose is not None else None
+        spec, noise_sources = resolve_noise(
+            spec, rec, got.topics.get("pose"), variances, measured, tune_r
+        )
         digest = Digest(rec.bag.files)
     loaded = replace(loaded, spec=spec)
     inputs = prepare(str(rec.path), spec, pose, effort, truth, timing(spec).tick_ns, measured)
-    warnings = [f"{rec.path}: {w}" for w in rec.warnings]
-    read = [s for s in (pose, effort, *measured.values()) if s is not None]
-    warnings += [f"{rec.path}: {gap}" for series in read for gap in series.gaps()]
-    if rec.truncated:
-        warnings.append(f"{rec.path}: {rec.truncated}")
+    warnings = got.warnings()
     if inputs.covered is not None and not inputs.covered.all():
         warnings.append(
             f"{rec.path}: the truth {truth.topic} spans {inputs.covered.sum()} of the "
@@ -158,19 +106,7 @@ def plan_estimate(
         "hold": HOLD,
         "unused": list(UNUSED),
     }
-    notes = [f"{rec.path}: {n}" for n in rec.notes + notes]
-    return Plan(loaded, inputs, record, warnings, notes, digest)
-
-
-def _truth_topic(rec, sources: Sources) -> str | None:
-    """The truth to compare with: the one given, else a diffobs run's /robot/state."""
-    if sources.truth == "none":
-        return None
-    if sources.truth:
-        return sources.truth
-    if rec.is_diffobs_run and "/robot/state" in rec.topics:
-        return "/robot/state"
-    return None
+    return Plan(loaded, inputs, record, warnings, got.notes, digest)
 
 
 # The spec keys an estimate does not use: the recording takes their place.

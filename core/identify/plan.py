@@ -6,13 +6,15 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InputFileError, SpecError, cannot_create
-from ..estimate.estimate import Sources, plan_estimate
+from ..estimate.inputs import prepare
+from ..estimate.recorded import Sources, read_recording
+from ..sim.timing import timing
 from ..spec.examples import examples_dir
 from ..spec.load import LoadedSpec
 from .identify import FIXABLE, Geometry, Identification, identify
@@ -29,7 +31,6 @@ class IdentifyPlan:
     log: Log
     geometry: Geometry
     fixed: dict[str, float]
-    record: dict  # what estimate's plan records of the recording (topics, files, …)
     warnings: list[str]
     notes: list[str]
 
@@ -61,11 +62,12 @@ def plan_identify(
     """Read ``recording``'s pose and torques (any log ``estimate`` reads) onto the spec's log
     grid; the spec's wheel radius and half axle are the only robot values taken."""
     fixed = parse_fixes(fixes)
-    plan = plan_estimate(loaded, recording, Sources(
-        pose=sources.pose, effort=sources.effort, truth="none", joints=sources.joints,
-        time=sources.time,
-    ), needs=frozenset({"pose", "torques"}))  # fmt: skip
-    log = log_of(plan.inputs)
+    spec = loaded.spec
+    read = replace(sources, truth="none", wheel_speeds=None, gyro=None, twist=None)
+    with read_recording(recording, read, frozenset({"pose", "torques"}), "identify") as got:
+        pass
+    inputs = prepare(str(got.path), spec, got.pose, got.effort, None, timing(spec).tick_ns, {})
+    log = log_of(inputs)
     if len(log.pose) < 50:
         raise InputFileError(
             str(recording),
@@ -75,9 +77,7 @@ def plan_identify(
     _check_excited(str(recording), log)
     r = loaded.spec.robot
     geometry = Geometry(float(r.wheel_radius), float(r.half_axle))
-    return IdentifyPlan(
-        loaded, Path(recording), log, geometry, fixed, plan.record, plan.warnings, plan.notes
-    )
+    return IdentifyPlan(loaded, Path(recording), log, geometry, fixed, got.warnings(), got.notes)
 
 
 def _check_excited(path: str, log: Log) -> None:
