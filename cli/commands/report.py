@@ -71,7 +71,7 @@ def report(
 
     studies = [is_tradeoff(path) for path in runs]
     folders = [path.is_dir() and not study for path, study in zip(runs, studies, strict=True)]
-    if any(folders):
+    if any(folders) and not any(studies):  # a study among them: the studies' own message
         if len(runs) > 1:
             raise click.UsageError(
                 "a folder's index is a page of its own: give the folder alone "
