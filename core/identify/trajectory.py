@@ -32,7 +32,6 @@ NAMES = (
 )  # fmt: skip
 N_PARAMS = len(NAMES)
 N_STATE = 5
-_WIDTH = N_STATE * (1 + N_PARAMS)  # the state, then S row after row
 
 
 @jit

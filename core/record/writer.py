@@ -1,4 +1,5 @@
-"""A faster drop-in for :class:`~.contract.RunWriter`: the same MCAP, built in bulk.
+"""A faster drop-in for mcap's own ``Writer``: the same MCAP, built in bulk (its reference
+is ``RunWriter`` in tests/reference_writer.py, mcap's ``Writer`` behind this interface).
 
 mcap's ``Writer.add_message`` builds a dataclass, seeks back in a ``BytesIO`` and updates a
 dict of ``MessageIndex`` objects for every message. :class:`FastRunWriter` takes a
@@ -10,7 +11,7 @@ schemas, channels, metadata, attachments, indexes, statistics, footer) go throug
 ``mcap.records``.
 
 The layout is mcap's ``Writer(compression=ZSTD)`` with its defaults, decision for decision,
-so the file is byte for byte the one :class:`~.contract.RunWriter` writes: a chunk ends
+so the file is byte for byte the one mcap's ``Writer`` writes: a chunk ends
 right after the message that takes its uncompressed size past 1 MiB; schemas and channels
 open the first chunk and are repeated in the summary; metadata and attachments are written
 to the data section when they are added (before the chunk being built); zstd at level 3
@@ -69,7 +70,8 @@ from .contract import LIBRARY_PREFIX, PROFILE, ChannelDef
 class FastRunWriter:
     """An MCAP writer (zstd chunks) for one run's channels over a binary stream.
 
-    Same interface, semantics and output as :class:`~diffobs.core.record.contract.RunWriter`.
+    Same interface, semantics and output as the reference ``RunWriter`` over mcap's ``Writer``
+    (tests/reference_writer.py).
     """
 
     #: Compress finished chunks on a background thread (False: inline, as mcap's Writer does).

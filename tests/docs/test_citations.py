@@ -1,5 +1,5 @@
-"""Every code name and path that docs/, the README and the code's docstrings and comments
-cite exists: a file path (``core/sim/kernel.py``), a name in a file
+"""Every code name and path that docs/, the README and the docstrings and comments of the
+code and its tests cite exists: a file path (``core/sim/kernel.py``), a name in a file
 (``core/sim/kernel.py: stage_at``), a dotted name of the package (``signals.CHANNELS``), and
 the targets of the docstrings' roles (:func:`~.scan.scan`, resolved as Sphinx would, from
 the module that cites them)."""
@@ -20,7 +20,12 @@ PACKAGES = {
     "cli": "diffobs.cli",
     "api": "diffobs",
 }
-CODE = [p for folder in (*PACKAGES, "benchmarks") for p in sorted((REPO / folder).rglob("*.py"))]
+CODE = [
+    p
+    for folder in (*PACKAGES, "benchmarks", "tests")
+    for p in sorted((REPO / folder).rglob("*.py"))
+    if "node_modules" not in p.parts
+]
 PAGES = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
 TOP = ("api", "core", "cli", "reports", "tests", "benchmarks", "docs", "experiments", ".ci")
 

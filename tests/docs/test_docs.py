@@ -1,5 +1,5 @@
 """The documentation stays true to the code: docs/spec.md is the generator's output, every
-relative link points to a file, every ``docs/NAME.md §Section`` citation names a heading,
+relative link points to a file, every ``docs/<name>.md §Section`` citation names a heading,
 and docs/mcap.md's channel table is ``signals.CHANNELS``."""
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""MCAP round trip (STYLE 15): write a run to tmp_path, read it back with the mcap reader."""
+"""MCAP round trip: write a run to tmp_path, read it back with the mcap reader (as mcap's own
+test_writer.py does)."""
 
 from __future__ import annotations
 

@@ -1,5 +1,6 @@
-"""FastRunWriter (core/record/writer.py) against RunWriter (mcap's Writer): the same calls give the
-same MCAP, byte for byte, and every reader sees the same messages, statistics and indexes."""
+"""FastRunWriter (core/record/writer.py) against RunWriter (tests/reference_writer.py, mcap's
+Writer): the same calls give the same MCAP, byte for byte, and every reader sees the same
+messages, statistics and indexes."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import zstandard
-from diffobs.core.record.contract import ChannelDef, ContractEncoder, RunWriter
+from diffobs.core.record.contract import ChannelDef, ContractEncoder
 from diffobs.core.record.foxglove import (
     INFO,
     LOG,
@@ -30,6 +31,7 @@ from mcap.data_stream import ReadDataStream
 from mcap.reader import make_reader
 from mcap.records import Chunk, Message, MessageIndex
 from mcap.stream_reader import StreamReader
+from reference_writer import RunWriter
 
 NODE_DIR = Path(__file__).resolve().parents[2] / "node"
 NODE = shutil.which("node")
@@ -79,7 +81,7 @@ def _real_channels():
 
 
 def _drive_real(writer, contract, n_ticks: int = 3000, block: int = 500) -> None:
-    """The contract channels, /tf, paths/scene and /log as core/run.py writes them."""
+    """The contract channels, /tf, paths/scene and /log as core/runs/record.py writes them."""
     rng = np.random.default_rng(7)
     tf = TfEncoder()
     scene = PathsAndScene(TICK_NS, n_ticks, None)

@@ -1,4 +1,4 @@
-"""core/checks.py: each check kind on an analytic signal, streaming, variants, a real run."""
+"""core/runs/checks.py: each check kind on an analytic signal, streaming, variants, a real run."""
 
 from __future__ import annotations
 

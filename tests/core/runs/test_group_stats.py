@@ -1,4 +1,4 @@
-"""core/group_stats.py against numpy: mean, std, max |·| and percentiles, bit for bit."""
+"""core/runs/group_stats.py against numpy: mean, std, max |·| and percentiles, bit for bit."""
 
 import numpy as np
 import pytest

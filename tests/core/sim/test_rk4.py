@@ -1,4 +1,5 @@
-"""Convergence order of the fixed-step RK4 (STYLE 13): fit log(error) against log(dt)."""
+"""Convergence order of the fixed-step RK4: fit log(error) against log(dt) (as diffrax's
+test_ode_order does)."""
 
 from __future__ import annotations
 
