@@ -86,8 +86,8 @@ def citing_files() -> list[Path]:
 
 
 def test_section_citations_name_headings():
-    """``docs/design.md §Observer`` (in code) and ``design.md §Observer`` or a bare
-    ``§Observer`` (in docs, meaning the page itself) must start with one of that page's
+    """``docs/design.md §Plant`` (in code) and ``design.md §Plant`` or a bare
+    ``§Plant`` (in docs, meaning the page itself) must start with one of that page's
     headings, so a renamed section cannot leave its citations behind."""
     titles = {path.name: headings(path) for path in DOCS.glob("*.md")}
     stale = []
