@@ -65,6 +65,8 @@ _EXPORTS = {
     "load_spec": "spec.load",
     "Spec": "spec.model",
     "warm_up": "runs.warm_up",
+    "warm_up_all": "runs.warm_up",
+    "warm_ups": "runs.warm_up",
     "read_mcap": "record.read",
     "Sources": "estimate.recorded",
     "plan_estimate": "estimate.estimate",

@@ -1,31 +1,33 @@
-"""Load the compiled simulation before a command's work, saying so when it takes a while."""
+"""Load the compiled code before a command's work, saying once, beforehand, what numba has to
+compile: numba's own cache decides (a function it cannot load from the cache is compiled),
+not a clock, so a cached run never says it."""
 
 from __future__ import annotations
-
-import threading
 
 import click
 
 NOTICE = (
-    "diffobs: compiling the simulation kernel (once after an install or an update; "
-    "later runs reuse it)"
+    "diffobs: compiling {what} (about {about}; once after an install or an update, later "
+    "runs reuse it)"
 )
-NOTICE_AFTER_S = 1.5  # loading numba's cache takes a fraction of this; compiling, far more
 
 
-def warm_up(spec, monte_carlo: bool = False, announce: bool = True, estimate: bool = False) -> None:
-    """:func:`diffobs.core.warm_up` of ``spec`` (``warm_up_estimate`` for an estimate); if it
-    has not returned after NOTICE_AFTER_S (numba is compiling, not loading its cache) and
-    ``announce``, print NOTICE once."""
-    from diffobs.core import warm_up, warm_up_estimate
+def notice(compiling: list[tuple]) -> str:
+    """The one line said before the ``(what, about_s, work)`` warm-ups ``compiling`` compile:
+    what, and their rough time in all."""
+    what = [w for w, _, _ in compiling]
+    listed = what[0] if len(what) == 1 else ", ".join(what[:-1]) + " and " + what[-1]
+    seconds = sum(about for _, about, _ in compiling)
+    about = f"{seconds:.0f} s" if seconds < 90 else f"{seconds / 60:.0f} min"
+    return NOTICE.format(what=listed, about=about)
 
-    timer = threading.Timer(NOTICE_AFTER_S, click.echo, args=(NOTICE,), kwargs={"err": True})
-    if announce:
-        timer.start()
-    try:
-        if estimate:
-            warm_up_estimate(spec)
-        else:
-            warm_up(spec, monte_carlo)
-    finally:
-        timer.cancel()
+
+def warm_up(specs, monte_carlo: bool = False, announce: bool = True, estimate: bool = False):
+    """Load the compiled code of the runs of ``specs`` (one spec, or several: a command of
+    several observers) and, with ``monte_carlo``, its statistics, or with ``estimate`` an
+    estimate's; if any of it must compile and ``announce``, say :func:`notice` once first."""
+    from diffobs.core import warm_up_all, warm_up_estimate, warm_ups
+
+    specs = list(specs) if isinstance(specs, list | tuple) else [specs]
+    say = (lambda what: click.echo(notice(what), err=True)) if announce else None
+    warm_up_all(warm_ups(specs, monte_carlo, warm_up_estimate if estimate else None), say)

@@ -30,3 +30,17 @@ class ProgressBar:
     def __exit__(self, *exc) -> None:
         if self._bar is not None:
             self._bar.__exit__(*exc)
+
+
+class SparseLines:
+    """Off a terminal, progress as a line ``<label>: done/total <unit>`` at each tenth of the
+    work (at most ten lines, the last at the end); ``enabled`` false, nothing."""
+
+    def __init__(self, enabled: bool, label: str, unit: str) -> None:
+        self.enabled, self.label, self.unit, self._tenth = enabled, label, unit, 0
+
+    def update(self, done: int, total: int) -> None:
+        tenth = 10 * done // max(total, 1)
+        if self.enabled and tenth > self._tenth:
+            self._tenth = tenth
+            click.echo(f"{self.label}: {done}/{total} {self.unit}", err=True)

@@ -10,7 +10,7 @@ import click
 
 from ._common import out_dir_option, override_option, resolve_spec_path
 from ._compile import warm_up
-from ._progress import ProgressBar
+from ._progress import ProgressBar, SparseLines
 
 EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}  # 128 + signal number, as shells do
 
@@ -38,6 +38,11 @@ EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}  # 128 + signal number, 
     type=click.Path(dir_okay=False),
     help="The Dask scheduler's file (dask scheduler --scheduler-file), instead of --scheduler.",
 )
+@click.option(
+    "--resume",
+    is_flag=True,
+    help="Keep the runs of OUT_DIR/<name>/ that are planned again and whole; run the rest.",
+)
 @click.option("-q", "--quiet", is_flag=True, help="No progress bar and no summary line.")
 def run(
     spec: Path,
@@ -46,6 +51,7 @@ def run(
     out_dir: Path,
     scheduler: str | None,
     scheduler_file: str | None,
+    resume: bool,
     quiet: bool,
 ) -> None:
     """Simulate SPEC and stream every signal to an MCAP file.
@@ -59,8 +65,9 @@ def run(
     A spec with `variants`, a `sweep` or a `monte_carlo` describes several runs: they go
     in parallel to OUT_DIR/<name>/<variant>[__key=value].mcap with an index.json and
     index.csv (and <name>-mc.mcap for a Monte Carlo); -o is refused for such a spec. On a
-    terminal they show one progress bar; otherwise one line for each run that fails, as it
-    fails. Either way a summary line ends the output.
+    terminal they show one progress bar; otherwise a line at each tenth of the runs, and one
+    for each run that fails or is interrupted, as it ends. Either way a summary line counting
+    the runs ok, failed, interrupted and not run ends the output.
 
     A spec with `tradeoff` is a trade-off study: each estimator over its own settings from
     one start, a noise-free twin (its settling time) and `seeds` noisy runs (their late RMS)
@@ -71,6 +78,13 @@ def run(
     a Dask cluster instead, with the same files, index and statistics; OUT_DIR must be a
     folder every worker can write (docs/cluster.md).
 
+    --resume continues an experiment that was stopped: the runs of OUT_DIR/<name>/index.json
+    planned again (same spec file, seed, variant and drawn values), ended ok or diverged,
+    and whose file is whole are kept as they are; the others run, and the folder then
+    equals an uninterrupted run's. A Monte Carlo is kept whole or run again (its statistics
+    need every run). A folder without an index runs everything; an index of another spec
+    file or seed exits 2. Without --resume a run replaces the folder's results.
+
     \b
     Examples:
       diffobs run experiments/paper_open_loop.yaml
@@ -79,12 +93,19 @@ def run(
                 exits 1: without the Coulomb term the paper's claims fail
       diffobs run experiments/noise_sweep.yaml --out-dir runs
       diffobs run experiments/noise_sweep.yaml --scheduler local:2
+      diffobs run experiments/noise_sweep.yaml --out-dir runs --resume
       diffobs run experiments/tradeoff.yaml --set tradeoff.seeds=4
                 a trade-off study, 4 noisy runs a setting -> runs/tradeoff/
     """
     from diffobs.core import load_experiment, run_spec
 
     experiment = load_experiment(resolve_spec_path(spec), overrides)
+    if resume and (experiment.tradeoff is not None or experiment.is_single):
+        what = "one run" if experiment.tradeoff is None else "a trade-off study, written whole"
+        raise click.UsageError(
+            f"{spec} is {what}: --resume continues an experiment's runs (variants, a sweep "
+            "or a Monte Carlo)"
+        )
     if experiment.tradeoff is not None:
         if output is not None or scheduler or scheduler_file:
             raise click.UsageError(
@@ -101,7 +122,13 @@ def run(
             )
         from diffobs.core import cluster_target
 
-        _run_many(experiment, out_dir, quiet, cluster_target(scheduler, scheduler_file))
+        target = cluster_target(scheduler, scheduler_file)
+        if resume and target is not None:
+            raise click.UsageError(
+                f"--resume runs here only, not on the Dask cluster {target.label}: "
+                "drop --scheduler/--scheduler-file (or unset DASK_SCHEDULER_ADDRESS)"
+            )
+        _run_many(experiment, out_dir, quiet, target, resume)
         return
     if scheduler or scheduler_file:
         raise click.UsageError(
@@ -145,25 +172,33 @@ def exit_as_result(result, stop: StopOnSignal, name: str, what: str) -> None:
     sys.exit(result.exit_code)
 
 
-def _run_many(experiment, out_dir: Path, quiet: bool, target=None) -> None:
+def _run_many(experiment, out_dir: Path, quiet: bool, target=None, resume=False) -> None:
     from diffobs.core import run_experiment, run_monte_carlo, run_on_cluster
 
     bar = ProgressBar(not quiet and sys.stderr.isatty(), experiment.name)
     monte_carlo = experiment.monte_carlo is not None
-
     live = not quiet and not bar.enabled  # not on a terminal: failures as they happen
+    # one progress over the runs (a Monte Carlo's: over its slabs of ticks of all runs)
+    lines = SparseLines(live, experiment.name, "slabs of ticks" if monte_carlo else "runs")
+    progress = bar.update if bar.enabled else lines.update
 
     def report(done: int, total: int, row: dict) -> None:
-        if bar.enabled and not monte_carlo:  # a Monte Carlo's bar counts slabs
-            bar.update(done, total)
-        elif live and _row_failed(row):
+        if live and _row_failed(row) and not (monte_carlo and _stopped_unkept(row)):
             click.echo(_failure_line(row), err=True)
+        if not monte_carlo:
+            progress(done, total)
 
     command = ["diffobs", *sys.argv[1:]]
-    spec = experiment.runs[0].loaded.spec
+    # a Monte Carlo's runs differ in their drawn numbers only: its first run's code is all's
+    runs = experiment.runs[:1] if monte_carlo else experiment.runs
+    specs = [run.loaded.spec for run in runs]
 
-    def start() -> None:
-        warm_up(spec, monte_carlo, announce=not quiet)
+    def start() -> None:  # every observer's code, before the workers fork
+        warm_up(specs, monte_carlo, announce=not quiet)
+
+    def note(line: str) -> None:
+        if not quiet:
+            click.echo(line, err=True)
 
     stop = StopOnSignal()
     with stop, bar:
@@ -175,7 +210,7 @@ def _run_many(experiment, out_dir: Path, quiet: bool, target=None) -> None:
                 out_dir,
                 target,
                 report=report,
-                progress=bar.update if bar.enabled and monte_carlo else None,
+                progress=progress if monte_carlo else None,
                 command=command,
                 should_stop=stop.requested,
             )
@@ -184,10 +219,12 @@ def _run_many(experiment, out_dir: Path, quiet: bool, target=None) -> None:
                 experiment,
                 out_dir,
                 report=report,
-                progress=bar.update if bar.enabled else None,
+                progress=progress,
                 command=command,
                 should_stop=stop.requested,
                 on_start=start,
+                resume=resume,
+                note=note,
             )
         else:
             result = run_experiment(
@@ -197,16 +234,19 @@ def _run_many(experiment, out_dir: Path, quiet: bool, target=None) -> None:
                 command=command,
                 should_stop=stop.requested,
                 on_start=start,
+                resume=resume,
+                note=note,
             )
     if not live:  # on a terminal (after the bar) or quiet: the failures now
         for row in result.failed:
-            if _row_failed(row):
+            if _row_failed(row) and not (monte_carlo and _stopped_unkept(row)):
                 click.echo(_failure_line(row), err=True)
     if monte_carlo and result.statistics is None:
         total = experiment.monte_carlo.runs
         unfinished = total - sum(r["status"] == "ok" for r in result.rows)
+        what = "interrupted" if stop.signum is not None else "Error"
         click.echo(
-            f"Error: no Monte Carlo statistics written: {unfinished} of {total} runs did not "
+            f"{what}: no Monte Carlo statistics written: {unfinished} of {total} runs did not "
             "finish ok (see index.json)",
             err=True,
         )
@@ -235,18 +275,12 @@ def _run_tradeoff(experiment, out_dir: Path, quiet: bool) -> None:
             err=True,
         )
     bar = ProgressBar(not quiet and sys.stderr.isatty(), experiment.name)
-    live = not quiet and not bar.enabled
-
-    def progress(done: int, total: int) -> None:
-        if bar.enabled:
-            bar.update(done, total)
-        elif live and (done == total or done % max(1, total // 10) == 0):
-            click.echo(f"{experiment.name}: {done}/{total} settings", err=True)
+    lines = SparseLines(not quiet and not bar.enabled, experiment.name, "settings")
+    progress = bar.update if bar.enabled else lines.update
 
     def start() -> None:  # every estimator's kernel, before the workers fork
         kinds = {s.estimator: s.twin.spec for s in plan.settings}
-        for spec in kinds.values():
-            warm_up(spec, announce=not quiet)
+        warm_up(list(kinds.values()), announce=not quiet)
 
     stop = StopOnSignal()
     try:
@@ -255,7 +289,11 @@ def _run_tradeoff(experiment, out_dir: Path, quiet: bool) -> None:
                 experiment, out_dir, progress=progress, should_stop=stop.requested, on_start=start
             )
     except TradeoffStopped:
-        click.echo(f"{experiment.name}: stopped; nothing written", err=True)
+        click.echo(
+            f"interrupted: {experiment.name}: nothing written (a trade-off study is written "
+            "whole or not at all)",
+            err=True,
+        )
         sys.exit(EXIT_SIGNAL.get(stop.signum, 130))
     for check in result.failed:
         _say_failed(check, experiment.name)
@@ -274,6 +312,11 @@ def _row_name(row: dict) -> str:
     drawn = ", ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
                       for k, v in row["overrides"].items())  # fmt: skip
     return f"the run with {drawn}" if drawn else "a run not kept"
+
+
+def _stopped_unkept(row: dict) -> bool:
+    """A Monte Carlo's run without a file that was stopped: counted, not said one by one."""
+    return not row["file"] and row["status"] in ("interrupted", "not-run")
 
 
 def _row_failed(row: dict) -> bool:

@@ -26,8 +26,9 @@ import orjson
 from ..errors import WriteError
 from ..spec.experiment import Experiment, PlannedRun
 from .folder import experiment_folder
+from .resume import resumable
 from .run import run_spec
-from .warm_up import warm_up
+from .warm_up import warm_up_all, warm_ups
 
 Report = Callable[[int, int, dict], None]  # (runs done, runs in all, the finished run's row)
 INDEX_PERIOD_S = 1.0  # the index is rewritten at most this often while runs finish
@@ -65,6 +66,8 @@ def run_experiment(
     command: list[str] | None = None,
     should_stop: Callable[[], bool] = lambda: False,
     on_start: Callable[[], None] | None = None,
+    resume: bool = False,
+    note: Callable[[str], None] | None = None,
 ) -> BatchResult:
     """Simulate every run of ``experiment`` into ``out_dir/<name>/`` and write the index.
 
@@ -74,13 +77,16 @@ def run_experiment(
     finish, the others listed as ``pending``: a command killed outright leaves the rows it
     finished. Another process writing the same folder makes this one refuse before it
     writes anything (:func:`~.folder.experiment_folder`); ``on_start()`` is called once the
-    folder is ours.
+    folder is ours. With ``resume``, the runs of the folder's index that are planned again
+    and whole are kept as they are (:func:`~.resume.resumable`, whose line goes to
+    ``note``) and only the others run.
     """
     folder = Path(out_dir) / experiment.name
     with experiment_folder(folder):
+        kept = resumable(folder, experiment).said(note) if resume else {}
         if on_start:
             on_start()
-        return _run_locked(experiment, folder, workers, report, command, should_stop)
+        return _run_locked(experiment, folder, workers, report, command, should_stop, kept)
 
 
 def _run_locked(
@@ -90,12 +96,15 @@ def _run_locked(
     report: Report | None,
     command: list[str] | None,
     should_stop: Callable[[], bool],
+    kept: dict[int, dict],
 ) -> BatchResult:
-    """:func:`run_experiment` in its locked folder."""
+    """:func:`run_experiment` in its locked folder, the ``kept`` rows (by plan index) as
+    they are."""
     planned = list(experiment.runs)
-    rows: list[dict | None] = [None] * len(planned)
-    workers = workers or workers_for(len(planned))
-    done = 0
+    rows: list[dict | None] = [kept.get(i) for i in range(len(planned))]
+    todo = [i for i in range(len(planned)) if i not in kept]
+    workers = workers or workers_for(len(todo))
+    done = len(kept)
     written = -math.inf  # when the index was last rewritten (time.monotonic)
 
     full = False  # a run could not write its file: start no more
@@ -114,10 +123,14 @@ def _run_locked(
                 write_index(folder, experiment, _filled(rows, planned, "pending"))
             written = time.monotonic()
 
-    args = [(run, str(folder), command) for run in planned]
-    if planned:
-        warm_up(planned[0].loaded.spec)  # once here, not in every worker
-    map_in_pool(run_planned, args, finished, workers, lambda: full or should_stop())
+    args = [(planned[i], str(folder), command) for i in todo]
+    # every observer's code once here, not in every worker
+    warm_up_all(warm_ups(planned[i].loaded.spec for i in todo))
+
+    def landed(k: int, row: dict) -> None:
+        finished(todo[k], row)
+
+    map_in_pool(run_planned, args, landed, workers, lambda: full or should_stop())
     rows = _filled(rows, planned, "not-run")
     try:
         write_index(folder, experiment, rows)

@@ -41,6 +41,7 @@ from .channels import ESTIMATE_STATISTICS, mc_signals
 from .folder import experiment_folder
 from .group_stats import gather_groups, group_statistics
 from .record import spec_record, summary_record
+from .resume import monte_carlo_done, resumable
 from .run import run_spec
 from .slabs import SlabRunner
 from .warm_up import warm_up
@@ -84,6 +85,8 @@ def run_monte_carlo(
     should_stop: Callable[[], bool] = lambda: False,
     slab_ticks: int | None = None,
     on_start: Callable[[], None] | None = None,
+    resume: bool = False,
+    note: Callable[[str], None] | None = None,
 ) -> BatchResult:
     """Run the Monte Carlo into ``out_dir/<name>/`` on ``workers`` threads (one per core).
 
@@ -92,7 +95,9 @@ def run_monte_carlo(
     diverged, no statistics file is written (``BatchResult.statistics`` is None) and the
     index lists how every run ended. ``slab_ticks`` overrides the slab length (tests).
     ``on_start()`` is called once the output folder is this command's
-    (:func:`~.folder.experiment_folder`).
+    (:func:`~.folder.experiment_folder`). With ``resume`` a whole Monte Carlo of the same
+    plan is kept as it is; otherwise the runs written whole are kept and every run runs
+    again, since the statistics need all of them (``note`` hears which).
     """
     runs = list(experiment.runs)
     folder = Path(out_dir) / experiment.name
@@ -117,11 +122,21 @@ def run_monte_carlo(
             "lower the number of runs",
         )
     with experiment_folder(folder):
+        kept = {}
+        if resume:
+            resumed = resumable(folder, experiment)
+            whole = monte_carlo_done(folder, experiment, resumed)
+            if whole is not None:
+                return _kept_whole(experiment, folder, whole, resumed, report, note)
+            kept = resumed.rows
+            if note:
+                kept_of = f"{len(kept)} of the {experiment.monte_carlo.keep} runs written whole"
+                note(f"resume: kept {kept_of}; all {len(runs)} runs run again for the statistics")
         if on_start:
             on_start()
         try:
             return _run_locked(experiment, runs, folder, grid, signals, length, workers, report,
-                               progress, command, should_stop)  # fmt: skip
+                               progress, command, should_stop, kept)  # fmt: skip
         except OSError as exc:  # a full disk: the statistics file is gone, say what failed
             if isinstance(exc, DiffobsError):
                 raise
@@ -131,18 +146,31 @@ def run_monte_carlo(
             ) from None
 
 
+def _kept_whole(experiment, folder, rows, resumed, report, note) -> BatchResult:
+    """A resumed Monte Carlo that was whole: its index and statistics as they are."""
+    if note:
+        note(f"resume: kept all {len(rows)} runs and the statistics; nothing to run")
+    statistics_path = folder / str(resumed.document["statistics"])
+    write_index(folder, experiment, rows, statistics=statistics_path)
+    if report:
+        for done, row in enumerate(rows, start=1):
+            report(done, len(rows), row)
+    return BatchResult(folder, rows, statistics_path)
+
+
 def _run_locked(
     experiment, runs, folder, grid, signals, length, workers, report, progress, command,
-    should_stop,
+    should_stop, kept,
 ) -> BatchResult:  # fmt: skip
-    """:func:`run_monte_carlo` once the checks have passed and the folder is locked."""
+    """:func:`run_monte_carlo` once the checks have passed and the folder is locked; the
+    ``kept`` runs' files (by plan index) are not written again."""
     mc = experiment.monte_carlo
     stop = threading.Event()
     threads = min(workers or workers_for(len(runs)), len(runs))
     runner = SlabRunner(runs, signals, grid.n_ticks, length, threads, stop)
     warm_up(runs[0].loaded.spec, monte_carlo=True)  # in this thread, before the threads
-    kept: dict[int, dict] = {}
-    to_keep = iter(runs[: mc.keep])  # shared by the threads
+    kept = dict(kept)
+    to_keep = iter([run for run in runs[: mc.keep] if run.index not in kept])  # for the threads
 
     def write_kept() -> None:
         for run in to_keep:

@@ -1,5 +1,7 @@
-"""The first run after an install says once that it compiles; the numba cache then serves
-every later process (a fresh NUMBA_CACHE_DIR stands for a fresh install)."""
+"""The first run after an install says once, before it compiles, what it compiles; the
+numba cache then serves every later process, which says nothing (a fresh NUMBA_CACHE_DIR
+stands for a fresh install). numba's cache decides, not a clock: a loaded machine does not
+make a cached run say it."""
 
 from __future__ import annotations
 
@@ -10,7 +12,12 @@ from pathlib import Path
 
 EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 DIFFOBS = Path(sys.executable).parent / "diffobs"
-NOTICE = "compiling the simulation kernel"
+NOTICE = "diffobs: compiling "
+OPEN_LOOP_NOTICE = "compiling the immersion-invariance observer's simulation (about 15 s;"
+MC_NOTICE = (
+    "compiling the immersion-invariance observer's simulation and the Monte Carlo statistics "
+    "(about 25 s;"
+)
 
 
 def test_compiles_once_then_reuses_the_cache(tmp_path):
@@ -26,7 +33,8 @@ def test_compiles_once_then_reuses_the_cache(tmp_path):
         "-o",
         str(tmp_path / "run.mcap"),
     ]
-    _notice_once_then_not(command, env)
+    first = _notice_once_then_not(command, env)
+    assert OPEN_LOOP_NOTICE in first
     assert any((tmp_path / "numba").rglob("*")), "numba cached nothing"
 
 
@@ -40,14 +48,17 @@ def test_a_first_monte_carlo_says_it_compiles_too(tmp_path):
         encoding="utf-8",
     )
     command = [str(DIFFOBS), "run", str(spec), "--out-dir", str(tmp_path / "out")]
-    _notice_once_then_not(command, env)
+    first = _notice_once_then_not(command, env)
+    assert MC_NOTICE in first
     assert (tmp_path / "out" / "mc" / "mc-mc.mcap").is_file()
 
 
-def _notice_once_then_not(command: list[str], env: dict) -> None:
-    """Run ``command`` twice with one cache: the first says it compiles, the second not."""
+def _notice_once_then_not(command: list[str], env: dict) -> str:
+    """Run ``command`` twice with one cache: the first says it compiles (its stderr is
+    returned), the second not."""
     first = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
     second = subprocess.run(command, capture_output=True, text=True, env=env, timeout=300)
     assert first.returncode == second.returncode == 0, first.stderr + second.stderr
     assert first.stderr.count(NOTICE) == 1, first.stderr
     assert NOTICE not in second.stderr, second.stderr
+    return first.stderr
