@@ -1,13 +1,14 @@
 """``diffobs report DIR``: the pages of a folder and its index (docs/design.md §Index pages).
 
 DIR is an experiment's folder (it has ``index.json``), or a folder of them (``runs/paper/``:
-experiment folders, trade-off studies, single runs and pages at its top). First every page
-that is missing or older than what it draws is rendered (each run's ``RUN.html`` beside its
-``RUN.mcap``, each study's ``tradeoff.html``), then each experiment's index, then the
+experiment folders, trade-off studies, single runs and pages at its top, and sub-folders of
+the same kind, each indexed in turn). First every page that is missing, older than what it
+draws or without its link back is rendered (each run's ``RUN.html`` beside its
+``RUN.mcap``, each study's ``tradeoff.html``), then each experiment's index, then each
 folder's own: an index of the indexes, the pages and the runs. In a folder of experiments an
-experiment's index is written again only when it is missing or older than its
-``index.json``, a run file or a page of its own; ``diffobs report EXPERIMENT_DIR`` always
-writes it.
+experiment's index is written again only when it is stale by the same rule (its sources:
+its ``index.json``, its run files and their pages); ``diffobs report EXPERIMENT_DIR``
+always writes it.
 """
 
 from __future__ import annotations
@@ -167,7 +168,8 @@ def _holds(found: Plan) -> str:
 
 
 def _title(page: Path) -> str:
-    """A page's <title>, without the ``diffobs …:`` before it; its name if it has none."""
+    """A page's <title> without its leading ``diffobs`` (``comparison: a, b``); its name if
+    it has none."""
     try:
         with page.open(encoding="utf-8", errors="replace") as stream:
             head = stream.read(HEAD)
