@@ -97,7 +97,7 @@ _EXPORTS = {
     "identify_table": "identify.text",
     "identify_diagnostics": "identify.text",
     "identify_rows": "identify.text",
-    "write_whole": "identify.plan",
+    "write_whole": "runs.frame",
 }
 
 __all__ = sorted([*_EXPORTS, "Timing", "timing"])

@@ -11,9 +11,10 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputFileError, SpecError, cannot_create
+from ..errors import InputFileError, SpecError
 from ..estimate.inputs import prepare
 from ..estimate.recorded import Sources, read_recording
+from ..runs.frame import write_whole
 from ..sim.timing import timing
 from ..spec.examples import examples_dir
 from ..spec.load import LoadedSpec
@@ -110,16 +111,3 @@ def run_identify(
         text = fit_yaml(result, extends_path(plan.loaded.path, out), plan.recording.name)
         write_whole(out, text)
     return result
-
-
-def write_whole(out: Path, text: str) -> None:
-    """``text`` into ``out`` via ``out.part``, renamed when whole; a file system that refuses
-    it is :func:`~diffobs.core.errors.cannot_create`'s error."""
-    part = out.with_name(out.name + ".part")
-    try:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        part.write_text(text, encoding="utf-8")
-        os.replace(part, out)
-    except OSError as exc:
-        part.unlink(missing_ok=True)
-        raise cannot_create(str(out), exc) from None

@@ -2,9 +2,11 @@
 ``OUT.mcap`` when whole, a failed write mapped to one error (docs/design.md §Run files).
 
 ``diffobs run``, a Monte Carlo's kept runs and ``diffobs estimate`` all write through
-:func:`run_file`. What goes between the opening and the rename (the records, a status of
-``interrupted`` when stopped) is the caller's; the frame makes sure a file named ``OUT.mcap``
-is always whole, and that a killed process leaves a readable, unlocked ``.part``.
+:func:`run_file`, and every other file written whole (indexes, pages, FIT.yaml, a study's
+tables) through :func:`write_whole`. What goes between the opening and the rename (the
+records, a status of ``interrupted`` when stopped) is the caller's; the frame makes sure a
+file named ``OUT.mcap`` is always whole, and that a killed process leaves a readable,
+unlocked ``.part``.
 """
 
 from __future__ import annotations
@@ -37,6 +39,16 @@ def run_file(out: Path) -> Iterator[BinaryIO]:
         if isinstance(exc, DiffobsError):
             raise
         raise write_failed(part, out, exc) from None
+
+
+def write_whole(out: Path, data: str | bytes) -> Path:
+    """``data`` (text as UTF-8) into ``out`` through :func:`run_file`: a locked ``.part``,
+    renamed when whole, or one error (a path that cannot be a file: exit 2; a full disk:
+    exit 1, nothing left behind). Every file diffobs writes whole goes through here or
+    :func:`run_file`."""
+    with run_file(out) as stream:
+        stream.write(data.encode("utf-8") if isinstance(data, str) else data)
+    return Path(out)
 
 
 def write_failed(part: Path, out: Path, exc: OSError) -> WriteError:

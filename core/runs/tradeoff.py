@@ -30,7 +30,7 @@ from ..spec.experiment import Experiment
 from ..spec.tradeoff import FrontierCheck, RankCheck, Setting, TradeoffPlan
 from .batch import map_in_pool, worker_stop, workers_for
 from .folder_lock import folder_lock
-from .frame import run_file
+from .frame import write_whole
 from .in_memory import run_in_memory
 from .merit import late_rms, settling_time
 from .prediction import PosePrediction, pose_interval, position_rms
@@ -259,12 +259,6 @@ def csv_text(rows: Sequence[dict]) -> str:
     for row in rows:
         writer.writerow([repr(row[c]) if isinstance(row[c], float) else row[c] for c in COLUMNS])
     return out.getvalue()
-
-
-def write_whole(out: Path, text: str) -> None:
-    """``text`` into ``out`` through the run files' frame (a locked ``.part``, renamed)."""
-    with run_file(out) as stream:
-        stream.write(text.encode("utf-8"))
 
 
 def write_study(folder: Path, plan: TradeoffPlan, rows: list[dict], checks: list[dict]) -> None:
