@@ -30,14 +30,27 @@ FOXGLOVE = "foxglove."  # the schemas whose messages stay bytes
 
 
 class _Column:
-    """One field's values so far, in an array filled from the front."""
+    """One field's values so far, in an array filled from the front; a channel's ``t`` that
+    has so far been the first channel's (``ticks``) holds no array of its own, one being
+    made the moment it differs (every channel of a run is logged on the same ticks)."""
 
-    def __init__(self, capacity: int) -> None:
-        self.values = np.empty(max(capacity, 1))
+    def __init__(self, capacity: int, ticks: _Column | None = None) -> None:
+        self.capacity = max(capacity, 1)
+        self.ticks = ticks
+        self.values = np.empty(0 if ticks is not None else self.capacity)
         self.fill = 0
+        self._array: np.ndarray | None = None
 
     def extend(self, block: np.ndarray) -> None:
         end = self.fill + len(block)
+        if self.ticks is not None:
+            ticks = self.ticks
+            if ticks.fill >= end and np.array_equal(ticks.values[self.fill : end], block):
+                self.fill = end
+                return
+            self.values = np.empty(max(end, self.capacity))
+            self.values[: self.fill] = ticks.values[: self.fill]
+            self.ticks = None
         if end > len(self.values):
             grown = np.empty(max(end, 2 * len(self.values)))
             grown[: self.fill] = self.values[: self.fill]
@@ -46,9 +59,15 @@ class _Column:
         self.fill = end
 
     def array(self) -> np.ndarray:
-        if self.fill == len(self.values):
-            return self.values
-        return self.values[: self.fill].copy()
+        if self._array is None:
+            if self.ticks is not None:
+                ticks = self.ticks.array()
+                self._array = ticks if self.fill == len(ticks) else ticks[: self.fill].copy()
+            elif self.fill == len(self.values):
+                self._array = self.values
+            else:
+                self._array = self.values[: self.fill].copy()
+        return self._array
 
 
 @dataclass
@@ -56,6 +75,7 @@ class _Channel:
     """One channel's columns so far, in first-seen order of their keys."""
 
     expected: int = 0  # its count in the file's statistics, 0 if unknown
+    ticks: _Column | None = None  # the first channel's ``t``, which this one's may be
     pieces: dict[str, _Column] = field(default_factory=dict)
     keys: list[str] | None = None  # the first block's keys, while every block has them alone
     uniform: bool = True  # every message so far has exactly ``keys``, in that order
@@ -84,7 +104,9 @@ class ColumnReader:
                 schema = contents.schemas.get(channel.schema_id) if channel else None
                 if schema is not None and schema.name.startswith(FOXGLOVE):
                     self.foxglove[channel_id] = schema.name
-                self.channels[channel_id] = _Channel(self.counts.get(channel_id, 0))
+                ticks = next((c.pieces["t"] for c in self.channels.values()
+                              if "t" in c.pieces), None)  # fmt: skip
+                self.channels[channel_id] = _Channel(self.counts.get(channel_id, 0), ticks)
             channel = self.channels[channel_id]
             if channel_id in self.foxglove:
                 channel.count += len(messages)
@@ -151,5 +173,6 @@ def _parse(channel: _Channel, messages: list[bytes]) -> None:
     for key, array in block.items():
         column = channel.pieces.get(key)
         if column is None:
-            column = channel.pieces[key] = _Column(channel.expected or 2 * len(array))
+            ticks = channel.ticks if key == "t" else None
+            column = channel.pieces[key] = _Column(channel.expected or 2 * len(array), ticks)
         column.extend(array)

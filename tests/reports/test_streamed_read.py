@@ -159,3 +159,26 @@ def test_blocks_give_the_whole_parse(blocks, counts):
         assert list(got) == list(want)
         for key in want:
             np.testing.assert_array_equal(got[key], want[key])
+
+
+def test_channels_on_the_same_ticks_share_one_array(closed_loop_mcap):
+    run = open_run(closed_loop_mcap)
+    ticks = run.signals("/robot/state")["t"]
+    assert all(run.signals(t)["t"] is ticks for t in ("/control", "/observer/error"))
+
+
+def test_a_channel_whose_ticks_part_from_the_first_keeps_its_own():
+    reader = ColumnReader()
+    contents = SimpleNamespace(
+        channels={1: SimpleNamespace(schema_id=1), 2: SimpleNamespace(schema_id=1)},
+        schemas={},
+        messages={},
+    )
+    for first, second in (([0, 1], [0, 1]), ([2, 3], [2, 5]), ([4], [6])):
+        contents.messages = {
+            1: [b'{"t":%d}' % t for t in first],
+            2: [b'{"t":%d}' % t for t in second],
+        }
+        reader.take(contents)
+    assert reader.columns(1)["t"].tolist() == [0, 1, 2, 3, 4]
+    assert reader.columns(2)["t"].tolist() == [0, 1, 2, 5, 6]
