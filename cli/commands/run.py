@@ -83,7 +83,8 @@ def run(
     and whose file is whole are kept as they are; the others run, and the folder then
     equals an uninterrupted run's. A Monte Carlo is kept whole or run again (its statistics
     need every run). A folder without an index runs everything; an index of another spec
-    file or seed exits 2. Without --resume a run replaces the folder's results.
+    file or seed exits 2, and so does --resume with a Dask scheduler (it runs here). Without
+    --resume a run replaces the folder's results.
 
     \b
     Examples:

@@ -79,7 +79,7 @@ def run_experiment(
     writes anything (:func:`~.folder.experiment_folder`); ``on_start()`` is called once the
     folder is ours. With ``resume``, the runs of the folder's index that are planned again
     and whole are kept as they are (:func:`~.resume.resumable`, whose line goes to
-    ``note``) and only the others run.
+    ``note``) and only the others run; ``report`` hears the kept ones first.
     """
     folder = Path(out_dir) / experiment.name
     with experiment_folder(folder):
@@ -105,6 +105,9 @@ def _run_locked(
     todo = [i for i in range(len(planned)) if i not in kept]
     workers = workers or workers_for(len(todo))
     done = len(kept)
+    if report:  # the kept runs first, as if they had just finished
+        for k, i in enumerate(sorted(kept), start=1):
+            report(k, len(planned), kept[i])
     written = -math.inf  # when the index was last rewritten (time.monotonic)
 
     full = False  # a run could not write its file: start no more

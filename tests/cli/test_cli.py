@@ -430,7 +430,8 @@ def test_ctrl_c_outside_a_run_exits_130_with_one_line(monkeypatch, tmp_path):
 
 def test_several_runs_off_a_terminal_print_their_failures_and_a_summary(tmp_path, experiments):
     """Not on a terminal, an experiment prints one line per failed run (none for the runs that
-    pass) and the summary line; a sweep of six runs with one bad point prints two lines."""
+    pass), a progress line at each tenth of its runs, and the summary line; a sweep of six
+    runs with one bad point prints one failure and six progress lines."""
     spec = tmp_path / "sweep.yaml"
     spec.write_text(
         f"extends: {experiments / 'paper_noise_free.yaml'}\nname: sweep\n"
@@ -439,8 +440,12 @@ def test_several_runs_off_a_terminal_print_their_failures_and_a_summary(tmp_path
     )
     result = CliRunner().invoke(main, ["run", str(spec), "--out-dir", str(tmp_path / "out")])
     assert result.exit_code == 1, result.output
-    failed = result.stderr.strip().splitlines()
+    lines = result.stderr.strip().splitlines()
+    failed = [line for line in lines if not line.startswith("sweep: ")]
     assert failed == [f"check failed in base__observer.a1=0.5.mcap: {failed[0].split(': ', 1)[1]}"]
+    assert [line for line in lines if line.startswith("sweep: ")] == [
+        f"sweep: {done}/6 runs" for done in range(1, 7)
+    ]
     assert "decay rate" in failed[0] and "< 7.13" in failed[0], failed
     assert result.stdout.strip().splitlines() == [
         f"6 runs: 5 ok, 1 failed -> {tmp_path / 'out' / 'sweep'}/ (index.json, index.csv)"

@@ -71,9 +71,16 @@ def test_a_stopped_experiment_resumed_equals_an_uninterrupted_one(tmp_path):
     kept_stat = first.stat()
 
     notes: list[str] = []
+    heard: list[tuple[int, str]] = []
+
+    def hear(done: int, total: int, row: dict) -> None:
+        heard.append((done, row["file"]))
+
     resumed = run_experiment(experiment, out, workers=2, command=COMMAND, resume=True,
-                             note=notes.append)  # fmt: skip
+                             note=notes.append, report=hear)  # fmt: skip
     assert notes == ["resume: kept 2 of 6 runs; running 4"]
+    kept = [row["file"] for row in stopped.rows[:2]]
+    assert heard[:2] == [(1, kept[0]), (2, kept[1])] and len(heard) == 6  # the kept ones first
     assert resumed.rows == reference.rows
     assert _files(folder) == _files(tmp_path / "ref" / "grid")
     assert first.stat().st_mtime_ns == kept_stat.st_mtime_ns  # kept, not written again
