@@ -14,10 +14,12 @@ NOTICE = (
 
 def notice(compiling: list[tuple]) -> str:
     """The one line said before the ``(what, about_s, work)`` warm-ups ``compiling`` compile:
-    what, and their rough time in all."""
-    what = [w for w, _, _ in compiling]
+    what (each once: an observer's variants of other shapes share most of its code), and
+    their rough time in all."""
+    about_s = {w: about for w, about, _ in compiling}
+    what = list(about_s)
     listed = what[0] if len(what) == 1 else ", ".join(what[:-1]) + " and " + what[-1]
-    seconds = sum(about for _, about, _ in compiling)
+    seconds = sum(about_s.values())
     about = f"{seconds:.0f} s" if seconds < 90 else f"{seconds / 60:.0f} min"
     return NOTICE.format(what=listed, about=about)
 

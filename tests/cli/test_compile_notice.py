@@ -62,3 +62,16 @@ def _notice_once_then_not(command: list[str], env: dict) -> str:
     assert first.stderr.count(NOTICE) == 1, first.stderr
     assert NOTICE not in second.stderr, second.stderr
     return first.stderr
+
+
+def test_the_notice_names_each_thing_once_with_its_rough_time():
+    from diffobs.cli.commands._compile import notice
+    from diffobs.core.runs.warm_up import FILTER_S, OBSERVER_S
+
+    ekf = ("the ekf observer's simulation", FILTER_S, None)
+    odometry = ("the wheel-odometry observer's simulation", OBSERVER_S, None)
+    assert notice([ekf, odometry, ekf]) == (
+        "diffobs: compiling the ekf observer's simulation and the wheel-odometry observer's "
+        f"simulation (about {FILTER_S + OBSERVER_S:.0f} s; once after an install or an "
+        "update, later runs reuse it)"
+    )
