@@ -265,7 +265,11 @@ def test_sigint_stops_a_monte_carlo_between_its_slabs(tmp_path):
     proc.send_signal(signal.SIGINT)
     _, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 130 and "Traceback" not in stderr, stderr
-    assert "no Monte Carlo statistics written: 16 of 16 runs did not finish ok" in stderr
+    assert "interrupted: no Monte Carlo statistics written: 16 of 16 runs did not finish ok" in (
+        stderr
+    )
+    assert "Error" not in stderr and "checks failed" not in stderr, stderr
+    assert "interrupted: the run with" not in stderr  # 16 runs stopped: counted, not listed
     folder = tmp_path / "mc"
     assert not (folder / "mc-mc.mcap").exists() and not list(folder.glob("*.part"))
     runs = json.loads((folder / "index.json").read_text())["runs"]

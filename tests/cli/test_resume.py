@@ -84,6 +84,26 @@ def test_resume_refuses_one_run_and_another_spec(tmp_path):
     )
     assert one.exit_code == 2
     assert "is one run: --resume continues an experiment's runs" in one.output
+    tradeoff = CliRunner().invoke(
+        main, ["run", str(EXPERIMENTS / "tradeoff.yaml"), "--resume", "--out-dir", str(tmp_path)]
+    )
+    assert tradeoff.exit_code == 2
+    assert "is a trade-off study, written whole: --resume continues" in tradeoff.output
+    cluster = CliRunner().invoke(
+        main,
+        [
+            "run",
+            str(EXPERIMENTS / "noise_sweep.yaml"),
+            "--resume",
+            "--scheduler",
+            "local:1",
+            "--out-dir",
+            str(tmp_path),
+        ],  # fmt: skip
+    )
+    assert cluster.exit_code == 2
+    assert "--resume runs here only, not on the Dask cluster" in cluster.output
+    assert not list(tmp_path.iterdir())  # refused before anything was written
 
     folder = tmp_path / "sweep"
     folder.mkdir()
