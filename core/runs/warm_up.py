@@ -14,6 +14,7 @@ from ..sim.simulate import Simulation
 from ..spec.model import Spec
 from . import group_stats
 from .metrics import RunningStats
+from .prediction import pose_interval
 from .tally import RunTally
 
 
@@ -26,11 +27,10 @@ def warm_up(spec: Spec, monte_carlo: bool = False) -> None:
     lets the command line say that it is compiling while it does.
     """
     spec = spec.model_copy(update={"duration": 0.0})
-    stats, tally = RunningStats(ERROR_SIGNALS), RunTally(spec)
+    stats = RunningStats(ERROR_SIGNALS)
     for _, rows in Simulation(spec):
         stats.add(rows)
-        tally.add(rows)
-    tally.diagnostics()
+    _tally(spec)
     if monte_carlo:
         group_stats.load_compiled()
 
@@ -127,6 +127,13 @@ def warm_ups(
 def _estimate(spec: Spec, warm_up_estimate: Callable[[Spec], None]) -> None:
     """An estimate's compiled code: the observer on its samples, and the tally of its rows."""
     warm_up_estimate(spec)
+    _tally(spec)
+
+
+def _tally(spec: Spec) -> None:
+    """A run's tally (:class:`~.tally.RunTally`) of rows enough for a pose prediction over
+    its longest horizon, so its compiled sums load too."""
+    longest = max(spec.diagnostics.horizons, default=1) * pose_interval(spec)
     tally = RunTally(spec.model_copy(update={"duration": 0.0}))
-    tally.add(np.zeros((1, N_COLUMNS)))
+    tally.add(np.zeros((round(longest * spec.log.rate_hz) + 2, N_COLUMNS)))
     tally.diagnostics()

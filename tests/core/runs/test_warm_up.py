@@ -51,3 +51,28 @@ def test_one_warm_up_a_shape_of_spec():
         ("the ekf observer's simulation", FILTER_S),
         ("the Monte Carlo statistics", STATISTICS_S),
     ]
+
+
+def _loaded() -> set[tuple[str, str, int]]:
+    """Every compiled function of this process and how many specialisations it holds."""
+    import gc
+
+    from numba.core.dispatcher import Dispatcher
+
+    return {
+        (d.py_func.__module__, d.py_func.__qualname__, len(d.overloads))
+        for d in gc.get_objects()
+        if issubclass(type(d), Dispatcher)  # (type: a dead weak proxy has no isinstance)
+    }
+
+
+def test_after_the_warm_up_a_run_loads_nothing_more(tmp_path):
+    """What a run calls is all loaded (or compiled) by its warm-up, so the notice covers
+    every compile and a forked worker finds the code in memory."""
+    from diffobs.core import run_spec
+
+    loaded = load_spec(OPEN_LOOP, ["duration=1"])
+    warm_up_all(warm_ups([loaded.spec]))
+    before = _loaded()
+    run_spec(loaded, tmp_path / "run.mcap")
+    assert _loaded() - before == set()
