@@ -28,6 +28,7 @@ if __package__ in (None, ""):  # run as a file: import the package from the repo
 from benchmarks import (  # noqa: E402
     bags,
     cluster,
+    comparison,
     estimate,
     identify,
     kernel,
@@ -61,6 +62,7 @@ TARGETS: list[tuple[str, float, Measurement]] = [
     ("identify of a log / run of it", identify.LIMIT, identify.measure),
     ("peak RSS of info long / short run", long_read.INFO_LIMIT, long_read.info),
     ("peak RSS of report long / short run", long_read.REPORT_LIMIT, long_read.report),
+    ("report of 26 runs / of 2", comparison.TIME_LIMIT, comparison.measure),
 ]
 
 

@@ -8,8 +8,15 @@ and drawing order of :func:`~.run_styles.run_styles`, the same in every figure.
   outside them, one entry a run, then a key to the figure's other line styles.
 - **Small multiples** (more): a double-column figure, each panel a grid of cells, one cell a
   run drawn over the grey range of every run (the context), titled with its name in its
-  colour; the cells of one panel share their axes, so they compare at a glance. The key to
-  the line styles is one row above the grid.
+  colour (darkened to WCAG AA contrast where the line's is paler); the cells share the time
+  axis, and each cell's y axis spans its own run's values (the context cut at its edges),
+  so a quiet run is not flattened by the noisiest. The key to the line styles is one row
+  above the grid.
+
+A linear panel whose runs' late RMS span more than a decade is drawn as |·| on a log axis
+(finite differences beside an EKF: on a linear axis the EKF lies flat on zero under the
+baseline's noise). A fitted bound is drawn over every run's line, so what the legend keys
+is seen.
 
 Runs that draw exactly the same thing in a panel (the shared noise n(t) of an experiment,
 the path of an open loop whose observer is not in the loop) are drawn once, as one group
@@ -34,9 +41,11 @@ from .decimate import band_decimate, minmax_decimate
 from .figure_fit import fit_heights, legend_above, legend_below
 from .run_styles import FULL, RunStyle, run_styles
 from .runfile import RunFile
-from .style import COLUMN_WIDTH, COLUMNS_PX, PANEL_HEIGHT
+from .scales import as_magnitudes, own_limits
+from .style import COLUMN_WIDTH, COLUMNS_PX, PANEL_HEIGHT, readable
 from .traces import Panel, Trace
 
+OVER_LINES = 100  # added to a fitted bound's drawing order: over every run's line
 OVERLAY_MAX = 4  # distinct runs a panel overlays; more are drawn as small multiples
 WIDE = 7.0  # in: a small-multiples figure, IEEE double column (7.16 in) less a margin
 MIN_PANEL = 1.0  # in: the least height of an overlaid panel's axes
@@ -74,6 +83,7 @@ def compared(
             return compare(runs, names, panels(runs))
         return single(runs, names)
 
+    build.panels = panels  # type: ignore[attr-defined]  # what page_runs.take takes
     return build
 
 
@@ -81,6 +91,7 @@ def compare(runs: Sequence[RunFile], names: Sequence[str], panels: Sequence[Pane
     """One figure of ``panels`` over ``runs`` (see the module's docstring)."""
     styles = run_styles(runs)
     filled = [(panel, groups) for panel, groups in _groups(panels, runs, names) if groups]
+    filled = [as_magnitudes(panel, groups, runs) for panel, groups in filled]
     if not filled:
         return Figure(figsize=(COLUMN_WIDTH, PANEL_HEIGHT))  # nothing to draw: left out
     most = max(len(groups) for _, groups in filled)
@@ -148,8 +159,8 @@ def _draw(ax, group: Group, style: RunStyle, columns: int) -> set[str]:
             dashes = "-" if trace.kind == "line" else "--"
             ax.plot(td, yd, dashes, color=style.colour, lw=style.width, zorder=style.zorder,
                     label=group.label)  # fmt: skip
-        elif trace.kind == "bound":
-            ax.plot(x, y, ":", color=style.colour, lw=0.8, zorder=style.zorder + 0.5)
+        elif trace.kind == "bound":  # over every run's line: two points among many
+            ax.plot(x, y, ":", color=style.colour, lw=FULL, zorder=OVER_LINES + style.zorder)
         elif trace.kind == "start":
             ax.plot(x, y, "o", color=style.colour, ms=3, zorder=style.zorder + 0.5)
         elif trace.kind == "target":
@@ -229,13 +240,16 @@ def _multiples(
     top = 0
     for (panel, groups), n_rows in zip(filled, rows, strict=True):
         cells = []
+        context = _context(panel, groups, columns)
         for j, group in enumerate(groups):
             ax = fig.add_subplot(grid[top + j // cols, j % cols])
-            _context(ax, panel, groups, columns)
+            context(ax)
             style = _style(group, styles)
             kinds |= _draw(ax, group, style, columns)
             title = _wrapped(group.label, wrap)
-            ax.set_title(title, color=style.colour, fontsize=7, pad=2)
+            # y given: matplotlib does not move the title above top ticks (there are none),
+            # a search that costs a layout pass a cell
+            ax.set_title(title, color=readable(style.colour), fontsize=7, pad=2, y=1.0)
             _look(ax, panel)
             if not panel.log:  # a small cell reads four ticks or so
                 ax.yaxis.set_major_locator(MaxNLocator(4, steps=TICK_STEPS))
@@ -246,8 +260,9 @@ def _multiples(
                     ax.tick_params(labelleft=False)
             bottom[j % cols] = ax
             cells.append(ax)
+            if not panel.plane:
+                own_limits(ax, group, panel.log)
         if not panel.plane:
-            _same_limits(cells, "y")
             time_cells += cells
         top += n_rows
     _same_limits(time_cells, "x")
@@ -302,24 +317,30 @@ def _same_limits(cells: list, which: str) -> None:
         getattr(ax, f"set_{which}lim")(low, high)
 
 
-def _context(ax, panel: Panel, groups: list[Group], columns: int) -> None:
-    """Behind a small multiple: the range of every run's values, column by column (a
-    path: every run's path, thinned)."""
+def _context(panel: Panel, groups: list[Group], columns: int) -> Callable[[object], None]:
+    """What is drawn behind each small multiple of ``panel`` (computed once for all its
+    cells): the range of every run's values, column by column (a path: every run's path,
+    thinned)."""
     lines = [t for g in groups for t in g.traces if t.kind in ("line", "band", "envelope")]
     if panel.plane:
-        for t in lines:
-            step = max(1, len(t.x) // 300)
-            ax.plot(t.x[::step], t.y[::step], color=CONTEXT, lw=0.6, zorder=1)
-        return
+        steps = [max(1, len(t.x) // 300) for t in lines]
+        thinned = [(t.x[::step], t.y[::step]) for t, step in zip(lines, steps, strict=True)]
+
+        def paths(ax) -> None:
+            for x, y in thinned:
+                ax.plot(x, y, color=CONTEXT, lw=0.6, zorder=1)
+
+        return paths
     t0 = min(float(t.x[0]) for t in lines)
     t1 = max(float(t.x[-1]) for t in lines)
     if not t1 > t0:
-        return
+        return lambda ax: None
     lo, hi = np.full(columns, np.inf), np.full(columns, -np.inf)
     for t in lines:
         at = np.clip(((t.x - t0) / (t1 - t0) * columns).astype(int), 0, columns - 1)
         np.minimum.at(lo, at, t.y)
         np.maximum.at(hi, at, t.y if t.hi is None else t.hi)
     seen = np.isfinite(lo)
-    centres = t0 + (np.arange(columns) + 0.5) / columns * (t1 - t0)
-    ax.fill_between(centres[seen], lo[seen], hi[seen], color=CONTEXT, lw=0, zorder=1)
+    centres = (t0 + (np.arange(columns) + 0.5) / columns * (t1 - t0))[seen]
+    low, high = lo[seen], hi[seen]
+    return lambda ax: ax.fill_between(centres, low, high, color=CONTEXT, lw=0, zorder=1)

@@ -26,7 +26,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from diffobs.core import second_half, settling_time
+from diffobs.core import UNITS, second_half, settling_time
 
 from .metrics import MIN_SAMPLES, late_window_rms, noisy_reason, settling_text
 from .run_styles import observer_kind, observer_text, uses_pose
@@ -170,6 +170,11 @@ class SpreadRow:
     p05: float
     p95: float
     runs: int
+
+    @property
+    def unit(self) -> str:
+        """The unit of the signal's late RMS and peak (both in the signal's own)."""
+        return UNITS.get(self.signal, "1")
 
 
 def spread_rows(runs: Sequence[RunFile], labels: Sequence[str]) -> list[SpreadRow]:

@@ -108,7 +108,9 @@ def _distributions(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
     fig, axes = _grid(len(signals), min(3, len(signals)))
     for ax, name in zip(axes, signals, strict=True):
         finite = [v[np.isfinite(v)] for values in per_file if (v := values.get(name)) is not None]
-        edges = _edges(np.concatenate(finite) if finite else np.zeros(0))
+        every = np.concatenate(finite) if finite else np.zeros(0)
+        log = spans_decades(every)
+        edges = _log_edges(every) if log else _edges(every)
         for values, colour in zip(per_file, colours, strict=True):
             v = values.get(name)
             v = v[np.isfinite(v)] if v is not None else np.zeros(0)
@@ -117,6 +119,8 @@ def _distributions(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:
             ax.hist(v, edges, histtype="stepfilled", color=colour, alpha=HIST_ALPHA, lw=0)
             ax.hist(v, edges, histtype="step", color=colour, lw=0.8)
             ax.plot(v, np.zeros_like(v), "|", color=colour, ms=6, mew=0.6, clip_on=False)
+        if log:
+            ax.set_xscale("log")
         ax.set_xlabel(_metric_label(name))
         ax.set_ylabel("runs")
     _file_legend(fig, names, colours)
@@ -134,6 +138,22 @@ def _edges(values: np.ndarray) -> np.ndarray:
     if len(edges) > MAX_BINS + 1:
         edges = np.linspace(values.min(), values.max(), MAX_BINS + 1)
     return edges
+
+
+DECADE_SPAN = 10.0  # max / min past which a histogram's bins are on a log scale
+
+
+def spans_decades(values: np.ndarray) -> bool:
+    """Whether ``values`` are all positive and their max / min exceeds ``DECADE_SPAN``: linear
+    bins would put the smaller ones (an EKF's 0.005 beside a kinematic EKF's 0.015 and a
+    baseline's 0.3) in one bin."""
+    return bool(len(values)) and values.min() > 0 and values.max() / values.min() > DECADE_SPAN
+
+
+def _log_edges(values: np.ndarray) -> np.ndarray:
+    """Bin edges equally spaced in log10 over ``values`` (as many as numpy's "auto" gives
+    their logarithms, at most ``MAX_BINS``)."""
+    return 10.0 ** _edges(np.log10(values))
 
 
 def _against_draws(runs: Sequence[RunFile], names: Sequence[str]) -> Figure:

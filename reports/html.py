@@ -90,7 +90,10 @@ def _render(i: int) -> RenderedFigure | None:
         if not any(ax.has_data() for ax in fig.axes):
             return None  # e.g. Fig. 1 of runs without noise
         buffer = io.StringIO()
-        fig.savefig(buffer, format="svg", metadata={"Date": None})  # the same run, the same page
+        # the same run, the same page; a wide figure (small multiples) is laid out to its
+        # width and saved as laid out, not cropped (cropping draws it once more)
+        wide = {"bbox_inches": None} if fig.get_figwidth() > COLUMN_WIDTH else {}
+        fig.savefig(buffer, format="svg", metadata={"Date": None}, **wide)
         if figures_dir is not None:
             figures_dir.mkdir(parents=True, exist_ok=True)
             fig.savefig(
@@ -193,10 +196,10 @@ def render_report(
         "monte_carlo": any(e["mc"] for e in entries),
         "back_link": back_link(out, coming),
     }
-    html = page_environment().get_template("report.html").render(**context)
     out.parent.mkdir(parents=True, exist_ok=True)
     part = out.with_name(out.name + ".part")
-    part.write_text(html, encoding="utf-8")
+    with open(part, "w", encoding="utf-8") as stream:  # streamed: no copy of the whole page
+        stream.writelines(page_environment().get_template("report.html").generate(**context))
     os.replace(part, out)
     return out
 

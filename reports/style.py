@@ -50,3 +50,34 @@ MANY_COLOURS = (
 PASS_COLOUR = "#17692b"
 FAIL_COLOUR = "#a01818"
 BAND_GREY = "#c8c8c8"  # a band drawn behind the lines (the ±1.96/√N of a white sequence)
+
+PAGE_BACKGROUND = "#ffffff"  # the page's and the figures' background
+AA_CONTRAST = 4.5  # WCAG 2.1 AA: the least contrast ratio of normal text to its background
+
+
+def luminance(colour: str) -> float:
+    """The relative luminance of ``colour`` ("#rrggbb"), WCAG 2.1's formula."""
+    channels = [int(colour.lstrip("#")[i : i + 2], 16) / 255 for i in (0, 2, 4)]
+    linear = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in channels]
+    return 0.2126 * linear[0] + 0.7152 * linear[1] + 0.0722 * linear[2]
+
+
+def contrast(foreground: str, background: str = PAGE_BACKGROUND) -> float:
+    """WCAG 2.1's contrast ratio (L1 + 0.05) / (L2 + 0.05), the lighter's over the darker's."""
+    a, b = sorted((luminance(foreground), luminance(background)), reverse=True)
+    return (a + 0.05) / (b + 0.05)
+
+
+def readable(colour: str, background: str = PAGE_BACKGROUND) -> str:
+    """``colour`` itself when text in it has AA contrast on ``background``; else the same hue
+    darkened (each channel scaled down alike) just enough to have it: a run's title keeps its
+    line's hue and is legible (Okabe-Ito's yellow, sky blue and pink are 2–3:1 on white)."""
+    colour = colour.lower()
+    if contrast(colour, background) >= AA_CONTRAST:
+        return colour
+    rgb = [int(colour.lstrip("#")[i : i + 2], 16) for i in (0, 2, 4)]
+    for step in range(100, -1, -1):
+        darker = "#" + "".join(f"{round(c * step / 100):02x}" for c in rgb)
+        if contrast(darker, background) >= AA_CONTRAST:
+            return darker
+    return "#000000"

@@ -5,6 +5,10 @@ colour says only which run it is); its ``traces`` function returns what one run
 draws there: its line, or for a Monte Carlo statistics file the 5–95 % band of its runs and
 their median; an empty list when the run has no such signal (the finite-difference
 baseline has no θ̄). Every array is the file's own samples.
+
+A run on a comparison page of many runs holds its traces already taken and thinned
+(:func:`stored`, :mod:`.page_runs`) instead of its channels: each trace function is named
+by a key, and a run that holds a trace under that key gives it without reading a channel.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ from .metrics import is_monte_carlo
 from .runfile import RunFile
 
 MC_PREFIX = "/mc"  # a Monte Carlo file's statistics of ``/topic`` are on ``/mc/topic``
+TAKEN = "taken_traces"  # a RunFile's attribute: key → its traces, taken by page_runs.take
 
 
 @dataclass(frozen=True)
@@ -53,6 +58,24 @@ class Panel:
     overlay: bool = True  # False: runs of like amplitude (noise) get a cell each
 
 
+TraceFunction = Callable[[RunFile], list[Trace]]
+
+
+def stored(key: tuple, traces: TraceFunction) -> TraceFunction:
+    """``traces`` named by ``key``: a run that holds traces under ``key`` (its attribute
+    ``TAKEN``, set by :func:`~.page_runs.take`) gives those, any other run computes them."""
+
+    def lookup(run: RunFile) -> list[Trace]:
+        held = getattr(run, TAKEN, None)
+        if held is not None and key in held:
+            return held[key]
+        return traces(run)
+
+    lookup.key = key  # type: ignore[attr-defined]
+    lookup.compute = traces  # type: ignore[attr-defined]
+    return lookup
+
+
 def signal(topic: str, name: str, magnitude: bool = False) -> Callable[[RunFile], list[Trace]]:
     """A run's ``topic.name`` as a line (|·|, its positive samples, with ``magnitude``); a
     Monte Carlo file's band and median of it (with ``magnitude``, its max |·| instead)."""
@@ -69,7 +92,7 @@ def signal(topic: str, name: str, magnitude: bool = False) -> Callable[[RunFile]
             t, y = t[y > 0], y[y > 0]
         return [Trace(t, y)] if len(t) else []
 
-    return traces
+    return stored(("signal", topic, name, magnitude), traces)
 
 
 def _statistics(run: RunFile, topic: str, name: str, magnitude: bool) -> list[Trace]:
@@ -97,7 +120,7 @@ def positive(topic: str, name: str) -> Callable[[RunFile], list[Trace]]:
                 out.append(Trace(trace.x[keep], trace.y[keep], trace.kind, hi))
         return out
 
-    return traces
+    return stored(("positive", topic, name), traces)
 
 
 def velocity_error(name: str) -> Callable[[RunFile], list[Trace]]:
@@ -118,7 +141,7 @@ def velocity_error(name: str) -> Callable[[RunFile], list[Trace]]:
             out.append(Trace(ends, fit.bound(ends, norm[0]), "bound"))
         return out
 
-    return traces
+    return stored(("velocity_error", name), traces)
 
 
 NOISE_FIELDS = (("noise_x", "x"), ("noise_y", "y"), ("noise_theta", r"\theta"))
@@ -126,14 +149,25 @@ NOISE_FIELDS = (("noise_x", "x"), ("noise_y", "y"), ("noise_theta", r"\theta"))
 
 def shared_noise(runs) -> bool:
     """Whether every run with noise adds one n(t) to all its targets."""
-    for run in runs:
-        if is_monte_carlo(run) or not run.has("/robot/measurement", "noise_x"):
-            continue
-        data = run.signals("/robot/measurement")
-        present = [data[f] for f, _ in NOISE_FIELDS if data[f].any()]
-        if any(not np.array_equal(present[0], y) for y in present[1:]):
-            return False
-    return True
+    return all(one_noise(run) for run in runs)
+
+
+def _one_noise(run: RunFile) -> list[Trace]:
+    """Empty when ``run`` adds different noises to its targets (a list, to be stored)."""
+    if is_monte_carlo(run) or not run.has("/robot/measurement", "noise_x"):
+        return [Trace(np.zeros(0), np.zeros(0))]
+    data = run.signals("/robot/measurement")
+    present = [data[f] for f, _ in NOISE_FIELDS if data[f].any()]
+    one = all(np.array_equal(present[0], y) for y in present[1:])
+    return [Trace(np.zeros(0), np.zeros(0))] if one else []
+
+
+ONE_NOISE = stored(("one_noise",), _one_noise)  # non-empty: one n(t) (kept by a taken run)
+
+
+def one_noise(run: RunFile) -> bool:
+    """Whether ``run`` adds one n(t) to all its targets (or no noise)."""
+    return bool(ONE_NOISE(run))
 
 
 def noise(name: str | None) -> Callable[[RunFile], list[Trace]]:
@@ -149,10 +183,10 @@ def noise(name: str | None) -> Callable[[RunFile], list[Trace]]:
                 return [Trace(data["t"], data[f])]
         return []
 
-    return traces
+    return stored(("noise", name), traces)
 
 
-def path(run: RunFile) -> list[Trace]:
+def _path(run: RunFile) -> list[Trace]:
     """The true path in the plane, its start, and the target pose when there is one."""
     if is_monte_carlo(run) or not run.has("/robot/state"):
         return []
@@ -163,6 +197,9 @@ def path(run: RunFile) -> list[Trace]:
     if target:
         out.append(Trace(np.array([target["x"]]), np.array([target["y"]]), "target"))
     return out
+
+
+path = stored(("path",), _path)
 
 
 def has_noise(runs) -> bool:

@@ -12,10 +12,11 @@ from diffobs.reports.comparison import OVERLAY_MAX
 from diffobs.reports.figure_set import figures_for
 from diffobs.reports.figures import FIGURES
 from diffobs.reports.runfile import run_label
-from diffobs.reports.style import PAPER_RC
+from diffobs.reports.style import PAPER_RC, readable
 from figure_geometry import drawn, problems
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import PolyCollection
+from matplotlib.colors import to_hex
 from matplotlib.figure import Figure
 
 
@@ -63,7 +64,8 @@ def test_a_run_keeps_its_colour_in_every_figure(comparisons, n):
         for ax in fig.axes:
             for line in ax.get_lines():
                 if line.get_label() in colours:
-                    colours[line.get_label()].add(matplotlib.colors.to_hex(line.get_color()))
+                    # a title is in its line's colour, darkened where that is too pale
+                    colours[line.get_label()].add(readable(to_hex(line.get_color())))
             if ax.get_title() in colours:  # a small multiple's name, in its colour
                 colours[ax.get_title()].add(matplotlib.colors.to_hex(ax.title.get_color()))
     assert all(len(c) == 1 for c in colours.values()), colours
@@ -126,7 +128,7 @@ def test_a_monte_carlo_file_among_runs_is_drawn_as_its_bands(tmp_path, open_mc, 
         (band,) = [c for c in ax.collections if isinstance(c, PolyCollection)]
         y = band.get_paths()[0].vertices[:, 1]
         assert y.min() == data[f"{signal}_p05"].min() and y.max() == data[f"{signal}_p95"].max()
-        (median,) = [line for line in ax.get_lines() if line.get_label() == "mc-open"]
+        (median,) = [line for line in ax.get_lines() if line.get_label() == run_label(mc, runs)]
         np.testing.assert_array_equal(median.get_ydata(), data[f"{signal}_p50"])
         assert band.get_zorder() > max(line.get_zorder() for line in ax.get_lines()[:2])
     # the noise and the path have no Monte Carlo: its single runs only
