@@ -4,7 +4,7 @@ not a clock, so a cached run never says it."""
 
 from __future__ import annotations
 
-import click
+from ._progress import say
 
 NOTICE = (
     "diffobs: compiling {what} (about {about}; once after an install or an update, later "
@@ -31,5 +31,5 @@ def warm_up(specs, monte_carlo: bool = False, announce: bool = True, estimate: b
     from diffobs.core import warm_up_all, warm_up_estimate, warm_ups
 
     specs = list(specs) if isinstance(specs, list | tuple) else [specs]
-    say = (lambda what: click.echo(notice(what), err=True)) if announce else None
-    warm_up_all(warm_ups(specs, monte_carlo, warm_up_estimate if estimate else None), say)
+    tell = (lambda compiling: say(notice(compiling))) if announce else None
+    warm_up_all(warm_ups(specs, monte_carlo, warm_up_estimate if estimate else None), tell)

@@ -20,6 +20,7 @@ class ProgressBar:
         self._bar = click.progressbar(
             length=1, label=self.label, file=sys.stderr, show_percent=True, show_eta=True
         ).__enter__()
+        _SHOWN.append(self)
         return self.update
 
     def update(self, done: int, total: int) -> None:
@@ -29,7 +30,24 @@ class ProgressBar:
 
     def __exit__(self, *exc) -> None:
         if self._bar is not None:
+            _SHOWN.remove(self)
             self._bar.__exit__(*exc)
+
+    def say(self, line: str) -> None:
+        """``line`` on a line of its own above the bar, which is drawn again below it."""
+        sys.stderr.write("\r\033[K" + line + "\n")  # the bar's line cleared first
+        self._bar.render_progress()
+
+
+_SHOWN: list[ProgressBar] = []  # the bar on the terminal now, if any
+
+
+def say(line: str) -> None:
+    """``line`` on stderr, above the progress bar if one is shown."""
+    if _SHOWN:
+        _SHOWN[-1].say(line)
+    else:
+        click.echo(line, err=True)
 
 
 class SparseLines:

@@ -10,7 +10,7 @@ import click
 
 from ._common import out_dir_option, override_option, resolve_spec_path
 from ._compile import warm_up
-from ._progress import ProgressBar, SparseLines
+from ._progress import ProgressBar, SparseLines, say
 
 EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}  # 128 + signal number, as shells do
 
@@ -199,7 +199,7 @@ def _run_many(experiment, out_dir: Path, quiet: bool, target=None, resume=False)
 
     def note(line: str) -> None:
         if not quiet:
-            click.echo(line, err=True)
+            say(line)
 
     stop = StopOnSignal()
     with stop, bar:
