@@ -1,5 +1,5 @@
 """A comparison page of many runs against one of two: ``diffobs report`` of the estimator
-study's 26 runs (``experiments/estimators.yaml``, each shortened, no checks) against the
+study's runs (27, ``experiments/estimators.yaml``, no checks) against the
 report of its first two, in time and in peak memory.
 
 A page holds each run's traces thinned to the columns drawn and the channels its tables
@@ -21,11 +21,15 @@ DURATION = 20.0  # s of each run (the study's own)
 
 
 def _runs(tmp: Path, duration: float) -> list[Path]:
-    """The study's runs, written into ``tmp/estimators``, in file order."""
-    folder = tmp / "estimators"
+    """The study's runs, written under ``tmp/runs`` (its folder ``estimators``), in file
+    order."""
+    folder = tmp / "runs"
     argv = [DIFFOBS, "run", str(EXPERIMENTS / "estimators.yaml"), "-q", "--out-dir", str(folder)]
     run(argv + ["--set", f"duration={duration:g}", "--set", "checks=[]"])
-    return sorted(folder.glob("*.mcap"))
+    found = sorted(folder.rglob("*.mcap"))
+    if len(found) < 3:
+        raise RuntimeError(f"estimators.yaml wrote {len(found)} runs under {folder}")
+    return found
 
 
 def measure(tmp: Path, quick: bool, rounds: int = 3) -> list[Target]:

@@ -62,7 +62,7 @@ TARGETS: list[tuple[str, float, Measurement]] = [
     ("identify of a log / run of it", identify.LIMIT, identify.measure),
     ("peak RSS of info long / short run", long_read.INFO_LIMIT, long_read.info),
     ("peak RSS of report long / short run", long_read.REPORT_LIMIT, long_read.report),
-    ("report of 26 runs / of 2", comparison.TIME_LIMIT, comparison.measure),
+    ("report of a study's runs / of 2", comparison.TIME_LIMIT, comparison.measure),
 ]
 
 
