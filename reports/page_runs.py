@@ -98,7 +98,7 @@ def take(run: RunFile) -> RunFile:
 def _give_back() -> None:
     """Free the run's channels and return their memory to the system (glibc keeps freed
     small blocks in its arenas otherwise); the trim is a no-op without glibc."""
-    gc.collect()  # the file's reader holds cycles: its buffers go only with them
+    gc.collect(1)  # the young cycles: a run's reader and its parse (a full pass costs more)
     try:
         ctypes.CDLL(None).malloc_trim(0)
     except (OSError, AttributeError):
