@@ -19,7 +19,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from ..signals import CHANNELS, COL
-from ..spec.model import Check
+from ..spec.checks import Check
 from .fit import fit_exponential
 
 T = COL["t"]

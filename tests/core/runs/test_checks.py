@@ -11,7 +11,7 @@ from diffobs.core import COL, load_spec
 from diffobs.core.runs.checks import CheckEvaluator, CheckResult, column_of
 from diffobs.core.signals import N_COLUMNS
 from diffobs.core.sim.simulate import Simulation
-from diffobs.core.spec.model import Check
+from diffobs.core.spec.checks import Check
 
 # The analytic signal of the synthetic tests: v̄(t) = A·exp(−ρ·t), logged at 1 kHz on [0, T].
 A, RHO, T_END, RATE_HZ = 2.0, 3.0, 5.0, 1000
