@@ -38,10 +38,10 @@ def fields_of(file: RunFile, topic: str) -> list[str]:
     """The fields of ``topic`` in its messages' order (``t`` first, as docs/mcap.md lists
     them), from its first message; the schema's (sorted by name) if it has none, or if that
     message is not a JSON object (reading the channel then says so)."""
-    messages = file.raw.get(topic)
-    if messages:
+    message = file.firsts.get(topic)
+    if message:
         try:
-            first = orjson.loads(messages[0])
+            first = orjson.loads(message)
         except orjson.JSONDecodeError:
             first = None
         if isinstance(first, dict):

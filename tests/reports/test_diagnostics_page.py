@@ -116,8 +116,11 @@ def test_a_page_without_a_truth_leads_with_what_can_be_judged(tmp_path, estimate
         for h in prediction["horizons"]
     ]  # fmt: skip
     assert _table(page, "prediction") == expected
-    # the estimate and its smoothed estimate are drawn; nothing that needs a truth is
-    assert _figure_keys(page) == ["figA4_estimates", "figA9_whiteness"]
+    # the estimate and its smoothed estimate are drawn, the filter's ±2σ band and NIS (its
+    # observer declares them); nothing that needs a truth is (no NEES, F3)
+    assert _figure_keys(page) == [
+        "figA4_estimates", "figF1_filter_sigma", "figF2_nis", "figA9_whiteness"
+    ]  # fmt: skip
     assert r"$\hat v$, smoothed" in _figure(page, "figA4_estimates")
     assert "<h2>Metrics</h2>" not in page and 'id="estimators"' not in page
     assert 'id="ranking-table"' not in page  # one run: its diagnostics, no ranking
