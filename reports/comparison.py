@@ -254,10 +254,8 @@ def _multiples(
             if not panel.log:  # a small cell reads four ticks or so
                 ax.yaxis.set_major_locator(MaxNLocator(4, steps=TICK_STEPS))
             ax.xaxis.set_major_locator(MaxNLocator(4, steps=TICK_STEPS))
-            if j % cols:
+            if j % cols:  # each cell has its own y scale (own_limits): its ticks say it
                 ax.set_ylabel("")
-                if not panel.plane:
-                    ax.tick_params(labelleft=False)
             bottom[j % cols] = ax
             cells.append(ax)
             if not panel.plane:
