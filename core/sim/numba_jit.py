@@ -213,4 +213,16 @@ _LOCATORS = (
     caching.InTreeCacheLocator,
     caching.UserWideCacheLocator,
 )
-caching.CacheImpl._locator_classes[:0] = [_folder_stamped(c) for c in _LOCATORS]
+
+
+class _FolderCacheImpl(caching.CompileResultCacheImpl):
+    """numba's cache of compiled code, with the folder-stamped locators tried first: for the
+    functions made here only (:class:`_PackageCache`), numba's own caches keep its list."""
+
+    _locator_classes = [
+        *(_folder_stamped(c) for c in _LOCATORS),
+        *caching.CompileResultCacheImpl._locator_classes,
+    ]
+
+
+_PackageCache._impl_class = _FolderCacheImpl
