@@ -50,4 +50,5 @@ def _hand_on() -> None:
     spec.loader.exec_module(module)
 
 
-_hand_on()
+if __name__ == "diffobs":  # not when a tool imports the folder by its own name (pytest: "main")
+    _hand_on()

@@ -11,6 +11,8 @@ the keys its runs drew.
 
 from __future__ import annotations
 
+import copy
+import functools
 import re
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -32,6 +34,19 @@ class ChosenValue:
     note: str | None = None  # e.g. the draw of a Monte Carlo's varied key
 
 
+LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's, where PyYAML has it
+
+
+@functools.lru_cache(maxsize=64)
+def _parsed(source: str) -> tuple[object, dict]:
+    """A spec file's document and the key path of each line: once per text, since the runs
+    of an experiment share their spec files (a comparison page reads them for every run)."""
+    try:
+        return yaml.load(source, Loader=LOADER), _line_paths(yaml.compose(source, Loader=LOADER))
+    except yaml.YAMLError:
+        return None, {}
+
+
 def chosen_values(run: RunFile) -> list[ChosenValue]:
     """Every ``# chosen`` line of the run's spec files, with the value the run used."""
     variant = run.spec_record.get("variant", "base")
@@ -39,11 +54,8 @@ def chosen_values(run: RunFile) -> list[ChosenValue]:
     varied = varied_draws(run)
     out = []
     for name, source in run.sources:
-        try:
-            document = yaml.safe_load(source)
-            paths = _line_paths(yaml.compose(source, Loader=yaml.SafeLoader))
-        except yaml.YAMLError:
-            document, paths = None, {}
+        document, paths = _parsed(source)
+        document = copy.deepcopy(document)
         for line, written in _marked(source):
             path = paths.get(line)
             if path is None or not isinstance(document, dict):

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -41,9 +40,9 @@ from .decimate import band_decimate, minmax_decimate
 from .figure_fit import fit_heights, legend_above, legend_below
 from .run_styles import FULL, RunStyle, run_styles
 from .runfile import RunFile
-from .scales import as_magnitudes, own_limits
+from .scales import Group, as_magnitudes, own_limits
 from .style import COLUMN_WIDTH, COLUMNS_PX, PANEL_HEIGHT, readable
-from .traces import Panel, Trace
+from .traces import Panel
 
 OVER_LINES = 100  # added to a fitted bound's drawing order: over every run's line
 OVERLAY_MAX = 4  # distinct runs a panel overlays; more are drawn as small multiples
@@ -61,15 +60,6 @@ KEYS = {  # the legend's word for each kind of trace but the runs' own lines
     "start": "start",
     "target": "target $z_d$",
 }
-
-
-@dataclass
-class Group:
-    """Runs that draw the same traces in a panel: their indices, the traces, their label."""
-
-    members: list[int]
-    traces: list[Trace]
-    label: str = ""
 
 
 def compared(

@@ -22,6 +22,7 @@ from .claims import comparator
 from .describe import monte_carlo_plan
 from .html import RenderedFigure, page_environment, render_figures
 from .index_links import INDEX, back_link
+from .page_runs import open_for_page
 from .runfile import open_run
 
 # The metrics of the table: (signal, statistic, its words); a column is shown when a row has it.
@@ -177,7 +178,7 @@ def groups(folder: Path, document: dict) -> list[Group]:
 
 def draw(group: Group) -> Group:
     """``group`` with its figures drawn (its runs opened for them, then let go)."""
-    runs = [open_run(path) for path in group.paths]
+    runs = open_for_page(group.paths)
     group.figures = render_figures(runs, keys=INDEX_FIGURES)
     return group
 

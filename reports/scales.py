@@ -5,18 +5,23 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
-from dataclasses import replace
-from typing import TYPE_CHECKING
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from .runfile import RunFile
 from .traces import Panel, Trace, signal
 
-if TYPE_CHECKING:
-    from .comparison import Group
-
 DECADES = 10.0  # late RMS of the largest run / the smallest's past which a panel is log |·|
+
+
+@dataclass
+class Group:
+    """Runs that draw the same traces in a panel: their indices, the traces, their label."""
+
+    members: list[int]
+    traces: list[Trace]
+    label: str = ""
 
 
 def as_magnitudes(
@@ -77,4 +82,3 @@ def own_limits(ax, group: Group, log: bool, margin: float = 0.05) -> None:
     pad = margin * (high - low) if high > low else flat
     low, high = low - pad, high + pad
     ax.set_ylim(*((10.0**low, 10.0**high) if log else (low, high)))
-

@@ -59,7 +59,7 @@ def report(
       diffobs report runs/noise-sweep
               its runs' pages and the experiment's index, runs/noise-sweep/index.html
     """
-    from diffobs.reports import default_report_path, open_run, render_report
+    from diffobs.reports import default_report_path, render_report
 
     if fmt is not None and figures_dir is None:
         raise click.UsageError(
@@ -94,7 +94,9 @@ def report(
         render_tradeoff([open_study(path) for path in runs], out, figures_dir, fmt)
         click.echo(f"report: {out}" + (f", figures in {figures_dir}/" if figures_dir else ""))
         return
-    opened = [open_run(path) for path in runs]
+    from diffobs.reports.page_runs import open_for_page
+
+    opened = open_for_page(runs)
     out = output or default_report_path(runs)
     render_report(opened, out, figures_dir, fmt)
     click.echo(f"report: {out}" + (f", figures in {figures_dir}/" if figures_dir else ""))

@@ -1,5 +1,4 @@
-"""A faster drop-in for mcap's own ``Writer``: the same MCAP, built in bulk (its reference
-is ``RunWriter`` in tests/reference_writer.py, mcap's ``Writer`` behind this interface).
+"""mcap's own ``Writer`` (tests/reference_writer.py), faster: the same MCAP, built in bulk.
 
 mcap's ``Writer.add_message`` builds a dataclass, seeks back in a ``BytesIO`` and updates a
 dict of ``MessageIndex`` objects for every message. :class:`FastRunWriter` takes a
@@ -70,8 +69,7 @@ from .contract import LIBRARY_PREFIX, PROFILE, ChannelDef
 class FastRunWriter:
     """An MCAP writer (zstd chunks) for one run's channels over a binary stream.
 
-    Same interface, semantics and output as the reference ``RunWriter`` over mcap's ``Writer``
-    (tests/reference_writer.py).
+    Same interface, semantics and output as tests/reference_writer.py's ``RunWriter``.
     """
 
     #: Compress finished chunks on a background thread (False: inline, as mcap's Writer does).

@@ -3,16 +3,13 @@ naming a signal as ``topic_without_leading_slash.field`` and exactly one kind of
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from pydantic import BaseModel, Field, PrivateAttr, field_validator, model_validator
 from pydantic_core import PydanticCustomError
 
 from ..signals import CHANNELS
 from .fields import Model
-
-if TYPE_CHECKING:
-    from .model import Spec
 
 # observer_error -> /observer/error: how a check names a channel (docs/design.md §Checks).
 SIGNAL_TOPICS = {topic.strip("/").replace("/", "_"): topic for topic in CHANNELS}
@@ -107,7 +104,7 @@ class Check(Model):
             raise PydanticCustomError("check_plus", "plus adds to a bound scaled by per: give per")
         return self
 
-    def for_run(self, spec: Spec) -> Check:
+    def for_run(self, spec: BaseModel) -> Check:
         """This check as judged on the run of ``spec``: a bound that scales with ``per`` becomes
         value × spec[per] + plus, and the label and the result's detail say how."""
         if self.per is None:
@@ -146,7 +143,7 @@ class Check(Model):
         )
 
 
-def spec_number(spec: Spec, dotted: str) -> float | None:
+def spec_number(spec: BaseModel, dotted: str) -> float | None:
     """The number at the dotted key ``dotted`` of ``spec`` (``noise.std``); None if the key
     does not exist or does not hold a number."""
     value: Any = spec

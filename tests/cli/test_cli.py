@@ -416,12 +416,12 @@ def test_installed_script_help_imports_no_heavy_library() -> None:
 
 def test_ctrl_c_outside_a_run_exits_130_with_one_line(monkeypatch, tmp_path):
     """A report stopped by Ctrl-C says so in one line and exits 130, as a run does."""
-    import diffobs.reports
+    from diffobs.reports import page_runs
 
-    def interrupted(path):
+    def interrupted(paths):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(diffobs.reports, "open_run", interrupted)
+    monkeypatch.setattr(page_runs, "open_for_page", interrupted)
     result = invoke("report", tmp_path / "any.mcap", "-o", tmp_path / "page.html")
     assert result.exit_code == 130, shown(result)
     assert "interrupted" in result.output and "Traceback" not in result.output

@@ -107,7 +107,7 @@ def test_the_comparison_shows_the_noise_free_runs_settling_time(
     free = open_run(noise_free_mcap)
     out = render_report([open_run(open_loop_mcap), free], tmp_path / "page.html")
     rows = _table(out.read_text("utf-8"), "metrics")
-    settle = [r for r in rows if r[:2] == ["v_bar", "settling time to 2 % (noise-free runs)"]]
+    metric = "settling time to 2 % (noise-free runs) [s]"  # every metric names its unit
+    settle = [r for r in rows if r[:2] == ["v_bar", metric]]
     expected = run_metrics(free)[0].t_2pct
-    assert settle == [["v_bar", "settling time to 2 % (noise-free runs)", "— (noisy run)",
-                       f"{expected:.3f} s"]]  # fmt: skip
+    assert settle == [["v_bar", metric, "— (noisy run)", f"{expected:.3f} s"]]

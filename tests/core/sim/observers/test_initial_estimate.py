@@ -1,6 +1,7 @@
 """``observer.initial_estimate`` for the paper's observer and the finite-difference baseline:
 the states start where v̂(0), ω̂(0) take the given values at the first measurement
-(docs/design.md §The paper's observer, §Finite-difference baseline), checked on the logged signals."""
+(docs/design.md §The paper's observer, §Finite-difference baseline), checked on the logged
+signals."""
 
 from __future__ import annotations
 
