@@ -24,12 +24,22 @@ def notice(compiling: list[tuple]) -> str:
     return NOTICE.format(what=listed, about=about)
 
 
-def warm_up(specs, monte_carlo: bool = False, announce: bool = True, estimate: bool = False):
+def warm_up(
+    specs,
+    monte_carlo: bool = False,
+    announce: bool = True,
+    estimate: bool = False,
+    smooth: bool = False,
+):
     """Load the compiled code of the runs of ``specs`` (one spec, or several: a command of
     several observers) and, with ``monte_carlo``, its statistics, or with ``estimate`` an
-    estimate's; if any of it must compile and ``announce``, say :func:`notice` once first."""
+    estimate's (``smooth``: and its smoother's); if any of it must compile and ``announce``,
+    say :func:`notice` once first."""
+    from functools import partial
+
     from diffobs.core import warm_up_all, warm_up_estimate, warm_ups
 
     specs = list(specs) if isinstance(specs, list | tuple) else [specs]
     tell = (lambda compiling: say(notice(compiling))) if announce else None
-    warm_up_all(warm_ups(specs, monte_carlo, warm_up_estimate if estimate else None), tell)
+    work = partial(warm_up_estimate, smooth=smooth) if estimate else None
+    warm_up_all(warm_ups(specs, monte_carlo, work), tell)

@@ -140,7 +140,7 @@ def estimate(
             click.echo(f"note: {note}", err=True)
     stop = StopOnSignal()
     with stop, ProgressBar(not quiet and sys.stderr.isatty(), loaded.spec.name) as progress:
-        warm_up(plan.loaded.spec, announce=not quiet, estimate=True)
+        warm_up(plan.loaded.spec, announce=not quiet, estimate=True, smooth=smooth)
         result = run_estimate(
             plan,
             out,

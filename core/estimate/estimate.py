@@ -218,10 +218,21 @@ def estimate_spec_record(plan: Plan, layout) -> dict[str, str]:
     return record
 
 
-def warm_up_estimate(spec) -> None:
+def warm_up_estimate(spec, smooth: bool = False) -> None:
     """Load, or after an install compile, the compiled code an estimate calls, on two
-    samples (see :func:`diffobs.core.runs.warm_up.warm_up`)."""
+    samples (see :func:`diffobs.core.runs.warm_up.warm_up`); with ``smooth``, the
+    smoother's backward pass too (on one step)."""
     from ..sim.offline import observe_ticks
+
+    if smooth:
+        from ..sim.observers.kalman_algebra import unpack
+        from ..sim.smoothing import N_STATE, STEP, rts_steps
+
+        n = N_STATE - 15  # the mean's size
+        unpack(np.zeros(N_STATE))  # the last step's x̂, P, read from Python
+        rts_steps(
+            np.zeros((1, STEP)), np.zeros(n), np.eye(n), np.zeros(STEP), np.zeros((1, n + 2)), 1
+        )
 
     times, rows = np.array([0, 1], dtype=np.int64), np.zeros((1, N_COLUMNS))
     observe_ticks(

@@ -76,3 +76,19 @@ def test_after_the_warm_up_a_run_loads_nothing_more(tmp_path):
     before = _loaded()
     run_spec(loaded, tmp_path / "run.mcap")
     assert _loaded() - before == set()
+
+
+def test_after_the_warm_up_a_smoothed_estimate_loads_nothing_more(tmp_path):
+    """An estimate with --smooth: its warm-up (``smooth=True``) also loads the backward pass,
+    so nothing is compiled after the notice."""
+    from functools import partial
+
+    from diffobs.core import Sources, plan_estimate, run_estimate, run_spec, warm_up_estimate
+
+    run_spec(load_spec(OPEN_LOOP, ["duration=1"]), tmp_path / "log.mcap")
+    loaded = load_spec(OPEN_LOOP, ["observer.kind=ekf"])
+    plan = plan_estimate(loaded, tmp_path / "log.mcap", Sources())
+    warm_up_all(warm_ups([plan.loaded.spec], estimate=partial(warm_up_estimate, smooth=True)))
+    before = _loaded()
+    run_estimate(plan, tmp_path / "estimate.mcap", smooth=True)
+    assert _loaded() - before == set()
