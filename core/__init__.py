@@ -98,6 +98,7 @@ _EXPORTS = {
     "identify_diagnostics": "identify.text",
     "identify_rows": "identify.text",
     "write_whole": "runs.frame",
+    "run_file": "runs.frame",
 }
 
 __all__ = sorted([*_EXPORTS, "Timing", "timing"])

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import matplotlib
 import yaml
+from diffobs.core import run_file
 from jinja2 import Environment, PackageLoader, select_autoescape
 
 from .chosen import chosen_values, unused_keys
@@ -196,11 +197,9 @@ def render_report(
         "monte_carlo": any(e["mc"] for e in entries),
         "back_link": back_link(out, coming),
     }
-    out.parent.mkdir(parents=True, exist_ok=True)
-    part = out.with_name(out.name + ".part")
-    with open(part, "w", encoding="utf-8") as stream:  # streamed: no copy of the whole page
-        stream.writelines(page_environment().get_template("report.html").generate(**context))
-    os.replace(part, out)
+    with run_file(out) as stream:  # streamed: no copy of the whole page
+        for text in page_environment().get_template("report.html").generate(**context):
+            stream.write(text.encode("utf-8"))
     return out
 
 

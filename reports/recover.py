@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
-from diffobs.core import InputFileError, check_mcap_file, metadata_of, read_mcap
+from diffobs.core import InputFileError, check_mcap_file, metadata_of, read_mcap, run_file
 from mcap.records import Attachment, Channel, Header, Metadata, Schema
 from mcap.writer import CompressionType, Writer
 
@@ -33,14 +32,13 @@ def recover(part: Path, out: Path) -> tuple[int, str | None]:
     # Not OUT.part: for the default OUT (the .part without its suffix) that is the input.
     tmp = out.with_name(f".{out.name}.recovering")
     try:
-        with open(tmp, "wb") as stream:
+        with run_file(out, part=tmp) as stream:
             copy = _Copy(Writer(stream, compression=CompressionType.ZSTD))
             contents, note = read_mcap(part, sink=copy.message, on_record=copy.record)
             copy.finish(part, note, contents.last_time)
     except BaseException:
-        tmp.unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)  # a copy half made is no recovery
         raise
-    os.replace(tmp, out)
     return copy.count, note
 
 

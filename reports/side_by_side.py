@@ -11,11 +11,10 @@ from __future__ import annotations
 
 import heapq
 import json
-import os
 from collections.abc import Sequence
 from pathlib import Path
 
-from diffobs.core import InputFileError, read_mcap
+from diffobs.core import InputFileError, read_mcap, run_file
 from mcap.writer import CompressionType, Writer
 
 from .layout import topic_prefix
@@ -30,9 +29,8 @@ def write_side_by_side(runs: Sequence[RunFile], labels: Sequence[str], out: Path
     out = Path(out)
     if any(out.resolve() == run.path.resolve() for run in runs):
         raise InputFileError(str(out), "the comparison must not overwrite one of its runs")
-    tmp = out.with_name(out.name + ".part")
     count = 0
-    with open(tmp, "wb") as stream:
+    with run_file(out) as stream:
         writer = Writer(stream, compression=CompressionType.ZSTD)
         writer.start(profile="", library="diffobs side-by-side")
         streams = []
@@ -63,7 +61,6 @@ def write_side_by_side(runs: Sequence[RunFile], labels: Sequence[str], out: Path
         record = {"labels": json.dumps(list(labels)), "files": json.dumps(names)}
         writer.add_metadata("diffobs.comparison", record)
         writer.finish()
-    os.replace(tmp, out)
     return count
 
 

@@ -2,7 +2,8 @@
 imports included; one import direction, cli and api → reports → core (nothing imports the
 Python API, api/), and inside core runs → sim →
 spec, record → errors, signals (the spec reads the observers' declarations, sim/observers/,
-and nothing else of sim); the numba plumbing imports nothing of diffobs; small files."""
+and nothing else of sim); the numba plumbing imports nothing of diffobs; one writer of whole
+files; small files."""
 
 from __future__ import annotations
 
@@ -161,6 +162,23 @@ def test_no_process_wide_import_hooks():
     for name, path in MODULES.items():
         text = path.read_text("utf-8")
         assert "meta_path" not in text and "path_hooks" not in text, name
+
+
+def test_one_writer_of_whole_files():
+    """Every file diffobs writes whole goes through the run files' frame
+    (core/runs/frame.py): no other module renames a file into place or names a ``.part``."""
+    for name, path in MODULES.items():
+        if name == "diffobs.core.runs.frame":
+            continue
+        tree = ast.parse(path.read_text("utf-8"))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Attribute) and node.attr in ("replace", "rename"):
+                owner = node.value
+                assert not (isinstance(owner, ast.Name) and owner.id == "os"), (name, node.lineno)
+            if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Add):  # name + ".part"
+                right = node.right
+                made = isinstance(right, ast.Constant) and str(right.value).endswith(".part")
+                assert not made, (name, node.lineno)
 
 
 @pytest.mark.parametrize("name", sorted(MODULES))

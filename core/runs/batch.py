@@ -26,6 +26,7 @@ import orjson
 from ..errors import WriteError
 from ..spec.experiment import Experiment, PlannedRun
 from .folder import experiment_folder
+from .frame import write_whole
 from .resume import resumable
 from .run import run_spec
 from .warm_up import warm_up_all, warm_ups
@@ -322,8 +323,8 @@ def write_index(
     # decimal), in C. A row holds no NaN or inf (a run's metrics are over finite rows),
     # which orjson would write as null.
     text = orjson.dumps(document, option=orjson.OPT_INDENT_2).decode()
-    _atomic_write(folder / "index.json", text + "\n")
-    _atomic_write(folder / "index.csv", index_csv(rows))
+    write_whole(folder / "index.json", text + "\n")
+    write_whole(folder / "index.csv", index_csv(rows))
 
 
 METRICS = ("final", "peak", "rms", "late_rms")  # index.csv's columns of each signal
@@ -359,15 +360,3 @@ def index_csv(rows: Sequence[dict]) -> str:
             ]
         )
     return buffer.getvalue()
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    """``text`` to ``path`` by way of ``path.part``, so a reader sees the old file or the new;
-    if the write fails (a full disk), no ``.part`` is left."""
-    part = path.with_name(path.name + ".part")
-    try:
-        part.write_text(text, encoding="utf-8")
-        os.replace(part, path)
-    except OSError:
-        part.unlink(missing_ok=True)
-        raise

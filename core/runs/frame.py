@@ -22,12 +22,13 @@ from ..errors import DiffobsError, InputFileError, WriteError, cannot_create
 
 
 @contextmanager
-def run_file(out: Path) -> Iterator[BinaryIO]:
-    """The stream of ``out.part``, locked and truncated; renamed to ``out`` when the block
-    ends without an error. A write that fails (a full disk, a quota) removes the partial
-    file and raises a :class:`~diffobs.core.errors.WriteError` saying how far it got."""
+def run_file(out: Path, part: Path | None = None) -> Iterator[BinaryIO]:
+    """The stream of ``out.part`` (or ``part``), locked and truncated; renamed to ``out``
+    when the block ends without an error. A write that fails (a full disk, a quota) removes
+    the partial file and raises a :class:`~diffobs.core.errors.WriteError` saying how far it
+    got; any other error leaves a ``.part`` of a run (readable, for ``diffobs recover``)."""
     out = Path(out)
-    part = out.with_name(out.name + ".part")
+    part = part_of(out) if part is None else Path(part)
     stream = open_exclusive(part, out)
     try:
         with stream:
@@ -39,6 +40,17 @@ def run_file(out: Path) -> Iterator[BinaryIO]:
         if isinstance(exc, DiffobsError):
             raise
         raise write_failed(part, out, exc) from None
+
+
+def part_of(out: Path) -> Path:
+    """``OUT.part``: where a file is written until it is whole."""
+    return out.with_name(out.name + ".part")
+
+
+def made_whole(part: Path, out: Path) -> None:
+    """``part`` renamed to ``out``, for a writer that holds its stream open across calls
+    (a Monte Carlo's statistics file) rather than in :func:`run_file`'s block."""
+    os.replace(part, out)
 
 
 def write_whole(out: Path, data: str | bytes) -> Path:

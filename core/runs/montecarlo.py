@@ -21,7 +21,6 @@ from __future__ import annotations
 import contextlib
 import gc
 import json
-import os
 import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -39,6 +38,7 @@ from ..spec.experiment import Experiment
 from .batch import BatchResult, Report, index_row, not_run_row, row_failed, workers_for, write_index
 from .channels import ESTIMATE_STATISTICS, mc_signals
 from .folder import experiment_folder
+from .frame import made_whole, open_exclusive, part_of
 from .group_stats import gather_groups, group_statistics
 from .record import spec_record, summary_record
 from .resume import monte_carlo_done, resumable
@@ -287,8 +287,8 @@ class StatisticsFile:
 
     def __init__(self, path: Path, experiment: Experiment, signals, tick_ns: int, command):
         self.path, self.tick_ns = path, tick_ns
-        self.part = path.with_name(path.name + ".part")
-        self._stream = open(self.part, "wb")
+        self.part = part_of(path)
+        self._stream = open_exclusive(self.part, path)  # locked, errors said as a run's
         channels = _channels(signals, experiment.monte_carlo.runs)
         self._writer = writer = FastRunWriter(self._stream, channels, version("diffobs"))
         created = created_ns()
@@ -322,7 +322,7 @@ class StatisticsFile:
         writer.add_metadata("diffobs.mc", mc_record(rows))
         writer.finish()
         self._stream.close()
-        os.replace(self.part, self.path)
+        made_whole(self.part, self.path)
         return self.path
 
     def discard(self) -> None:

@@ -64,6 +64,15 @@ def test_format_without_figures_dir_is_refused(open_loop_mcap, tmp_path):
     assert not (tmp_path / "r.html").exists()
 
 
+def test_a_page_that_cannot_be_a_file_is_one_line_exit_2(open_loop_mcap):
+    """/dev/null is a file, so nothing can be made under it: the report says so as a run does
+    (the run files' frame writes both), one line, exit 2."""
+    (line,) = _errors(_invoke("report", open_loop_mcap, "-o", "/dev/null/x.html"))
+    assert line.startswith("Error: /dev/null/x.html: cannot write here: "), line
+    (line,) = _errors(_invoke("run", OPEN_LOOP, "--set", "duration=0.1", "-o", "/dev/null/x.mcap"))
+    assert line.startswith("Error: /dev/null/x.mcap: cannot write here: "), line
+
+
 def test_validate_counts_the_channels_info_lists(open_loop_mcap):
     said = _invoke("validate", OPEN_LOOP).output
     listed = _invoke("info", open_loop_mcap).output

@@ -109,9 +109,8 @@ def test_a_monte_carlo_on_a_full_disk_fails_in_one_line(
         encoding="utf-8",
     )
     budget = [50_000]
-    monkeypatch.setattr(
-        montecarlo, "open", lambda *a, **k: _Full(open(*a, **k), budget), raising=False
-    )
+    real = montecarlo.open_exclusive  # the run files' frame opens the statistics file
+    monkeypatch.setattr(montecarlo, "open_exclusive", lambda *a: _Full(real(*a), budget))
     with pytest.raises(WriteError) as caught:
         run_monte_carlo(load_experiment(spec), tmp_path / "out")
     assert str(caught.value).startswith(f"{tmp_path / 'out' / 'mc' / 'mc-mc.mcap'}: cannot write")
