@@ -15,8 +15,8 @@ from ._common import (
     resolve_spec_path,
 )
 from ._compile import warm_up
+from ._ending import StopOnSignal, exit_as_result, summary_line
 from ._progress import ProgressBar
-from .run import StopOnSignal, exit_as_result, summary_line
 
 
 @click.command()

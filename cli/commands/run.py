@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import signal
 import sys
 from pathlib import Path
 
@@ -10,9 +9,8 @@ import click
 
 from ._common import out_dir_option, override_option, resolve_spec_path
 from ._compile import warm_up
+from ._ending import EXIT_SIGNAL, StopOnSignal, exit_as_result, say_failed, summary_line
 from ._progress import ProgressBar, SparseLines, say
-
-EXIT_SIGNAL = {signal.SIGINT: 130, signal.SIGTERM: 143}  # 128 + signal number, as shells do
 
 
 @click.command()
@@ -157,22 +155,6 @@ def run(
     exit_as_result(result, stop, loaded.spec.name, loaded.spec.name)
 
 
-def exit_as_result(result, stop: StopOnSignal, name: str, what: str) -> None:
-    """Exit as a single run (or estimate) ended: 130 / 143 if stopped, else its exit code,
-    having named ``what`` diverged and each failed check of ``name``."""
-    if result.status == "interrupted":
-        sys.exit(EXIT_SIGNAL.get(stop.signum, 130))
-    if result.status == "diverged":
-        click.echo(
-            f"Error: {what} diverged at t = {result.t_reached:g} s "
-            f"(state non-finite or beyond 1e9); file kept: {result.path}",
-            err=True,
-        )
-    for check in result.failed_checks:
-        _say_failed(check, name)
-    sys.exit(result.exit_code)
-
-
 def _run_many(experiment, out_dir: Path, quiet: bool, target=None, resume=False) -> None:
     from diffobs.core import run_experiment, run_monte_carlo, run_on_cluster
 
@@ -184,7 +166,7 @@ def _run_many(experiment, out_dir: Path, quiet: bool, target=None, resume=False)
     progress = bar.update if bar.enabled else lines.update
 
     def report(done: int, total: int, row: dict) -> None:
-        if live and _row_failed(row) and not (monte_carlo and _stopped_unkept(row)):
+        if live and _said_as_it_ends(row) and not (monte_carlo and _stopped_unkept(row)):
             click.echo(_failure_line(row), err=True)
         if not monte_carlo:
             progress(done, total)
@@ -240,7 +222,7 @@ def _run_many(experiment, out_dir: Path, quiet: bool, target=None, resume=False)
             )
     if not live:  # on a terminal (after the bar) or quiet: the failures now
         for row in result.failed:
-            if _row_failed(row) and not (monte_carlo and _stopped_unkept(row)):
+            if _said_as_it_ends(row) and not (monte_carlo and _stopped_unkept(row)):
                 click.echo(_failure_line(row), err=True)
     if monte_carlo and result.statistics is None:
         total = experiment.monte_carlo.runs
@@ -297,7 +279,7 @@ def _run_tradeoff(experiment, out_dir: Path, quiet: bool) -> None:
         )
         sys.exit(EXIT_SIGNAL.get(stop.signum, 130))
     for check in result.failed:
-        _say_failed(check, experiment.name)
+        say_failed(check, experiment.name)
     if not quiet:
         click.echo(
             f"{len(result.rows)} settings, checks {len(result.checks) - len(result.failed)}/"
@@ -320,9 +302,10 @@ def _stopped_unkept(row: dict) -> bool:
     return not row["file"] and row["status"] in ("interrupted", "not-run")
 
 
-def _row_failed(row: dict) -> bool:
-    """Whether an index row is said as it ends: a run that failed or was interrupted (a run
-    never started is only counted)."""
+def _said_as_it_ends(row: dict) -> bool:
+    """Whether an index row gets a line as it ends: its outcome failed or interrupted (a run
+    never started is only counted). Not ``row_failed``, the index's, for which every row
+    that is not ``ok`` with all its checks passed counts against the exit code."""
     from diffobs.core import row_outcome
 
     return row_outcome(row) in ("failed", "interrupted")
@@ -342,50 +325,3 @@ def _failure_line(row: dict) -> str:
             f"; {len(failed)} checks failed" if failed else ""
         )
     return f"check failed in {_row_name(row)}: " + "; ".join(failed)
-
-
-def _say_failed(check: dict, run: str) -> None:
-    click.echo(f"check failed: {check['name']} in {run}: {check['detail']}", err=True)
-
-
-def summary_line(result) -> str:
-    """The run's last line, its first word agreeing with the exit code: ``ok`` only when
-    the run completed and every check it judged passed."""
-    metrics = result.summary["metrics"]
-    status = result.status
-    if status == "ok" and result.failed_checks:
-        status = "checks failed"
-    parts = [f"{status}: t = {result.t_reached:g} s"]
-    if metrics:
-        parts.append(f"final |v̄| = {abs(metrics['v_bar']['final']):.3g} m/s")
-        parts.append(f"|ω̄| = {abs(metrics['omega_bar']['final']):.3g} rad/s")
-    checks = result.summary.get("checks", [])
-    if checks:
-        parts.append(f"checks {len(checks) - len(result.failed_checks)}/{len(checks)} passed")
-    not_judged = result.summary.get("not_judged", [])
-    if not_judged:
-        parts.append(f"{len(not_judged)} not judged")
-    return ", ".join(parts) + f" -> {result.path}"
-
-
-class StopOnSignal:
-    """Turns SIGINT/SIGTERM into a stop request the simulation sees between blocks."""
-
-    def __init__(self) -> None:
-        self.signum: int | None = None
-        self._previous: dict = {}
-
-    def requested(self) -> bool:
-        return self.signum is not None
-
-    def _handle(self, signum, frame) -> None:
-        self.signum = signum
-
-    def __enter__(self):
-        for signum in EXIT_SIGNAL:
-            self._previous[signum] = signal.signal(signum, self._handle)
-        return self
-
-    def __exit__(self, *exc) -> None:
-        for signum, handler in self._previous.items():
-            signal.signal(signum, handler)

@@ -10,12 +10,11 @@ import numpy as np
 from ..signals import N_COLUMNS
 from ..sim.observers import observer_of
 from ..sim.params import model_of
+from ..sim.simulate import BLOCK_STEPS, BLOCK_TICKS
 from ..sim.smoothing import STEP
 from ..sim.timing import timing
 from .inputs import Inputs
 
-BLOCK_TICKS = 1000  # at most this many rows per block
-BLOCK_STEPS = 100_000  # nor about more RK4 steps than this: a stop request is seen between blocks
 NO_STEPS = np.zeros((0, STEP))  # no smoother's steps
 
 
