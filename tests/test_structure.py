@@ -132,8 +132,18 @@ def test_one_import_direction(importer, imported):
         for a, targets in GRAPH.items()
         if a.startswith(importer)
         for b in targets
-        if b.startswith(imported) and b != "diffobs.core" and (a, b) not in ALLOWED
+        if b.startswith(imported) and (a, b) not in ALLOWED
     ]
+    assert not wrong, wrong
+
+
+def test_inside_core_nothing_imports_the_facade():
+    """``diffobs.core`` re-exports everything on first use, so a core module importing it
+    would reach past the layers above unseen: inside core, modules import each other."""
+    wrong = [
+        a for a, targets in GRAPH.items()
+        if a.startswith("diffobs.core.") and "diffobs.core" in targets
+    ]  # fmt: skip
     assert not wrong, wrong
 
 
