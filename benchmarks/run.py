@@ -25,7 +25,7 @@ from pathlib import Path
 if __package__ in (None, ""):  # run as a file: import the package from the repository root
     sys.path[0] = str(Path(__file__).resolve().parents[1])
 
-from benchmarks import (  # noqa: E402
+from benchmarks import (
     bags,
     cluster,
     comparison,
@@ -40,8 +40,8 @@ from benchmarks import (  # noqa: E402
     report,
     startup,
 )
-from benchmarks.machine import lines, machine  # noqa: E402
-from benchmarks.targets import Failure, Target, table  # noqa: E402
+from benchmarks.machine import lines, machine
+from benchmarks.targets import Failure, Target, table
 
 Measurement = Callable[[Path, bool], Target]
 

@@ -139,10 +139,10 @@ def close(client) -> None:
     cluster = getattr(client, "_diffobs_cluster", None)
     try:
         client.close(timeout=10)
-    except Exception:  # noqa: BLE001 - closing a client whose scheduler is gone
+    except Exception:  # closing a client whose scheduler is gone
         pass
     if cluster is not None:
         try:
             cluster.close(timeout=10)
-        except Exception:  # noqa: BLE001
+        except Exception:
             pass

@@ -172,7 +172,7 @@ class _Job:
                     on_result(future.result())
         except ClusterError:
             raise
-        except Exception as exc:  # noqa: BLE001 - the scheduler or a worker went away
+        except Exception as exc:  # the scheduler or a worker went away
             for future in futures:
                 future.cancel()
             raise _Lost(exc) from None
@@ -294,7 +294,7 @@ class _Job:
                 stats_file.write(times, dense)
                 if progress:
                     progress(k + 1, len(pending))
-        except Exception as exc:  # noqa: BLE001 - the scheduler or a worker went away
+        except Exception as exc:  # the scheduler or a worker went away
             raise _Lost(exc) from None
         return True
 

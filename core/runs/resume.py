@@ -118,7 +118,7 @@ def whole_records(path: Path) -> dict[str, dict[str, str]] | None:
             if reader.get_summary() is None:
                 return None
             return {m.name: dict(m.metadata) for m in reader.iter_metadata()}
-    except Exception:  # noqa: BLE001 - any reason the file does not read back: not whole
+    except Exception:  # any reason the file does not read back: not whole
         return None
 
 

@@ -169,7 +169,7 @@ class SlabRunner:
                         self._results.put((k, lo, on_slab(array, lo, hi, a)))
         except (_Stopped, threading.BrokenBarrierError):
             self._barrier.abort()
-        except BaseException as exc:  # noqa: BLE001 - handed to the main thread, re-raised
+        except BaseException as exc:  # handed to the main thread, re-raised
             self.error = exc
             self.stop.set()
             self._barrier.abort()

@@ -130,12 +130,12 @@ def unrolled(source: Callable[[int], str]):
     def decorate(function: Callable) -> Callable:
         def written_out(n: int) -> Callable:
             namespace: dict = {}
-            exec(source(n), namespace)  # noqa: S102 - source written by diffobs itself
+            exec(source(n), namespace)  # source written by diffobs itself
             return namespace[function.__name__]
 
         params, first = _parameters(function)
         namespace = {"written_out": written_out}
-        exec(  # noqa: S102 - the signature of diffobs's own function
+        exec(  # the signature of diffobs's own function
             f"def typer({params}):\n    return written_out(len({first}))\n", namespace
         )
         _overload_as(function, namespace["typer"])
@@ -155,7 +155,7 @@ def by_type(implementation: Callable[[type, str], Callable]):
         name = function.__name__
         params, first = _parameters(function)
         namespace = {"implementation": implementation}
-        exec(  # noqa: S102 - the signature of diffobs's own function
+        exec(  # the signature of diffobs's own function
             f"def typer({params}):\n"
             f"    target = implementation({first}.instance_class, {name!r})\n"
             f"    def call({params}):\n"

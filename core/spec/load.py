@@ -193,7 +193,7 @@ def parse_override(item: str) -> tuple[str, Any]:
         value = parse_scalar(raw, f"--set {item}")
     except SpecError:
         raise
-    except Exception:  # noqa: BLE001 - any YAML failure is the same user error
+    except Exception:  # any YAML failure is the same user error
         raise SpecError(
             f"--set {item}", key, f"cannot read {raw!r} as a value (a number, true/false, text)"
         ) from None

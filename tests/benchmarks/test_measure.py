@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))  # the repository's benchmarks/
-from benchmarks.kernel import worst_difference  # noqa: E402
-from benchmarks.measure import CommandFailed, peak_rss_mb, run, take_turns  # noqa: E402
-from benchmarks.monte_carlo import check_index  # noqa: E402
+from benchmarks.kernel import worst_difference
+from benchmarks.measure import CommandFailed, peak_rss_mb, run, take_turns
+from benchmarks.monte_carlo import check_index
 
 
 def test_take_turns_alternates_within_rounds_and_keeps_the_median():

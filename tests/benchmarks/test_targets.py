@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2]))  # the repository's benchmarks/
-from benchmarks.targets import Failure, Side, Target, status, table  # noqa: E402
+from benchmarks.targets import Failure, Side, Target, status, table
 
 
 def _target(measured: float, reference: float, limit: float = 1.5) -> Target:

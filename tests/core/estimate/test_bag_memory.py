@@ -15,7 +15,7 @@ from diffobs.core import load_spec, run_spec
 from diffobs.reports.runfile import open_run
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3]))  # the repository's benchmarks/
-from benchmarks import robot_bag  # noqa: E402
+from benchmarks import robot_bag
 
 SPEC = Path(__file__).resolve().parents[3] / "experiments" / "paper_open_loop.yaml"
 DIFFOBS = str(Path(sys.executable).parent / "diffobs")

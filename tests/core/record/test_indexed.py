@@ -14,7 +14,7 @@ from diffobs.core.record.read import read_mcap
 from diffobs.core.record.scan import Corrupt
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "reports"))
-from test_any_mcap import LAYOUTS, VARIANTS, rewrite  # noqa: E402
+from test_any_mcap import LAYOUTS, VARIANTS, rewrite
 
 ALL = {**{f"layout-{k}": v for k, v in LAYOUTS.items()}, **VARIANTS}
 

@@ -38,7 +38,7 @@ def _mcap_messages(path: Path) -> tuple[dict[str, list[bytes]], list[tuple]]:
                         (record.channel_id, record.sequence, record.log_time,
                          record.publish_time, record.data)
                     )  # fmt: skip
-        except Exception:  # noqa: BLE001 - a cut file: what came before is what counts
+        except Exception:  # a cut file: what came before is what counts
             pass
     return by_topic, ordered
 
