@@ -85,6 +85,7 @@ _EXPORTS = {
     "observer_colours": "sim.observers",
     "observer_labels": "sim.observers",
     "plan_identify": "identify.plan",
+    "warm_up_identify": "identify.trajectory",
     "run_identify": "identify.plan",
     "Identification": "identify.identify",
     "identify_table": "identify.text",

@@ -24,6 +24,18 @@ def notice(compiling: list[tuple]) -> str:
     return NOTICE.format(what=listed, about=about)
 
 
+IDENTIFY_S = 20.0  # the model with its sensitivities, compiled once (rough)
+
+
+def warm_up_identify(announce: bool = True) -> None:
+    """Load the identification's compiled model; if it must compile and ``announce``, say
+    :func:`notice` first."""
+    from diffobs.core import warm_up_all, warm_up_identify
+
+    tell = (lambda compiling: say(notice(compiling))) if announce else None
+    warm_up_all([("the identification's model", IDENTIFY_S, warm_up_identify)], tell)
+
+
 def warm_up(
     specs,
     monte_carlo: bool = False,

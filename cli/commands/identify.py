@@ -7,6 +7,7 @@ from pathlib import Path
 import click
 
 from ._common import out_dir_option, override_option, recording_options, resolve_spec_path
+from ._compile import warm_up_identify
 
 
 @click.command()
@@ -99,6 +100,8 @@ def identify(
             click.echo(f"note: {note}", err=True)
         samples = f"{len(plan.log.pose)} pose samples ({plan.log.duration:g} s)"
         click.echo(f"identifying from {samples}", err=True)
+
+    warm_up_identify(announce=not quiet)
 
     def progress(stage: str) -> None:
         if not quiet:

@@ -137,6 +137,12 @@ def _stage(y, u1, u2, p, dy, width):
     dy[4] = p[4] * u2 - p[5] * w - p[6] * math.tanh(math.exp(p[7]) * w)
 
 
+def warm_up_identify() -> None:
+    """Load, or after an install compile, the compiled model with its sensitivities, on one
+    step (see :func:`diffobs.core.runs.warm_up.warm_up`)."""
+    simulate(np.zeros(N_PARAMS), np.zeros((3, 2)), 1e-3)
+
+
 def simulate(
     p: np.ndarray,
     u: np.ndarray,

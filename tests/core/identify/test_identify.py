@@ -117,3 +117,22 @@ def test_a_channel_never_excited_is_not_identified():
         assert result.value(f"friction.{key}").status == "not identified", key
     assert result.value("robot.mass").status == "identified"
     assert not any("fw1 + fw2" in what for what, _, _ in result.combinations)
+
+
+def test_after_its_warm_up_identify_loads_nothing_more():
+    """What identify compiles is all loaded by ``warm_up_identify``, so the CLI's compile
+    notice (said before it) covers every compile."""
+    import gc
+
+    from diffobs.core import warm_up_identify
+    from numba.core.dispatcher import Dispatcher
+
+    def loaded():
+        return {(d.py_func.__qualname__, len(d.overloads)) for d in gc.get_objects()
+                if issubclass(type(d), Dispatcher)}  # fmt: skip
+
+    warm_up_identify()
+    before = loaded()
+    inputs, _, _ = make_log(duration=5.0)
+    identify(log_of(inputs), GEOMETRY)
+    assert loaded() - before == set()
