@@ -15,7 +15,7 @@ from .index_links import back_link
 from .style import COLUMN_WIDTH, PANEL_HEIGHT, PAPER_RC
 
 POINTS = 3000  # samples drawn per trace at most (every k-th)
-CHANNELS = (("x", "m"), ("y", "m"), ("θ", "rad"))
+POSE_AXES = (("x", "m"), ("y", "m"), ("θ", "rad"))
 
 
 def figures(result: Identification) -> list[tuple[str, str]]:
@@ -32,7 +32,7 @@ def figures(result: Identification) -> list[tuple[str, str]]:
     out = []
     with matplotlib.rc_context({**PAPER_RC, "svg.hashsalt": "diffobs-identify"}):
         fig, axes = plt.subplots(3, 1, sharex=True, figsize=(2 * COLUMN_WIDTH, 3 * PANEL_HEIGHT))
-        for k, (ax, (name, unit)) in enumerate(zip(axes, CHANNELS, strict=True)):
+        for k, (ax, (name, unit)) in enumerate(zip(axes, POSE_AXES, strict=True)):
             ax.plot(t, measured[:, k], color="#999999", lw=0.5, label="measured")
             ax.plot(t, predicted[:, k], color="#0072B2", label="predicted (identified model)")
             ax.set_ylabel(f"{name} [{unit}]")
@@ -41,7 +41,7 @@ def figures(result: Identification) -> list[tuple[str, str]]:
         out.append(("The measured pose and the pose the identified model predicts from the "
                     "torques alone (output error).", inline_svg(fig)))  # fmt: skip
         fig, axes = plt.subplots(3, 1, sharex=True, figsize=(2 * COLUMN_WIDTH, 3 * PANEL_HEIGHT))
-        for k, (ax, (name, unit)) in enumerate(zip(axes, CHANNELS, strict=True)):
+        for k, (ax, (name, unit)) in enumerate(zip(axes, POSE_AXES, strict=True)):
             ax.plot(t, residual[:, k], color="#D55E00", lw=0.4)
             for sign in (-2, 2):
                 ax.axhline(sign * log.sigma[k], color="#000000", lw=0.6, ls="--")

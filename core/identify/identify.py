@@ -36,8 +36,8 @@ N_MODEL = 8  # NAMES[:8] are the model's; the rest, the initial state, are the l
 LINEAR_SHARE = 0.02  # below this share of samples beyond ±3/α: inside the linear zone
 MIN_REVERSALS = 2
 
-# The channels: their speed, parameter indices (k, f₁, f₂, ln α) and spec keys.
-CHANNELS = {
+# The two speed channels, v and ω: their parameter indices (k, f₁, f₂, ln α) and spec keys.
+SPEED_CHANNELS = {
     "v": ((0, 1, 2, 3), ("fv1", "fv2", "alpha1"), "m/s"),
     "omega": ((4, 5, 6, 7), ("fw1", "fw2", "alpha2"), "rad/s"),
 }
@@ -48,7 +48,7 @@ FIXABLE = {
     "initial.x": 8, "initial.y": 9, "initial.theta": 10, "initial.v": 11, "initial.omega": 12,
 }  # fmt: skip
 SHOWN = ("robot.mass", "robot.inertia", *(k for k in FIXABLE if not k.startswith("robot.")))
-UNITS = {
+PARAMETER_UNITS = {
     "robot.mass": "kg", "robot.inertia": "kg·m²", "friction.fv1": "1/s",
     "friction.fv2": "m/s²", "friction.alpha1": "s/m", "friction.fw1": "1/s",
     "friction.fw2": "rad/s²", "friction.alpha2": "s/rad", "initial.x": "m", "initial.y": "m",
@@ -94,7 +94,7 @@ class Value:
 
     @property
     def unit(self) -> str:
-        return UNITS[self.key]
+        return PARAMETER_UNITS[self.key]
 
 
 @dataclass(frozen=True)
@@ -155,7 +155,8 @@ def identify(
         )
     out: dict[int, str] = {}  # parameter index → why it is not identified
     linear = []  # channels inside the linear zone: f₁ carries f₁ + f₂·α, with f₂ = 0 held
-    for d, (name, (idx, keys, _)) in zip(_diagnostics(log, result), CHANNELS.items(), strict=True):
+    channels = SPEED_CHANNELS.items()
+    for d, (name, (idx, keys, _)) in zip(_diagnostics(log, result), channels, strict=True):
         _, f1, f2, la = idx
         if sum(d.beyond) < LINEAR_SHARE and free[f1]:
             linear.append(name)
@@ -191,7 +192,7 @@ def identify(
         ))  # fmt: skip
     combinations = []
     for name in linear:
-        idx, keys, _ = CHANNELS[name]
+        idx, keys, _ = SPEED_CHANNELS[name]
         se = sp.se(NAMES[idx[1]]) if NAMES[idx[1]] in sp.names else np.nan
         what, value = f"{keys[0]} + {keys[1]}·{keys[2]}", float(result.p[idx[1]])
         if np.isfinite(se) and 0 < se < 0.5 * value:  # else not determined either
@@ -210,7 +211,7 @@ def _profiles(log, result, free, out, progress):
     S restarts the fit there, and the profiles are taken again around the new fit."""
     for _ in range(3):
         profiles, restarted = [], False
-        for idx, keys, _ in CHANNELS.values():
+        for idx, keys, _ in SPEED_CHANNELS.values():
             la = idx[3]
             if not free[la] or la in out:
                 continue
@@ -227,7 +228,7 @@ def _profiles(log, result, free, out, progress):
             break
     for prof in profiles:
         la = NAMES.index(prof.name)
-        idx, keys, _ = next(c for c in CHANNELS.values() if c[0][3] == la)
+        idx, keys, _ = next(c for c in SPEED_CHANNELS.values() if c[0][3] == la)
         if prof.low is None or prof.high is None:
             side = "0" if prof.low is None else "∞"
             why = f"its profile is flat towards {side}: ΔS < 3.84 up to a factor {PROFILE_SPAN:g}"
@@ -279,7 +280,7 @@ def _settle(log, result, free, out, linear):
 
 def _carries(i: int, linear: list[str]) -> bool:
     """Parameter i is a linear-zone channel's f₁, free to carry f₁ + f₂·α."""
-    return any(CHANNELS[name][0][1] == i for name in linear)
+    return any(SPEED_CHANNELS[name][0][1] == i for name in linear)
 
 
 def _refit(log: Log, result: Fit, free: np.ndarray, out: dict, linear: list[str]):
@@ -290,7 +291,7 @@ def _refit(log: Log, result: Fit, free: np.ndarray, out: dict, linear: list[str]
     for i in out:
         held[i] = _carries(i, linear)
     for name in linear:
-        p[CHANNELS[name][0][2]] = 0.0
+        p[SPEED_CHANNELS[name][0][2]] = 0.0
     refit = fit(log, p, held) if (held != result.free).any() else result
     return refit, spread(refit, NAMES)
 
@@ -321,7 +322,7 @@ def _values(result, sp, geometry, fixed, out, profiles) -> list[Value]:
 def _diagnostics(log: Log, result: Fit) -> list[ChannelDiagnostics]:
     states = simulate(result.p, log.u, log.h, sensitivities=False)
     found = []
-    for column, (name, (idx, _, unit)) in zip((3, 4), CHANNELS.items(), strict=True):
+    for column, (name, (idx, _, unit)) in zip((3, 4), SPEED_CHANNELS.items(), strict=True):
         zone = 3.0 / float(np.exp(np.clip(result.p[idx[3]], -50.0, 50.0)))  # α unseen: any
         speed = states[0][:, column] if states is not None else np.zeros(1)
         beyond = (float(np.mean(speed > zone)), float(np.mean(speed < -zone)))
