@@ -3,12 +3,13 @@
 mcap's ``StreamReader`` builds a ``Message`` object through a byte stream for every message,
 most of a report's time for a long run. :func:`scan` reads the file a record at a time (one
 chunk in memory at once, whatever the file's size), checks and decompresses each chunk, and
-cuts its Message records apart with one ``struct`` call each, straight into a list of data
-per channel (and, when asked, into full ``(channel_id, sequence, log_time, publish_time,
-data)`` tuples in file order; channels in ``skip`` are only counted). The rare
-records (header, schemas, channels, metadata, attachments, footer) are parsed by
-``mcap.records``; index, statistics and summary offset records are skipped unread (the
-reports need none of them).
+cuts its Message records apart straight into a list of data per channel: where the chunk's
+Message Index records tile it, at the offsets they give (:mod:`.chunk_index`), otherwise
+with one ``struct`` call each (and then, when asked, into full ``(channel_id, sequence,
+log_time, publish_time, data)`` tuples in file order; channels in ``skip`` are only
+counted). The rare records (header, schemas, channels, metadata, attachments, footer) are
+parsed by ``mcap.records``; the message indexes after a chunk are read with it, other index,
+statistics and summary offset records are skipped unread (the reports need none of them).
 
 A file that ends inside a record raises :class:`Truncated` with the byte where that record
 starts (what came before it has been delivered); a chunk whose CRC does not match or that does
@@ -29,6 +30,8 @@ import zstandard
 from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
 from mcap.records import Attachment, Channel, DataEnd, Footer, Header, Metadata, Schema
+
+from .chunk_index import by_index
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 RECORD = struct.Struct("<BQ")  # opcode, record length
@@ -92,17 +95,24 @@ def scan(path: Path, on_record: Callable[[object], None], into: Scan) -> Scan:
         if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
             raise ValueError("no MCAP magic at the start")
         pos = len(MCAP_MAGIC)
+        pending: tuple[bytes, list[bytes]] | None = None  # a chunk, and the indexes after it
         while pos < size:
             if pos + RECORD.size > size:
+                _chunk_done(pending, on_record, into)
                 raise Truncated(pos, size)
             opcode, length = RECORD.unpack(stream.read(RECORD.size))
             end = pos + RECORD.size + length
             if end > size:
+                _chunk_done(pending, on_record, into)
                 raise Truncated(pos, size)
-            if opcode == Opcode.CHUNK:
-                _read_chunk(stream.read(length), on_record, into)
-                if into.on_chunk is not None:  # a reader may take the chunk's messages away
-                    into.on_chunk()
+            if pending is not None and opcode == Opcode.MESSAGE_INDEX:
+                pending[1].append(stream.read(length))
+                pos = end
+                continue
+            _chunk_done(pending, on_record, into)
+            pending = None
+            if opcode == Opcode.CHUNK:  # read once the message indexes after it are
+                pending = (stream.read(length), [])
             elif opcode == Opcode.MESSAGE:  # a message outside chunks (diffobs writes none)
                 _read_message(stream.read(length), into)
             elif opcode in PARSED:
@@ -113,7 +123,18 @@ def scan(path: Path, on_record: Callable[[object], None], into: Scan) -> Scan:
             else:  # an index, statistics or summary offset record
                 stream.seek(end)
             pos = end
+        _chunk_done(pending, on_record, into)
     return into
+
+
+def _chunk_done(pending: tuple[bytes, list[bytes]] | None, on_record, into: Scan) -> None:
+    """Read the chunk ``pending`` holds, with the message indexes that followed it, if any,
+    and hand it to ``on_chunk``."""
+    if pending is None:
+        return
+    _read_chunk(pending[0], on_record, into, pending[1])
+    if into.on_chunk is not None:  # a reader may take the chunk's messages away
+        into.on_chunk()
 
 
 def _read_message(record: bytes, into: Scan) -> None:
@@ -208,11 +229,19 @@ def chunk_records(data: bytes, body: int, end: int) -> bytes:
     return records
 
 
-def _read_chunk(chunk: bytes, on_record, into: Scan) -> None:
+def _read_chunk(chunk: bytes, on_record, into: Scan, indexes: list[bytes] = ()) -> None:
     """The chunk record's body ``chunk``: its schemas and channels to ``on_record``, its
-    messages into ``into``."""
+    messages into ``into``: cut out where its message ``indexes`` say, when they tile it
+    and nothing but the messages is asked for (:mod:`.chunk_index`), else walked."""
     end_time = CHUNK_HEADER.unpack_from(chunk)[1]
     records = chunk_records(chunk, 0, len(chunk))
+    plain = into.sink is None and into.ordered is None and into.times is None and not into.skip
+    cut = by_index(records, list(indexes)) if plain and indexes else None
+    if cut is not None:
+        for channel_id, messages in cut.items():
+            into.messages.setdefault(channel_id, []).extend(messages)
+        into.last_time = max(into.last_time, end_time)  # the chunk's latest log_time
+        return
     store, times = into.messages, into.times
     header, fields = RECORD.size, RECORD.size + _MESSAGE.size
     unpack = _CHANNEL_OF.unpack_from

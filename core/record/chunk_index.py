@@ -1,0 +1,71 @@
+"""A chunk's messages cut out where its message indexes say they are.
+
+An MCAP writer follows each chunk with one Message Index record a channel: the offset, in
+the chunk's records, of each of that channel's messages. Where those offsets tile the
+records exactly (every record a message, each indexed once, as in every chunk diffobs
+writes but the first), :func:`by_index` cuts each channel's messages out at them, in file
+order, with the record headers checked in bulk by numpy; walking the records instead
+unpacks every header in Python. It checks what it relies on (each indexed record is a
+message of the channel that indexes it, the records end to end from the chunk's first byte
+to its last) and returns None for anything else, which :mod:`.scan` then walks a record at
+a time.
+"""
+
+from __future__ import annotations
+
+import struct
+
+import numpy as np
+from mcap.opcode import Opcode
+
+_ENTRY = np.dtype([("log_time", "<u8"), ("offset", "<u8")])
+_INDEX_HEAD = struct.Struct("<HI")  # a message index's channel id, its entries' byte length
+MESSAGE_HEAD = 1 + 8 + 2 + 4 + 8 + 8  # opcode, length, channel id, sequence, log, publish time
+_FIELDS = MESSAGE_HEAD - 9  # of a message record's length, what precedes its data
+
+
+def by_index(records: bytes, indexes: list[bytes]) -> dict[int, list[bytes]] | None:
+    """Each channel's message data in file order; None unless the message index records
+    ``indexes`` (their bodies) tile ``records``."""
+    entries = [_entries(body) for body in indexes]
+    if not entries or any(e is None for e in entries):
+        return None
+    ids = [channel_id for channel_id, _ in entries]
+    if len(set(ids)) != len(ids):
+        return None
+    offsets = np.concatenate([e["offset"] for _, e in entries])
+    owners = np.concatenate([np.full(len(e), c, np.int64) for c, e in entries])
+    raw = np.frombuffer(records, np.uint8)
+    size = len(raw)
+    if not len(offsets) or offsets.max() > size - MESSAGE_HEAD:
+        return None
+    order = np.argsort(offsets, kind="stable")
+    offsets, owners = offsets[order].astype(np.int64), owners[order]
+    lengths = raw[offsets[:, None] + np.arange(1, 9)].copy().view("<u8").ravel()
+    if lengths.max() > size or lengths.min() < _FIELDS:
+        return None
+    ends = offsets + 9 + lengths.astype(np.int64)
+    if offsets[0] != 0 or ends[-1] != size or not np.array_equal(offsets[1:], ends[:-1]):
+        return None
+    channel = raw[offsets + 9].astype(np.int64) | raw[offsets + 10].astype(np.int64) << 8
+    if (raw[offsets] != Opcode.MESSAGE).any() or not np.array_equal(channel, owners):
+        return None
+    out = {}
+    for channel_id in ids:
+        mine = owners == channel_id
+        starts, stops = (offsets[mine] + MESSAGE_HEAD).tolist(), ends[mine].tolist()
+        out[channel_id] = [records[a:b] for a, b in zip(starts, stops, strict=True)]
+    return out
+
+
+def _entries(body: bytes) -> tuple[int, np.ndarray] | None:
+    """A message index record's channel id and (log_time, offset) entries; None if it is
+    not one."""
+    if len(body) < _INDEX_HEAD.size:
+        return None
+    channel_id, length = _INDEX_HEAD.unpack_from(body)
+    if length % _ENTRY.itemsize or _INDEX_HEAD.size + length > len(body):
+        return None
+    return channel_id, np.frombuffer(
+        body, _ENTRY, count=length // _ENTRY.itemsize, offset=_INDEX_HEAD.size
+    )
