@@ -34,8 +34,9 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-from matplotlib.ticker import MaxNLocator
+from matplotlib.ticker import MaxNLocator, NullLocator
 
+from .cell_grid import TITLE_PAD, place_cells
 from .decimate import band_decimate, minmax_decimate
 from .figure_fit import fit_heights, legend_above, legend_below
 from .run_styles import FULL, RunStyle, run_styles
@@ -49,6 +50,7 @@ OVERLAY_MAX = 4  # distinct runs a panel overlays; more are drawn as small multi
 WIDE = 7.0  # in: a small-multiples figure, IEEE double column (7.16 in) less a margin
 MIN_PANEL = 1.0  # in: the least height of an overlaid panel's axes
 MIN_CELL = 0.8  # in: the least height of a small multiple's axes
+CELL_HEIGHT = 0.95  # in: a small multiple's axes, as place_cells lays them
 CONTEXT = "#c8c8c8"  # the grey range of every run behind each small multiple
 SHARED = "#444444"  # a group of several runs that draw the same thing
 BAND_ALPHA = 0.25
@@ -218,31 +220,32 @@ def _multiples(
     most = max(len(groups) for _, groups in filled)
     cols = min(most, 3 if most <= 6 else 4)
     rows = [math.ceil(len(groups) / cols) for _, groups in filled]
-    fig = Figure(figsize=(WIDE, sum(rows) * (MIN_CELL + 0.45) + 0.7), layout="constrained")
-    grid = fig.add_gridspec(sum(rows), cols)
+    fig = Figure(figsize=(WIDE, 1.0))  # its height: place_cells, from its rows
     columns = int(COLUMNS_PX * WIDE / cols / COLUMN_WIDTH)  # as fine as a single figure's
-    # A title is as wide as its text (constrained layout leaves titles' widths out): wrap
-    # it to the axes' width, a cell less its tick labels, at 3.5 pt a character of 7 pt.
+    # A title is as wide as its text (no layout reads titles' widths): wrap it to the
+    # axes' width, a cell less its tick labels, at 3.5 pt a character of 7 pt.
     wrap = int((WIDE / cols - 0.5) * 72 / 3.5)
     kinds: set[str] = set()
     bottom: dict[int, object] = {}  # column → its lowest cell
     time_cells = []
-    top = 0
+    grid: list[list] = []
     for (panel, groups), n_rows in zip(filled, rows, strict=True):
         cells = []
         context = _context(panel, groups, columns)
         for j, group in enumerate(groups):
-            ax = fig.add_subplot(grid[top + j // cols, j % cols])
+            ax = fig.add_axes((0, 0, 1, 1))
             context(ax)
             style = _style(group, styles)
             kinds |= _draw(ax, group, style, columns)
             title = _wrapped(group.label, wrap)
             # y given: matplotlib does not move the title above top ticks (there are none),
             # a search that costs a layout pass a cell
-            ax.set_title(title, color=readable(style.colour), fontsize=7, pad=2, y=1.0)
+            ax.set_title(title, color=readable(style.colour), fontsize=7, pad=TITLE_PAD, y=1.0)
             _look(ax, panel)
             if not panel.log:  # a small cell reads four ticks or so
                 ax.yaxis.set_major_locator(MaxNLocator(4, steps=TICK_STEPS))
+            else:  # and its decades, no ticks between them
+                ax.yaxis.set_minor_locator(NullLocator())
             ax.xaxis.set_major_locator(MaxNLocator(4, steps=TICK_STEPS))
             if j % cols:  # each cell has its own y scale (own_limits): its ticks say it
                 ax.set_ylabel("")
@@ -250,22 +253,21 @@ def _multiples(
             cells.append(ax)
             if not panel.plane:
                 own_limits(ax, group, panel.log)
+        grid += [cells[r * cols : (r + 1) * cols] for r in range(n_rows)]
         if not panel.plane:
             time_cells += cells
-        top += n_rows
     _same_limits(time_cells, "x")
     for ax in time_cells:
         if ax not in bottom.values():
             ax.tick_params(labelbottom=False)
-    fig.supxlabel(filled[-1][0].xlabel, fontsize=8)
     keys = [k for k in KEYS if k in kinds and k != "start"]
-    legend_above(
+    key = legend_above(
         fig,
         [Patch(color=CONTEXT, lw=0)] + [_key(k) for k in keys],
         ["range of both runs" if total == 2 else f"range of all {total} runs"]
         + [KEYS[k] for k in keys],
     )
-    fit_heights(fig, MIN_CELL)
+    place_cells(fig, grid, CELL_HEIGHT, key, filled[-1][0].xlabel)
     return fig
 
 

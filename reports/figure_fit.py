@@ -26,16 +26,18 @@ def legend_below(fig: Figure, handles: Sequence, labels: Sequence[str]) -> None:
     fig.legend(list(handles), list(labels), loc="outside lower center", ncols=ncols)
 
 
-def legend_above(fig: Figure, handles: Sequence, labels: Sequence[str]) -> None:
-    """A key to the figure's line styles, above its axes and outside them, in one row."""
+def legend_above(fig: Figure, handles: Sequence, labels: Sequence[str]):
+    """A key to the figure's line styles, above its axes and outside them, in one row (the
+    legend, None without handles)."""
     if handles:
-        fig.legend(
+        return fig.legend(
             list(handles),
             list(labels),
             loc="outside upper center",
             ncols=len(labels),
             columnspacing=2.0,
         )
+    return None
 
 
 def axes_heights(fig: Figure) -> list[float]:
@@ -56,4 +58,4 @@ def fit_heights(fig: Figure, minimum: float, tries: int = 4) -> None:
         fig.set_figheight(fig.get_figheight() + 1.05 * rows * (minimum - min(heights)))
     else:
         axes_heights(fig)
-    fig.set_layout_engine("none")
+    fig.set_layout_engine(None)  # laid out: saving it draws it once (no engine, no pass)

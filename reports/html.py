@@ -92,9 +92,11 @@ def _render(i: int) -> RenderedFigure | None:
             return None  # e.g. Fig. 1 of runs without noise
         buffer = io.StringIO()
         # the same run, the same page; a wide figure (small multiples) is laid out to its
-        # width and saved as laid out, not cropped (cropping draws it once more)
-        wide = {"bbox_inches": None} if fig.get_figwidth() > COLUMN_WIDTH else {}
-        fig.savefig(buffer, format="svg", metadata={"Date": None}, **wide)
+        # width and saved as laid out, not cropped: cropping draws it once more
+        # (``bbox_inches=None`` is the rc's "tight"; "standard" is no crop)
+        wide = fig.get_figwidth() > COLUMN_WIDTH
+        with matplotlib.rc_context({"savefig.bbox": "standard"} if wide else {}):
+            fig.savefig(buffer, format="svg", metadata={"Date": None})
         if figures_dir is not None:
             figures_dir.mkdir(parents=True, exist_ok=True)
             fig.savefig(
@@ -108,7 +110,7 @@ def _render(i: int) -> RenderedFigure | None:
         definition.caption,
         definition.paper,
         SVG_HEAD.sub("", buffer.getvalue(), 1),
-        fig.get_figwidth() > COLUMN_WIDTH,
+        wide,
         definition.section,
     )
 
