@@ -10,6 +10,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 DIFFOBS = Path(sys.executable).parent / "diffobs"
 NOTICE = "diffobs: compiling "
@@ -20,6 +22,7 @@ MC_NOTICE = (
 )
 
 
+@pytest.mark.slow
 def test_compiles_once_then_reuses_the_cache(tmp_path):
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
     command = [
@@ -38,6 +41,7 @@ def test_compiles_once_then_reuses_the_cache(tmp_path):
     assert any((tmp_path / "numba").rglob("*")), "numba cached nothing"
 
 
+@pytest.mark.slow
 def test_a_first_monte_carlo_says_it_compiles_too(tmp_path):
     """A Monte Carlo also compiles its statistics pass (core/runs/group_stats.py) on first use."""
     env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba")}

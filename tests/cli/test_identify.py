@@ -51,6 +51,7 @@ def _values(path: Path) -> dict[str, float]:
     return {f"{s}.{k}": v for s in ("robot", "friction") for k, v in data.get(s, {}).items()}
 
 
+@pytest.mark.slow
 def test_the_fit_recovers_the_runs_robot(fitted):
     path, printed = fitted
     values = _values(path)

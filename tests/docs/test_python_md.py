@@ -11,6 +11,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[2]
 PAGE = ROOT / "docs" / "python.md"
 BIN = Path(sys.executable).parent
@@ -44,6 +46,7 @@ def test_the_page_has_a_session():
     assert kinds.count("pycon") >= 5 and "sh" in kinds, kinds
 
 
+@pytest.mark.slow
 def test_the_example_session_runs_as_written(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     namespace: dict = {}

@@ -40,6 +40,7 @@ def paper():
     return identify(log_of(inputs), GEOMETRY), p
 
 
+@pytest.mark.slow
 def test_the_papers_parameters_are_recovered(paper):
     result, p = paper
     _check_recovered(result, p)

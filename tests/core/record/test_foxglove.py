@@ -115,6 +115,7 @@ def test_path_messages_stay_bounded(tmp_path):
     assert np.all(np.diff(times) == 1_000_000_000)
 
 
+@pytest.mark.slow
 def test_path_messages_are_the_bytes_json_dumps_gives(tmp_path):
     """A path message is joined from its poses' JSON, encoded once each (through thinning
     past MAX_POSES too); its bytes are those of json.dumps of the whole message."""

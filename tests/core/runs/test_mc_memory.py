@@ -13,6 +13,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import pytest
 from child_usage import run_measured
 from diffobs.core.runs.montecarlo import LOCAL_SLAB_BYTES, slab_length
 
@@ -38,6 +39,7 @@ def test_both_slabs_fit_the_budget_up_to_1365_runs():
         ), runs
 
 
+@pytest.mark.slow
 def test_peak_memory_of_4x_the_runs_grows_by_their_own_state_alone(tmp_path):
     peak = {}
     for runs in (250, 1000):

@@ -98,6 +98,7 @@ def _plant_errors(spec) -> dict[str, float]:
     return {name: float(np.max(np.abs(rows[:, COL[name]] - ref[name]))) for name in names}
 
 
+@pytest.mark.slow
 def test_plant_under_excitation_matches_dop853_at_order_four(experiments):
     """The plant (eqs. 3–4) under the multisine against solve_ivp DOP853 (rtol 1e-10, atol
     1e-12) of the same input, written independently from docs/design.md: halving dt from

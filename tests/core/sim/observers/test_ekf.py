@@ -164,6 +164,7 @@ def test_uniform_noise_takes_its_standard_deviation(paper_open_loop_path):
     assert np.sqrt(np.mean(rows[late, COL["v_bar"]] ** 2)) < 0.05
 
 
+@pytest.mark.slow
 def test_a_monte_carlo_of_1000_keeps_p_valid(paper_open_loop_path, tmp_path):
     """1000 runs of 2 s, each with its own noise seed and a drawn heading: every correction
     of every run found S positive definite and P positive semi-definite (a failed one ends
