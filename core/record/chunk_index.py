@@ -18,7 +18,6 @@ import struct
 import numpy as np
 from mcap.opcode import Opcode
 
-_ENTRY = np.dtype([("log_time", "<u8"), ("offset", "<u8")])
 _INDEX_HEAD = struct.Struct("<HI")  # a message index's channel id, its entries' byte length
 MESSAGE_HEAD = 1 + 8 + 2 + 4 + 8 + 8  # opcode, length, channel id, sequence, log, publish time
 _FIELDS = MESSAGE_HEAD - 9  # of a message record's length, what precedes its data
@@ -27,28 +26,27 @@ _FIELDS = MESSAGE_HEAD - 9  # of a message record's length, what precedes its da
 def by_index(records: bytes, indexes: list[bytes]) -> dict[int, list[bytes]] | None:
     """Each channel's message data in file order; None unless the message index records
     ``indexes`` (their bodies) tile ``records``."""
-    entries = [_entries(body) for body in indexes]
+    entries = [index_entries(body) for body in indexes]
     if not entries or any(e is None for e in entries):
         return None
     ids = [channel_id for channel_id, _ in entries]
     if len(set(ids)) != len(ids):
         return None
-    offsets = np.concatenate([e["offset"] for _, e in entries])
+    offsets = np.concatenate([e[:, 1] for _, e in entries])
     owners = np.concatenate([np.full(len(e), c, np.int64) for c, e in entries])
-    raw = np.frombuffer(records, np.uint8)
-    size = len(raw)
-    if not len(offsets) or offsets.max() > size - MESSAGE_HEAD:
-        return None
     order = np.argsort(offsets, kind="stable")
-    offsets, owners = offsets[order].astype(np.int64), owners[order]
-    lengths = raw[offsets[:, None] + np.arange(1, 9)].copy().view("<u8").ravel()
-    if lengths.max() > size or lengths.min() < _FIELDS:
+    raw = np.frombuffer(records, np.uint8)
+    found = message_records(raw, offsets[order])
+    if found is None:
         return None
-    ends = offsets + 9 + lengths.astype(np.int64)
-    if offsets[0] != 0 or ends[-1] != size or not np.array_equal(offsets[1:], ends[:-1]):
+    offsets, owners, (opcodes, channels, ends) = (
+        offsets[order].astype(np.int64),
+        owners[order],
+        found,
+    )
+    if offsets[0] != 0 or ends[-1] != len(raw) or not np.array_equal(offsets[1:], ends[:-1]):
         return None
-    channel = raw[offsets + 9].astype(np.int64) | raw[offsets + 10].astype(np.int64) << 8
-    if (raw[offsets] != Opcode.MESSAGE).any() or not np.array_equal(channel, owners):
+    if (opcodes != Opcode.MESSAGE).any() or not np.array_equal(channels, owners):
         return None
     out = {}
     for channel_id in ids:
@@ -58,14 +56,31 @@ def by_index(records: bytes, indexes: list[bytes]) -> dict[int, list[bytes]] | N
     return out
 
 
-def _entries(body: bytes) -> tuple[int, np.ndarray] | None:
-    """A message index record's channel id and (log_time, offset) entries; None if it is
-    not one."""
+def index_entries(body: bytes) -> tuple[int, np.ndarray] | None:
+    """A message index record's channel id and its entries, one ``(log_time, offset)`` row
+    each; None if ``body`` is not one."""
     if len(body) < _INDEX_HEAD.size:
         return None
     channel_id, length = _INDEX_HEAD.unpack_from(body)
-    if length % _ENTRY.itemsize or _INDEX_HEAD.size + length > len(body):
+    if length % 16 or _INDEX_HEAD.size + length > len(body):
         return None
-    return channel_id, np.frombuffer(
-        body, _ENTRY, count=length // _ENTRY.itemsize, offset=_INDEX_HEAD.size
-    )
+    entries = np.frombuffer(body, "<u8", count=length // 8, offset=_INDEX_HEAD.size)
+    return channel_id, entries.reshape(-1, 2)
+
+
+def message_records(raw: np.ndarray, offsets: np.ndarray):
+    """The opcode, channel id and end of the records at ``offsets`` of a chunk's records
+    ``raw``, read as Message records; None if one is cut by the chunk's end or is shorter
+    than a message's header."""
+    size = len(raw)
+    if not len(offsets) or int(offsets.max()) > size - MESSAGE_HEAD:
+        return None
+    at = offsets.astype(np.int64)
+    lengths = raw[at[:, None] + np.arange(1, 9)].copy().view("<u8").ravel()
+    if int(lengths.max()) > size or int(lengths.min()) < _FIELDS:
+        return None
+    channels = raw[at + 9].astype(np.int64) | raw[at + 10].astype(np.int64) << 8
+    ends = at + 9 + lengths.astype(np.int64)
+    if int(ends.max()) > size:
+        return None
+    return raw[at], channels, ends

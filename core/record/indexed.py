@@ -33,11 +33,11 @@ from pathlib import Path
 import numpy as np
 from mcap.opcode import Opcode
 
+from .chunk_index import MESSAGE_HEAD as _HEAD
+from .chunk_index import index_entries, message_records
 from .read import RareRecords
 from .scan import CHUNK_HEADER, MCAP_MAGIC, PARSED, RECORD, Corrupt, chunk_records, parse_record
 
-_INDEX = struct.Struct("<HI")  # a MessageIndex's channel id and the byte length of its entries
-_HEAD = 1 + 8 + 2 + 4 + 8 + 8  # a Message record's opcode, length, channel, sequence, times
 _LENGTH_CHANNEL = struct.Struct("<BQH")  # a Message record's opcode, length and channel id
 _NAME = struct.Struct("<I")  # the length of a chunk's compression name
 _RECORDS = struct.Struct("<Q")  # the byte length of a chunk's records
@@ -166,21 +166,19 @@ def _bounds(records: bytes, offsets: np.ndarray, channel_id: int):
     """The data of the Message records at ``offsets``: [start, stop) of each; a record that is
     not a message of ``channel_id``, or runs past the chunk, makes the file corrupt."""
     raw = np.frombuffer(records, dtype=np.uint8)
-    size = len(raw)
-    if len(offsets) and int(offsets.max()) + _HEAD > size:
+    if len(offsets) and int(offsets.max()) + _HEAD > len(raw):
         raise Corrupt("a message index points past its chunk")
-    at = offsets.astype(np.int64)
-    if not (raw[at] == Opcode.MESSAGE).all():
+    if not len(offsets):
+        return offsets.astype(np.int64), offsets.astype(np.int64)
+    if not (raw[offsets.astype(np.int64)] == Opcode.MESSAGE).all():
         raise Corrupt("a message index points at a record that is not a message")
-    shifts = np.arange(8, dtype=np.uint64) * np.uint64(8)
-    lengths = (raw[at[:, None] + 1 + np.arange(8)].astype(np.uint64) << shifts).sum(axis=1)
-    channels = raw[at + 9].astype(np.int64) | (raw[at + 10].astype(np.int64) << 8)
+    found = message_records(raw, offsets)
+    if found is None:
+        raise Corrupt("a message record runs past its chunk")
+    _, channels, stops = found
     if not (channels == channel_id).all():
         raise Corrupt("a message index points at another channel's message")
-    stops = at + 9 + lengths.astype(np.int64)
-    if len(stops) and (stops.max() > size or (lengths < _HEAD - 9).any()):
-        raise Corrupt("a message record runs past its chunk")
-    return at + _HEAD, stops
+    return offsets.astype(np.int64) + _HEAD, stops
 
 
 def open_indexed(path: str | Path) -> IndexedFile | None:
@@ -207,14 +205,12 @@ def open_indexed(path: str | Path) -> IndexedFile | None:
                 found.chunks.append(chunk)
                 stream.seek(end)
             elif opcode == Opcode.MESSAGE_INDEX:
-                if not found.chunks or length < _INDEX.size:
+                if not found.chunks:
                     return None
-                record = stream.read(length)
-                channel_id, entries_length = _INDEX.unpack_from(record)
-                if _INDEX.size + entries_length > length or entries_length % 16:
+                entries = index_entries(stream.read(length))
+                if entries is None:
                     return None
-                entries = np.frombuffer(record, np.uint64, entries_length // 8, _INDEX.size)
-                found.chunks[-1].indexes[channel_id] = entries.reshape(-1, 2)
+                found.chunks[-1].indexes[entries[0]] = entries[1]
             elif opcode == Opcode.MESSAGE:
                 return None  # a message outside chunks: no index covers it
             elif opcode in PARSED:
