@@ -16,8 +16,7 @@ import numpy as np
 
 from ..errors import InputFileError
 from ..record.indexed import IndexedFile
-from ..record.read import Contents
-from ..record.scan import Corrupt
+from ..record.read import Contents, read_whole
 
 Read = tuple[list[bytes], np.ndarray]  # a topic's raw messages in order, their log times [ns]
 
@@ -50,17 +49,13 @@ class IndexedReader:
 
     def read(self, topics: list[str]) -> dict[str, Read]:
         ids = {t: self.ids[t] for t in topics}
-        try:
+        with read_whole(self.path):
             found = self.file.messages(ids.values())
-        except Corrupt as exc:
-            raise InputFileError(str(self.path), f"corrupt MCAP: {exc}") from None
         return {t: found[i] for t, i in ids.items()}
 
     def first(self, topic: str) -> bytes | None:
-        try:
+        with read_whole(self.path):
             return self.file.first(self.ids[topic])
-        except Corrupt as exc:
-            raise InputFileError(str(self.path), f"corrupt MCAP: {exc}") from None
 
     def time_range(self) -> tuple[int, int] | None:
         return self.file.time_range()

@@ -10,6 +10,8 @@ CRC does not match, or that does not decompress, is a corrupt file (exit 2).
 from __future__ import annotations
 
 import struct
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from mcap.exceptions import McapError
@@ -17,6 +19,20 @@ from mcap.records import Attachment, Channel, Header, Metadata, Schema
 
 from ..errors import InputFileError
 from .scan import MCAP_MAGIC, Corrupt, Scan, Truncated, scan
+
+
+def corrupt_file(path: str | Path, exc: Corrupt) -> InputFileError:
+    """The one-line error of a file with a corrupt chunk (exit 2)."""
+    return InputFileError(str(path), f"corrupt MCAP: {exc}")
+
+
+@contextmanager
+def read_whole(path: str | Path) -> Iterator[None]:
+    """Reading ``path`` inside: a corrupt chunk is :func:`corrupt_file`'s error."""
+    try:
+        yield
+    except Corrupt as exc:
+        raise corrupt_file(path, exc) from None
 
 
 class RareRecords:
@@ -111,7 +127,7 @@ def read_mcap(
     try:
         scan(path, keep, contents)
     except Corrupt as exc:
-        raise InputFileError(str(path), f"corrupt MCAP: {exc}") from None
+        raise corrupt_file(path, exc) from None
     except (Truncated, McapError, EOFError, struct.error, ValueError, OSError) as exc:
         if contents.header is None:
             raise InputFileError(str(path), f"unreadable MCAP: {exc}") from None
