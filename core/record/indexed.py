@@ -36,7 +36,16 @@ from mcap.opcode import Opcode
 from .chunk_index import MESSAGE_HEAD as _HEAD
 from .chunk_index import index_entries, message_records
 from .read import RareRecords
-from .scan import CHUNK_HEADER, MCAP_MAGIC, PARSED, RECORD, Corrupt, chunk_records, parse_record
+from .scan import (
+    CHUNK_HEADER,
+    PARSED,
+    Corrupt,
+    Truncated,
+    chunk_records,
+    has_magic,
+    parse_record,
+    top_records,
+)
 
 _LENGTH_CHANNEL = struct.Struct("<BQH")  # a Message record's opcode, length and channel id
 _NAME = struct.Struct("<I")  # the length of a chunk's compression name
@@ -187,41 +196,31 @@ def open_indexed(path: str | Path) -> IndexedFile | None:
     path = Path(path)
     found = IndexedFile(path)
     with open(path, "rb") as stream:
-        size = os.fstat(stream.fileno()).st_size
-        if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
+        if not has_magic(stream):
             return None
-        pos = len(MCAP_MAGIC)
-        while pos < size:
-            if pos + RECORD.size > size:
-                return None
-            opcode, length = RECORD.unpack(stream.read(RECORD.size))
-            body, end = pos + RECORD.size, pos + RECORD.size + length
-            if end > size:
-                return None
-            if opcode == Opcode.CHUNK:
-                chunk = _chunk(stream, body, end)
-                if chunk is None:
-                    return None
-                found.chunks.append(chunk)
-                stream.seek(end)
-            elif opcode == Opcode.MESSAGE_INDEX:
-                if not found.chunks:
-                    return None
-                entries = index_entries(stream.read(length))
-                if entries is None:
-                    return None
-                found.chunks[-1].indexes[entries[0]] = entries[1]
-            elif opcode == Opcode.MESSAGE:
-                return None  # a message outside chunks: no index covers it
-            elif opcode in PARSED:
-                found.keep(parse_record(opcode, stream.read(length)))
-                if opcode == Opcode.FOOTER:
-                    break
+        try:
+            for opcode, length in top_records(stream):
+                body = stream.tell()
+                if opcode == Opcode.CHUNK:
+                    chunk = _chunk(stream, body, body + length)
+                    if chunk is None:
+                        return None
+                    found.chunks.append(chunk)
+                elif opcode == Opcode.MESSAGE_INDEX:
+                    entries = index_entries(stream.read(length)) if found.chunks else None
+                    if entries is None:
+                        return None
+                    found.chunks[-1].indexes[entries[0]] = entries[1]
+                elif opcode == Opcode.MESSAGE:
+                    return None  # a message outside chunks: no index covers it
+                elif opcode in PARSED:
+                    found.keep(parse_record(opcode, stream.read(length)))
+                    if opcode == Opcode.FOOTER:
+                        break
             else:
-                stream.seek(end)
-            pos = end
-        else:
-            return None  # no footer: a cut file, which the scanner reads as far as it goes
+                return None  # no footer: a cut file, which the scanner reads as far as it goes
+        except Truncated:
+            return None
     if any(not chunk.indexes for chunk in found.chunks) or not found.channels:
         return None
     return found

@@ -22,7 +22,7 @@ import io
 import os
 import struct
 import zlib
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import lz4.frame
@@ -91,40 +91,55 @@ def scan(path: Path, on_record: Callable[[object], None], into: Scan) -> Scan:
     ``into`` holds everything before the record in question.
     """
     with open(path, "rb") as stream:
-        size = os.fstat(stream.fileno()).st_size
-        if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
+        if not has_magic(stream):
             raise ValueError("no MCAP magic at the start")
-        pos = len(MCAP_MAGIC)
         pending: tuple[bytes, list[bytes]] | None = None  # a chunk, and the indexes after it
-        while pos < size:
-            if pos + RECORD.size > size:
+        try:
+            for opcode, length in top_records(stream):
+                if pending is not None and opcode == Opcode.MESSAGE_INDEX:
+                    pending[1].append(stream.read(length))
+                    continue
                 _chunk_done(pending, on_record, into)
-                raise Truncated(pos, size)
-            opcode, length = RECORD.unpack(stream.read(RECORD.size))
-            end = pos + RECORD.size + length
-            if end > size:
-                _chunk_done(pending, on_record, into)
-                raise Truncated(pos, size)
-            if pending is not None and opcode == Opcode.MESSAGE_INDEX:
-                pending[1].append(stream.read(length))
-                pos = end
-                continue
-            _chunk_done(pending, on_record, into)
-            pending = None
-            if opcode == Opcode.CHUNK:  # read once the message indexes after it are
-                pending = (stream.read(length), [])
-            elif opcode == Opcode.MESSAGE:  # a message outside chunks (diffobs writes none)
-                _read_message(stream.read(length), into)
-            elif opcode in PARSED:
-                on_record(parse_record(opcode, stream.read(length)))
-                if opcode == Opcode.FOOTER:
-                    into.complete = True
-                    return into
-            else:  # an index, statistics or summary offset record
-                stream.seek(end)
-            pos = end
+                pending = None
+                if opcode == Opcode.CHUNK:  # read once the message indexes after it are
+                    pending = (stream.read(length), [])
+                elif opcode == Opcode.MESSAGE:  # a message outside chunks (diffobs writes none)
+                    _read_message(stream.read(length), into)
+                elif opcode in PARSED:
+                    on_record(parse_record(opcode, stream.read(length)))
+                    if opcode == Opcode.FOOTER:
+                        into.complete = True
+                        return into
+        except Truncated:
+            _chunk_done(pending, on_record, into)  # a whole chunk before the cut counts
+            raise
         _chunk_done(pending, on_record, into)
     return into
+
+
+def has_magic(stream) -> bool:
+    """Whether the open file ``stream`` starts with the MCAP magic (read past it)."""
+    return stream.read(len(MCAP_MAGIC)) == MCAP_MAGIC
+
+
+def top_records(stream) -> Iterator[tuple[int, int]]:
+    """The ``(opcode, length)`` of each top-level record of the open file ``stream``, from
+    just past its magic, the stream at the record's body; the next is found from the
+    record's length, whatever the caller read of the body. A record cut by the file's end
+    raises :class:`Truncated` at its first byte."""
+    size = os.fstat(stream.fileno()).st_size
+    pos = stream.tell()
+    while pos < size:
+        if pos + RECORD.size > size:
+            raise Truncated(pos, size)
+        opcode, length = RECORD.unpack(stream.read(RECORD.size))
+        end = pos + RECORD.size + length
+        if end > size:
+            raise Truncated(pos, size)
+        yield opcode, length
+        if stream.tell() != end:
+            stream.seek(end)
+        pos = end
 
 
 def _chunk_done(pending: tuple[bytes, list[bytes]] | None, on_record, into: Scan) -> None:
@@ -162,21 +177,17 @@ def metadata_of(path: Path) -> dict[str, dict[str, str]] | None:
     those records (chunks are sought past); None if it does not start with the MCAP magic."""
     found: dict[str, dict[str, str]] = {}
     with open(path, "rb") as stream:
-        size = os.fstat(stream.fileno()).st_size
-        if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
+        if not has_magic(stream):
             return None
-        pos = len(MCAP_MAGIC)
-        while pos + RECORD.size <= size:
-            opcode, length = RECORD.unpack(stream.read(RECORD.size))
-            end = pos + RECORD.size + length
-            if end > size or opcode == Opcode.FOOTER:
-                break
-            if opcode == Opcode.METADATA:
-                record = parse_record(opcode, stream.read(length))
-                found[record.name] = dict(record.metadata)
-            else:
-                stream.seek(end)
-            pos = end
+        try:
+            for opcode, length in top_records(stream):
+                if opcode == Opcode.FOOTER:
+                    break
+                if opcode == Opcode.METADATA:
+                    record = parse_record(opcode, stream.read(length))
+                    found[record.name] = dict(record.metadata)
+        except Truncated:
+            pass  # the metadata before the cut
     return found
 
 

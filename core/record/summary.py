@@ -23,7 +23,17 @@ from mcap.records import Statistics
 
 from ..errors import InputFileError
 from .read import Contents, check_mcap_file, read_mcap
-from .scan import MCAP_MAGIC, PARSED, RECORD, Corrupt, chunk_records, parse_record
+from .scan import (
+    MCAP_MAGIC,
+    PARSED,
+    RECORD,
+    Corrupt,
+    Truncated,
+    chunk_records,
+    has_magic,
+    parse_record,
+    top_records,
+)
 
 
 def file_summary(path: str | Path) -> tuple[Contents, str | None]:
@@ -46,30 +56,24 @@ def _from_statistics(path: Path) -> Contents | None:
     contents = Contents(ordered=False)
     statistics = None
     with open(path, "rb") as stream:
-        size = os.fstat(stream.fileno()).st_size
-        if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
+        if not has_magic(stream):
             return None
-        pos = len(MCAP_MAGIC)
-        while pos + RECORD.size <= size:
-            opcode, length = RECORD.unpack(stream.read(RECORD.size))
-            end = pos + RECORD.size + length
-            if end > size:
-                return None
-            if opcode == Opcode.CHUNK:
-                chunk_records(stream.read(length), 0, length)  # checked, then let go
-            elif opcode == Opcode.MESSAGE:
-                return None
-            elif opcode == Opcode.STATISTICS:
-                statistics = Statistics.read(ReadDataStream(io.BytesIO(stream.read(length))))
-            elif opcode in PARSED:
-                contents.keep(parse_record(opcode, stream.read(length)))
-                if opcode == Opcode.FOOTER:
-                    break
+        try:
+            for opcode, length in top_records(stream):
+                if opcode == Opcode.CHUNK:
+                    chunk_records(stream.read(length), 0, length)  # checked, then let go
+                elif opcode == Opcode.MESSAGE:
+                    return None
+                elif opcode == Opcode.STATISTICS:
+                    statistics = Statistics.read(ReadDataStream(io.BytesIO(stream.read(length))))
+                elif opcode in PARSED:
+                    contents.keep(parse_record(opcode, stream.read(length)))
+                    if opcode == Opcode.FOOTER:
+                        break
             else:
-                stream.seek(end)
-            pos = end
-        else:
-            return None  # no footer
+                return None  # no footer
+        except Truncated:
+            return None
     if statistics is None or not contents.channels or contents.header is None:
         return None
     counts = statistics.channel_message_counts
