@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from diffobs.reports.runfile import open_run
+from diffobs.reports.read.runfile import open_run
 
 from . import robot_bag
 from .measure import DIFFOBS, OPEN_LOOP, command, peak_rss_mb, run, take_turns

@@ -3,7 +3,7 @@ study's runs (27, ``experiments/estimators.yaml``, no checks) against the
 report of its first two, in time and in peak memory.
 
 A page holds each run's traces thinned to the columns drawn and the channels its tables
-read, not the run's channels (:mod:`diffobs.reports.page_runs`), so a run more costs the
+read, not the run's channels (:mod:`diffobs.reports.compare.page_runs`), so a run more costs the
 page its figures' lines and its rows, not its file. The two commands take turns within
 each round.
 """

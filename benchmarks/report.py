@@ -54,8 +54,8 @@ def describe_figures(mcap: Path, folder: Path) -> tuple[Path, Path]:
     the figures' structure and an ``.npz`` of every line's points, both in ``folder``."""
     import matplotlib
     import numpy as np
-    from diffobs.reports.figure_set import figures_for
-    from diffobs.reports.runfile import open_run, run_label
+    from diffobs.reports.read.runfile import open_run, run_label
+    from diffobs.reports.run_page.figure_set import figures_for
     from diffobs.reports.style import PAPER_RC
 
     run_file = open_run(mcap)

@@ -5,8 +5,8 @@ an empty axes)."""
 from __future__ import annotations
 
 import matplotlib
-from diffobs.reports.figure_set import figures_for
-from diffobs.reports.runfile import run_label
+from diffobs.reports.read.runfile import run_label
+from diffobs.reports.run_page.figure_set import figures_for
 from diffobs.reports.style import PAPER_RC
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure

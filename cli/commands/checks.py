@@ -18,7 +18,7 @@ def checks(paths: tuple[Path, ...]) -> None:
 
     `make reproduce-paper` ends with `diffobs checks runs/paper`: the paper's claims.
     """
-    from diffobs.reports.claims import claims_table, load_claims
+    from diffobs.reports.index.claims import claims_table, load_claims
 
     rows = load_claims(paths)
     if not rows:

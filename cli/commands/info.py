@@ -29,7 +29,7 @@ def info(run_file: Path) -> None:
     """
     from diffobs.core import metadata_of
     from diffobs.reports import describe_run, open_run
-    from diffobs.reports.describe import describe_recording
+    from diffobs.reports.read.describe import describe_recording
 
     try:
         is_run = run_file.is_file() and "diffobs.spec" in (metadata_of(run_file) or {})

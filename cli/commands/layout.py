@@ -38,8 +38,8 @@ def layout(runs: tuple[Path, ...], output: Path | None) -> None:
       diffobs layout runs/paper-open-loop.mcap -o runs/open-loop-layout.json
     """
     from diffobs.reports import open_run
-    from diffobs.reports.layout import layout_json
-    from diffobs.reports.runfile import run_label
+    from diffobs.reports.foxglove.layout import layout_json
+    from diffobs.reports.read.runfile import run_label
 
     opened = [open_run(path) for path in runs]
     labels = [run_label(run, opened) for run in opened] if len(opened) > 1 else []
@@ -49,7 +49,7 @@ def layout(runs: tuple[Path, ...], output: Path | None) -> None:
                 "a comparison of several runs writes a layout and the runs side by side: "
                 "give -o FILE.json (the runs go to FILE.mcap)"
             )
-        from diffobs.reports.side_by_side import write_side_by_side
+        from diffobs.reports.foxglove.side_by_side import write_side_by_side
 
         if len(set(labels)) != len(labels):
             raise click.UsageError(f"the runs' names clash ({', '.join(labels)}): rename a file")

@@ -22,7 +22,7 @@ def recover(part: Path, output: Path | None) -> None:
     and attachments; the copy's summary says `truncated` and where. `info` and `report`
     read a .part directly too, so recovering is only needed for other MCAP tools.
     """
-    from diffobs.reports.recover import recover as recover_file
+    from diffobs.reports.read.recover import recover as recover_file
 
     out = output or (
         part.with_suffix("") if part.suffix == ".part" else part.with_suffix(".recovered.mcap")

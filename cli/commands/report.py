@@ -67,7 +67,7 @@ def report(
             "--figures-dir DIR too (the page's own figures are inline SVG)"
         )
     fmt = fmt or "pdf"
-    from diffobs.reports.tradeoff_page import is_tradeoff, open_study, render_tradeoff
+    from diffobs.reports.studies.tradeoff_page import is_tradeoff, open_study, render_tradeoff
 
     studies = [is_tradeoff(path) for path in runs]
     folders = [path.is_dir() and not study for path, study in zip(runs, studies, strict=True)]
@@ -94,7 +94,7 @@ def report(
         render_tradeoff([open_study(path) for path in runs], out, figures_dir, fmt)
         click.echo(f"report: {out}" + (f", figures in {figures_dir}/" if figures_dir else ""))
         return
-    from diffobs.reports.page_runs import open_for_page
+    from diffobs.reports.compare.page_runs import open_for_page
 
     opened = open_for_page(runs)
     out = output or default_report_path(runs)
@@ -105,7 +105,7 @@ def report(
 def _index(folder: Path) -> None:
     """``report DIR``: the stale pages, then the indexes; a bar on a terminal, otherwise a
     line each tenth of the way."""
-    from diffobs.reports.folder_index import report_folder
+    from diffobs.reports.index.folder_index import report_folder
 
     from ._progress import ProgressBar
 

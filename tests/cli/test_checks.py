@@ -6,7 +6,7 @@ from __future__ import annotations
 from click.testing import CliRunner
 from diffobs.cli.main import main
 from diffobs.reports import open_run
-from diffobs.reports.claims import display_width
+from diffobs.reports.index.claims import display_width
 
 
 def test_checks_prints_each_bound_with_its_comparator(open_loop_mcap):

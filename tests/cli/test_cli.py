@@ -416,7 +416,7 @@ def test_installed_script_help_imports_no_heavy_library() -> None:
 
 def test_ctrl_c_outside_a_run_exits_130_with_one_line(monkeypatch, tmp_path):
     """A report stopped by Ctrl-C says so in one line and exits 130, as a run does."""
-    from diffobs.reports import page_runs
+    from diffobs.reports.compare import page_runs
 
     def interrupted(paths):
         raise KeyboardInterrupt

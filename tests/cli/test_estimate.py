@@ -14,7 +14,7 @@ from pathlib import Path
 
 from click.testing import CliRunner
 from diffobs.cli.main import main
-from diffobs.reports.runfile import open_run
+from diffobs.reports.read.runfile import open_run
 
 OPEN_LOOP = Path(__file__).resolve().parents[2] / "experiments" / "paper_open_loop.yaml"
 DIFFOBS = Path(sys.executable).parent / "diffobs"

@@ -13,7 +13,7 @@ import yaml
 from click.testing import CliRunner
 from diffobs.cli.main import main
 from diffobs.core import load_spec
-from diffobs.reports.runfile import open_run
+from diffobs.reports.read.runfile import open_run
 from ros2_bag import joint_state, pose_stamped, write_bag
 
 SPEC = Path(__file__).resolve().parents[2] / "experiments" / "identify_excitation.yaml"

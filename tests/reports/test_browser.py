@@ -169,7 +169,7 @@ def test_a_tradeoff_page_renders_every_study_uncut(tmp_path, experiments):
     """Two short studies (the friction known, and 50 % low) on one page: each figure drawn,
     its labels and legend inside it, the console silent."""
     from diffobs.core import load_experiment, run_tradeoff
-    from diffobs.reports.tradeoff_page import open_study, render_tradeoff
+    from diffobs.reports.studies.tradeoff_page import open_study, render_tradeoff
 
     short = ["duration=2", "tradeoff.seeds=2", "tradeoff.late=[1, 2]", "tradeoff.checks=[]"]
     for name in ("tradeoff", "tradeoff_friction_minus_50"):

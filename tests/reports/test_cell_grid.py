@@ -1,4 +1,4 @@
-"""Small multiples placed by hand (reports/cell_grid.py), checked on the drawn figure: no
+"""Small multiples placed by hand (reports/compare/cell_grid.py), checked on the drawn figure: no
 cell's texts (tick labels, offset text, title, y label) run into another cell's or past
 the figure, each cell is ``CELL_HEIGHT`` tall, and the key and the x label sit clear of
 the grid. Boxes from matplotlib's own renderer after drawing, not from the layout's
@@ -12,10 +12,10 @@ import matplotlib
 import numpy as np
 import pytest
 from diffobs.reports import open_run
-from diffobs.reports.cell_grid import _label_width, _text, place_cells
-from diffobs.reports.comparison import CELL_HEIGHT
-from diffobs.reports.figures import FIGURES
-from diffobs.reports.runfile import run_label
+from diffobs.reports.compare.cell_grid import _label_width, _text, place_cells
+from diffobs.reports.compare.comparison import CELL_HEIGHT
+from diffobs.reports.read.runfile import run_label
+from diffobs.reports.run_page.figures import FIGURES
 from diffobs.reports.style import PAPER_RC
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure

@@ -7,7 +7,7 @@ import re
 
 from diffobs.core import Sources, load_spec, plan_estimate, run_estimate, run_spec
 from diffobs.reports import open_run, render_report
-from diffobs.reports.chosen import chosen_values, unused_keys
+from diffobs.reports.run_page.chosen import chosen_values, unused_keys
 
 
 def _notes(html: str) -> str:

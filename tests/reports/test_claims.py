@@ -1,4 +1,4 @@
-"""The claims table of ``diffobs checks`` (reports/claims.py): each bound with the comparator
+"""The claims table of ``diffobs checks`` (reports/index/claims.py): each bound with the comparator
 its check's kind means, columns aligned by display width, the measured value where
 docs/readme_claims.py reads it (the token before the bound)."""
 
@@ -9,7 +9,7 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
-from diffobs.reports.claims import claim_rows, claims_table, comparator, display_width
+from diffobs.reports.index.claims import claim_rows, claims_table, comparator, display_width
 
 ROOT = Path(__file__).resolve().parents[2]
 KINDS = {

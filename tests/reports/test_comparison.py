@@ -8,10 +8,10 @@ import matplotlib
 import numpy as np
 import pytest
 from diffobs.reports import open_run
-from diffobs.reports.comparison import OVERLAY_MAX
-from diffobs.reports.figure_set import figures_for
-from diffobs.reports.figures import FIGURES
-from diffobs.reports.runfile import run_label
+from diffobs.reports.compare.comparison import OVERLAY_MAX
+from diffobs.reports.read.runfile import run_label
+from diffobs.reports.run_page.figure_set import figures_for
+from diffobs.reports.run_page.figures import FIGURES
 from diffobs.reports.style import PAPER_RC, readable
 from figure_geometry import drawn, problems
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -144,7 +144,7 @@ def test_every_figure_is_one_a_comparison_can_draw():
 
 
 def test_a_long_name_is_wrapped_between_its_parts():
-    from diffobs.reports.comparison import _wrapped
+    from diffobs.reports.compare.comparison import _wrapped
 
     assert (
         _wrapped("finite-difference__noise.std=0.01", 25) == "finite-difference__\nnoise.std=0.01"

@@ -1,5 +1,5 @@
 """A comparison page of many runs holds each run's figures' points, not its channels
-(:mod:`diffobs.reports.page_runs`): the figures draw the same points, the tables the same
+(:mod:`diffobs.reports.compare.page_runs`): the figures draw the same points, the tables the same
 numbers, and the runs are one table."""
 
 from __future__ import annotations
@@ -8,14 +8,14 @@ import matplotlib
 import numpy as np
 import pytest
 from diffobs.reports import open_run
-from diffobs.reports.estimators import estimator_rows
-from diffobs.reports.figures import FIGURES
-from diffobs.reports.html import render_report
-from diffobs.reports.metrics import run_metrics, velocity_error_fit
-from diffobs.reports.page_runs import TABLE_CHANNELS, open_for_page
-from diffobs.reports.runfile import run_label
+from diffobs.reports.compare.page_runs import TABLE_CHANNELS, open_for_page
+from diffobs.reports.compare.traces import TAKEN
+from diffobs.reports.read.runfile import run_label
+from diffobs.reports.run_page.estimators import estimator_rows
+from diffobs.reports.run_page.figures import FIGURES
+from diffobs.reports.run_page.html import render_report
+from diffobs.reports.run_page.metrics import run_metrics, velocity_error_fit
 from diffobs.reports.style import PAPER_RC
-from diffobs.reports.traces import TAKEN
 
 
 @pytest.fixture(scope="module")

@@ -1,8 +1,8 @@
-"""The report's diagnostics without a truth (reports/diagnostics.py, reports/ranking.py): an
-estimate without a truth leads with what can be judged (its traces, the NIS with its band,
-the whiteness figure, the prediction error by horizon) and says what needs a truth; the
-smoothed estimate is drawn beside the filter's; a comparison of estimates of one log ranks
-them by their pose prediction error."""
+"""The report's diagnostics without a truth (reports/run_page/diagnostics.py,
+reports/compare/ranking.py): an estimate without a truth leads with what can be judged (its
+traces, the NIS with its band, the whiteness figure, the prediction error by horizon) and says
+what needs a truth; the smoothed estimate is drawn beside the filter's; a comparison of
+estimates of one log ranks them by their pose prediction error."""
 
 from __future__ import annotations
 
@@ -17,7 +17,7 @@ from click.testing import CliRunner
 from diffobs.cli.main import main
 from diffobs.core import load_spec, run_spec
 from diffobs.reports import open_run, render_report
-from diffobs.reports.figures_diagnostics import whiteness
+from diffobs.reports.run_page.figures_diagnostics import whiteness
 from diffobs.reports.style import FAIL_COLOUR, PAPER_RC, PASS_COLOUR
 
 OPEN_LOOP = Path(__file__).resolve().parents[2] / "experiments" / "paper_open_loop.yaml"

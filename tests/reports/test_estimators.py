@@ -1,4 +1,4 @@
-"""The estimators table (reports/estimators.py): late RMS, the settling time of noise-free
+"""The estimators table (reports/run_page/estimators.py): late RMS, the settling time of noise-free
 runs only, and a filter's mean NIS and NEES each against the χ² band of its own degrees of
 freedom, marked inside or outside."""
 
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from diffobs.core import load_spec, run_spec, settling_time
 from diffobs.reports import open_run, render_report
-from diffobs.reports.estimators import (
+from diffobs.reports.run_page.estimators import (
     Consistency,
     chi2_mean_band,
     consistency,

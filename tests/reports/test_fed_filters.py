@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from diffobs.core import load_spec, run_spec
 from diffobs.reports import open_run, render_report
-from diffobs.reports.estimators import estimator_row
+from diffobs.reports.run_page.estimators import estimator_row
 
 SENSORS = (
     "sensors={wheel_encoders: {counts_per_rev: 4096, rate_hz: 100}, "

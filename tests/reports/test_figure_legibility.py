@@ -9,11 +9,11 @@ import matplotlib
 import numpy as np
 import pytest
 from diffobs.reports import open_run
-from diffobs.reports.figures import FIGURES
-from diffobs.reports.figures_mc_runs import _edges, _log_edges, spans_decades
-from diffobs.reports.run_styles import THIN
-from diffobs.reports.runfile import run_label
-from diffobs.reports.scales import DECADES
+from diffobs.reports.compare.run_styles import THIN
+from diffobs.reports.compare.scales import DECADES
+from diffobs.reports.monte_carlo.figures_mc_runs import _edges, _log_edges, spans_decades
+from diffobs.reports.read.runfile import run_label
+from diffobs.reports.run_page.figures import FIGURES
 from diffobs.reports.style import AA_CONTRAST, MANY_COLOURS, PAPER_RC, contrast, readable
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import to_hex

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from diffobs.reports import open_run
 from diffobs.reports.decimate import minmax_decimate
-from diffobs.reports.figure_set import figures_for
-from diffobs.reports.figures import FIGURES
+from diffobs.reports.run_page.figure_set import figures_for
+from diffobs.reports.run_page.figures import FIGURES
 
 BY_KEY = {f.key: f for f in FIGURES}
 

@@ -111,7 +111,7 @@ def test_a_60_s_run_at_1_khz_stays_under_5_mb(tmp_path, paper_closed_loop_path):
 def test_figures_drawn_in_parallel_equal_those_drawn_in_one_process(monkeypatch, closed_loop_mcap):
     """The pool draws each figure in a forked process; the page must not depend on that
     (and, with SVG dates left out, two renderings are byte for byte the same)."""
-    from diffobs.reports import html
+    from diffobs.reports.run_page import html
 
     run = open_run(closed_loop_mcap)
     parallel = html.render_figures([run])

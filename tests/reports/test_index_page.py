@@ -1,5 +1,5 @@
-"""An experiment's index page (reports/index_page.py), the folder of experiments' index
-(reports/folder_index.py) and the rule of the links back (reports/index_links.py): the
+"""An experiment's index page (reports/index/index_page.py), the folder of experiments' index
+(reports/index/folder_index.py) and the rule of the links back (reports/index/index_links.py): the
 table against the rows of index.json, the comparisons an experiment is grouped into, which
 pages are stale, and each index's figures drawn from a real experiment."""
 
@@ -12,9 +12,9 @@ from pathlib import Path
 
 import pytest
 from diffobs.core import InputFileError, load_experiment, run_experiment
-from diffobs.reports.folder_index import plan, render_folder_index, stale
-from diffobs.reports.index_links import back_link
-from diffobs.reports.index_page import groups, render_experiment_index, table
+from diffobs.reports.index.folder_index import plan, render_folder_index, stale
+from diffobs.reports.index.index_links import back_link
+from diffobs.reports.index.index_page import groups, render_experiment_index, table
 
 EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"
 SPEC = """\

@@ -10,7 +10,7 @@ import pytest
 from click.testing import CliRunner
 from diffobs.cli.main import main
 from diffobs.reports import open_run
-from diffobs.reports.layout import (
+from diffobs.reports.foxglove.layout import (
     LOG,
     SHIPPED,
     THREE_D,

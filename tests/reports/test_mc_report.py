@@ -12,13 +12,14 @@ import pytest
 from click.testing import CliRunner
 from diffobs.cli.main import main
 from diffobs.core import load_experiment, run_monte_carlo
-from diffobs.reports import figures_mc, open_run, render_report
+from diffobs.reports import open_run, render_report
 from diffobs.reports.decimate import minmax_decimate
-from diffobs.reports.figure_set import figures_for
-from diffobs.reports.figures import FIGURES
-from diffobs.reports.figures_mc import MC_ERR, band_decimate
-from diffobs.reports.figures_mc_runs import drawn_values, late_rms
-from diffobs.reports.metrics import run_metrics, velocity_error_fit
+from diffobs.reports.monte_carlo import figures_mc
+from diffobs.reports.monte_carlo.figures_mc import MC_ERR, band_decimate
+from diffobs.reports.monte_carlo.figures_mc_runs import drawn_values, late_rms
+from diffobs.reports.run_page.figure_set import figures_for
+from diffobs.reports.run_page.figures import FIGURES
+from diffobs.reports.run_page.metrics import run_metrics, velocity_error_fit
 from figure_geometry import drawn, problems
 
 SINGLE_CAPTIONS = {f.number: f.caption for f in FIGURES}
@@ -238,7 +239,7 @@ def test_a_filters_mc_page_shows_its_mean_nees_and_nis_against_their_bands(tmp_p
     """The NEES and the NIS are judged by their means: Fig. A5 draws the band of the per-tick
     mean over the runs (χ²_{kN}/N) and gives the mean over runs × late ticks against its
     band; the page's table says inside or outside; the late RMS figures leave the NEES out."""
-    from diffobs.reports.estimators import chi2_mean_band, mc_mean, mc_nees
+    from diffobs.reports.run_page.estimators import chi2_mean_band, mc_mean, mc_nees
 
     folder = tmp_path_factory.mktemp("ekf-mc")
     spec = folder / "ekf-mc.yaml"

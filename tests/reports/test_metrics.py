@@ -1,5 +1,5 @@
-"""The metrics table (reports/metrics.py): the late RMS over the run's second half for every
-run, never over one sample; settling times (core/runs/merit.py) for noise-free runs only."""
+"""The metrics table (reports/run_page/metrics.py): the late RMS over the run's second half for
+every run, never over one sample; settling times (core/runs/merit.py) for noise-free runs only."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from diffobs.core import load_spec, run_spec
 from diffobs.reports import open_run, render_report
-from diffobs.reports.metrics import noisy_reason, run_metrics, signal_metrics
+from diffobs.reports.run_page.metrics import noisy_reason, run_metrics, signal_metrics
 
 H = 1e-3  # s, the synthetic signals' sample interval
 OPEN_LOOP = Path(__file__).resolve().parents[2] / "experiments" / "paper_open_loop.yaml"

@@ -20,11 +20,11 @@ import toy_observer
 from diffobs.core import OBSERVERS, load_spec, run_spec
 from diffobs.core.sim.observers import register, unregister
 from diffobs.reports import open_run, render_report
-from diffobs.reports.estimators import nis_dof
-from diffobs.reports.figure_set import figures_for, page_figures_for
-from diffobs.reports.figures import FigureDef, new_figure, run_figures_for
-from diffobs.reports.figures_filter import OBSERVER_FIGURES, add_figure, remove_figure
-from diffobs.reports.layout import build_layout, message_paths
+from diffobs.reports.foxglove.layout import build_layout, message_paths
+from diffobs.reports.run_page.estimators import nis_dof
+from diffobs.reports.run_page.figure_set import figures_for, page_figures_for
+from diffobs.reports.run_page.figures import FigureDef, new_figure, run_figures_for
+from diffobs.reports.run_page.figures_filter import OBSERVER_FIGURES, add_figure, remove_figure
 from scipy.stats import chi2
 
 EXPERIMENTS = Path(__file__).resolve().parents[2] / "experiments"

@@ -1,4 +1,4 @@
-"""A run read a chunk at a time into columns (reports/columns.py) against the whole
+"""A run read a chunk at a time into columns (reports/read/columns.py) against the whole
 channel's parse it replaces: the same arrays bit for bit, so the same metrics and the same
 decimated points in every figure; and ``diffobs info`` from the summary alone, its text
 that of the whole read."""
@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 from diffobs.core import channel_counts, read_mcap
 from diffobs.core.record.indexed import open_indexed
-from diffobs.reports.columns import ColumnReader
-from diffobs.reports.describe import describe_run
-from diffobs.reports.figure_set import figures_for
-from diffobs.reports.metrics import run_metrics, velocity_error_fit
-from diffobs.reports.runfile import _columns, open_run, run_label
+from diffobs.reports.read.columns import ColumnReader
+from diffobs.reports.read.describe import describe_run
+from diffobs.reports.read.runfile import _columns, open_run, run_label
+from diffobs.reports.run_page.figure_set import figures_for
+from diffobs.reports.run_page.metrics import run_metrics, velocity_error_fit
 from diffobs.reports.style import PAPER_RC
 
 

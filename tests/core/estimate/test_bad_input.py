@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner, Result
 from diffobs.cli.main import main
-from diffobs.reports.runfile import open_run
+from diffobs.reports.read.runfile import open_run
 from ros2_bag import joint_state, odometry, pose_stamped, tf_message, write_bag
 
 POSE_T = "geometry_msgs/msg/PoseStamped"

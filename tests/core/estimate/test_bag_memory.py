@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from child_usage import run_measured
 from diffobs.core import load_spec, run_spec
-from diffobs.reports.runfile import open_run
+from diffobs.reports.read.runfile import open_run
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[3]))  # the repository's benchmarks/
 from benchmarks import robot_bag

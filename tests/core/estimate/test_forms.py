@@ -21,7 +21,7 @@ import yaml
 from click.testing import CliRunner
 from diffobs.cli.main import main
 from diffobs.core import Sources, load_spec, plan_estimate, run_estimate, run_spec
-from diffobs.reports.runfile import open_run
+from diffobs.reports.read.runfile import open_run
 from ros_forms import write_every_form, write_rosbag2
 
 SPEC = Path(__file__).resolve().parents[3] / "experiments" / "paper_open_loop.yaml"

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from diffobs.core import Sources, load_spec, plan_estimate, run_estimate, run_spec
-from diffobs.reports.runfile import open_run
+from diffobs.reports.read.runfile import open_run
 from reference import held_observer_solution
 from ros2_bag import joint_state, odometry, pose_stamped, write_bag
 

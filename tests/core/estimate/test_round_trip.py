@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from diffobs.core import Sources, load_spec, plan_estimate, run_estimate, run_spec
-from diffobs.reports.runfile import open_run
+from diffobs.reports.read.runfile import open_run
 
 SPEC = Path(__file__).resolve().parents[3] / "experiments" / "paper_open_loop.yaml"
 DURATION = 6.0

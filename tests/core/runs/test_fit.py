@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from diffobs.core.runs.fit import fit_exponential
 from diffobs.reports import open_run
-from diffobs.reports.metrics import run_metrics
+from diffobs.reports.run_page.metrics import run_metrics
 
 
 def test_fit_recovers_a_known_exponential():
