@@ -71,6 +71,7 @@ def test_wheel_installs_only_the_diffobs_package(wheel, site, tmp_path):
     assert "diffobs/experiments/paper_open_loop.yaml" in names
     assert "diffobs/core/record/foxglove_schemas.json" in names
     assert "diffobs/reports/templates/report.html" in names
+    assert "diffobs/reports/foxglove/foxglove_layout.json" in names
     # -S: no site-packages (so not the editable install either); cwd outside the repo.
     out = subprocess.run(
         [sys.executable, "-S", "-c", f"import sys; sys.path.insert(0, {str(site)!r})\n{PROBE}"],
