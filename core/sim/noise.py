@@ -60,9 +60,9 @@ class NoiseSource:
         or ``uniform(−h, h, (n, width))``, times the mask; width 1 if ``shared`` (one value
         serves every target), else 3 (one per column, whatever ``targets`` says)."""
         noise = self._noise
-        shape = (len(out), 1 if noise.shared else 3)
+        shape = (len(out), 1 if noise.shared else 3)  # type: ignore[union-attr]  # not NoNoise
         if noise.kind == "gaussian":
             draws = self._rng.standard_normal(shape) * noise.std
         else:
-            draws = self._rng.uniform(-noise.half_width, noise.half_width, shape)
+            draws = self._rng.uniform(-noise.half_width, noise.half_width, shape)  # type: ignore[union-attr]  # not NoNoise
         np.multiply(draws, self._mask, out=out)

@@ -35,6 +35,7 @@ import pickle
 from collections.abc import Callable
 from functools import cache
 from pathlib import Path
+from typing import Any
 
 from numba import njit
 from numba.core import caching
@@ -43,8 +44,13 @@ from numba.extending import overload
 
 _FOLDER = Path(__file__).resolve().parent
 
-_OPTIONS = {"cache": True, "nogil": True, "boundscheck": False, "error_model": "numpy"}
-_INLINE_OPTIONS = {"nogil": True, "boundscheck": False, "error_model": "numpy"}
+_OPTIONS: dict[str, Any] = {
+    "cache": True,
+    "nogil": True,
+    "boundscheck": False,
+    "error_model": "numpy",
+}
+_INLINE_OPTIONS: dict[str, Any] = {"nogil": True, "boundscheck": False, "error_model": "numpy"}
 _PACKAGE = __name__.rpartition(".")[0].rpartition(".")[0]  # diffobs.core
 
 
@@ -176,7 +182,8 @@ def _parameters(function: Callable) -> tuple[str, str]:
 
 
 def _overload_as(function: Callable, typer: Callable) -> None:
-    overload(function, inline="always", jit_options=_INLINE_OPTIONS)(typer)
+    # numba's stub types jit_options as a TypedDict of its own
+    overload(function, inline="always", jit_options=_INLINE_OPTIONS)(typer)  # type: ignore[arg-type]
 
 
 @cache
@@ -220,7 +227,7 @@ class _FolderCacheImpl(caching.CompileResultCacheImpl):
     functions made here only (:class:`_PackageCache`), numba's own caches keep its list."""
 
     _locator_classes = [
-        *(_folder_stamped(c) for c in _LOCATORS),
+        *(_folder_stamped(c) for c in _LOCATORS),  # type: ignore[list-item]  # numba's stub
         *caching.CompileResultCacheImpl._locator_classes,
     ]
 

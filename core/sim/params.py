@@ -82,7 +82,7 @@ def model_of(spec: Spec) -> Model:
     numbers = [r.mass, r.inertia, r.wheel_radius, r.half_axle]
     numbers += [f.fv1, f.fv2, f.alpha1, f.fw1, f.fw2, f.alpha2]
     numbers += [b.fv1, b.fv2, b.alpha1, b.fw1, b.fw2, b.alpha2]
-    return Model(
+    return Model(  # type: ignore[call-arg]  # mypy does not count starred arguments
         *map(float, numbers),
         kind, float(kx), float(kc), *map(float, target),
         *map(float, gains), *map(float, excitation), fric_comp,
@@ -90,7 +90,7 @@ def model_of(spec: Spec) -> Model:
     )  # fmt: skip
 
 
-def plant_initial(spec: Spec) -> tuple[float, ...]:
+def plant_initial(spec: Spec) -> tuple[float, float, float, float, float]:
     """The plant's x, y, θ, v, ω at t = 0."""
     i = spec.initial
     return (float(i.x), float(i.y), float(i.theta), float(i.v), float(i.omega))
@@ -100,5 +100,5 @@ def initial_state(spec: Spec, noise0: np.ndarray) -> tuple[float, ...]:
     """s(0): the plant's, then the observer's from the spec and the first measurement, the
     initial pose plus the noise row ``noise0`` of t = 0."""
     plant = plant_initial(spec)
-    first = tuple(float(plant[k] + noise0[k]) for k in range(3))
+    first = (float(plant[0] + noise0[0]), float(plant[1] + noise0[1]), float(plant[2] + noise0[2]))
     return plant + tuple(observer_of(spec).start(spec, first))

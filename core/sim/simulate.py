@@ -59,6 +59,7 @@ class Simulation:
         return max(self.ticks_done - 1, 0) * self.grid.tick_ns / 1e9
 
     def __iter__(self) -> Iterator[tuple[int, np.ndarray]]:
+        assert self.block_ticks is not None  # __post_init__ sets it
         run_ticks = (self.kernel or compiled).run_ticks
         g = self.grid
         # The grid as plain ints, read once: the loop below runs once per block.
@@ -112,7 +113,7 @@ def update_steps(spec: Spec, grid: Timing) -> int:
         return 1
     if spec.noise.kind != "none":
         return grid.steps_per_draw
-    return round(1.0 / (grid.dt * observer.update_hz(spec)))
+    return round(1.0 / (grid.dt * observer.update_hz(spec)))  # type: ignore[misc]  # a filter's
 
 
 def simulate_arrays(spec: Spec, kernel: ModuleType | None = None) -> np.ndarray:

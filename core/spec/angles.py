@@ -10,6 +10,7 @@ from __future__ import annotations
 import ast
 import math
 import operator
+from collections.abc import Callable
 
 _BINARY = {
     ast.Add: operator.add,
@@ -18,7 +19,10 @@ _BINARY = {
     ast.Div: operator.truediv,
     ast.Pow: operator.pow,
 }
-_UNARY = {ast.UAdd: operator.pos, ast.USub: operator.neg}
+_UNARY: dict[type[ast.unaryop], Callable[[float], float]] = {
+    ast.UAdd: operator.pos,
+    ast.USub: operator.neg,
+}
 _MAX_LENGTH = 100  # an angle needs no more; keeps ``9**9**9``-style abuse out with the check below
 
 
@@ -41,7 +45,7 @@ def parse_angle(text: str) -> float:
 
 def _evaluate(node: ast.AST, text: str) -> float:
     if isinstance(node, ast.Constant) and type(node.value) in (int, float):
-        return float(node.value)
+        return float(node.value)  # type: ignore[arg-type]  # an int or float, as checked
     if isinstance(node, ast.Name) and node.id == "pi":
         return math.pi
     if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:

@@ -111,7 +111,7 @@ class Check(Model):
             return self
         scale = spec_number(spec, self.per)
         plus = self.plus or 0.0
-        bound = self.threshold * scale + plus
+        bound = self.threshold * scale + plus  # type: ignore[operator]  # per names a number
         how = f"{self.threshold:g} × {self.per} ({scale:g})" + (f" + {plus:g}" if plus else "")
         judged = self.model_copy(update={self.kind: bound, "name": self.label})
         judged._bound_from = how

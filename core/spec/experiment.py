@@ -54,7 +54,7 @@ class Draw(Model):
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         if self.uniform is not None:
             return rng.uniform(self.uniform[0], self.uniform[1], n)
-        return rng.normal(self.normal[0], self.normal[1], n)
+        return rng.normal(self.normal[0], self.normal[1], n)  # type: ignore[index]  # one is given
 
 
 class MonteCarlo(Model):

@@ -8,7 +8,7 @@ assembles the spec from those declarations.
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, WithJsonSchema
 
@@ -39,9 +39,9 @@ Angle = Annotated[
 ]
 
 
-def num(description: str, **bounds: float) -> object:
+def num(description: str, **bounds: float) -> Any:
     """A number's field: its description (with its unit, for ``diffobs schema``) and bounds."""
-    return Field(description=description, **bounds)
+    return Field(description=description, **bounds)  # type: ignore[call-overload]  # ge, gt…
 
 
 class Friction(Model):
@@ -67,7 +67,7 @@ FrictionBelief = Annotated[Literal["plant"] | Friction, BeforeValidator(_belief)
 coefficients (the friction ablations)."""
 
 
-def belief_field() -> object:
+def belief_field() -> Any:
     return Field(
         "plant",
         description="the observer's friction belief: 'plant' (Assumption 1) or its own values",
@@ -81,7 +81,7 @@ class InitialEstimate(Model):
     omega: float = num("ω̂(0) [rad/s]")
 
 
-def initial_estimate_field() -> object:
+def initial_estimate_field() -> Any:
     """An observer's optional ``initial_estimate``: its states then start where v̂(0), ω̂(0)
     take these values, at the first measurement (the studies' common start)."""
     return Field(

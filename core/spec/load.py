@@ -77,7 +77,8 @@ def unused_notes(spec: Spec, data: dict) -> tuple[str, ...]:
     """One note naming the keys of ``initial`` that another observer starts from and this
     spec's does not (a spec switched between observers keeps them; they are not errors)."""
     own = set(PlantInitial.model_fields) | set(observer_of(spec).initial)
-    given = data.get("initial") if isinstance(data.get("initial"), dict) else {}
+    initial = data.get("initial")
+    given = initial if isinstance(initial, dict) else {}
     unused = [f"initial.{key}" for key in given if key not in own]
     if not unused:
         return ()

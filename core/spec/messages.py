@@ -10,13 +10,14 @@ from __future__ import annotations
 import difflib
 import math
 import typing
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from pydantic import BaseModel, ValidationError
+from pydantic import ValidationError
 
 from ..errors import SpecError
+from .fields import Model
 from .model import DEFAULT_OBSERVER, EXPERIMENT_KEYS, OBSERVERS, Spec, union_members
 
 
@@ -53,7 +54,7 @@ class _Problem:
         return ".".join(str(p) for p in self.path) or None
 
 
-def _problem(error: dict, data: Any, origins: dict, filename: str) -> _Problem:
+def _problem(error: Mapping[str, Any], data: Any, origins: dict, filename: str) -> _Problem:
     path = _data_path(error["loc"], data)
     if error["type"] == "observer_initial":  # the key the observer needs, under initial
         path = (*path, error["ctx"]["key"])
@@ -148,7 +149,7 @@ def _is_tag(part: str) -> bool:
     return part in _TAGS or part in OBSERVERS or "-" in part or "[" in part
 
 
-def _reason(error: dict, path: tuple, data: Any) -> str:
+def _reason(error: Mapping[str, Any], path: tuple, data: Any) -> str:
     kind = error["type"]
     given = error.get("input")
     if kind == "extra_forbidden":
@@ -220,7 +221,7 @@ def _accepted_keys(path: tuple, data: Any) -> list[str]:
     """Keys the model accepts at ``path`` (for a tagged union: the member ``kind`` picks)."""
     if not path:
         return [*Spec.model_fields, *EXPERIMENT_KEYS]
-    models: list[type[BaseModel]] = [Spec]
+    models: list[type[Model]] = [Spec]
     node = data
     for part in path:
         fields = [m.model_fields[part] for m in models if part in m.model_fields]
@@ -241,7 +242,7 @@ def _accepted_keys(path: tuple, data: Any) -> list[str]:
 
 def _kinds_at(path: tuple) -> list[str]:
     """The accepted values of ``kind`` for the tagged union at ``path``."""
-    models: list[type[BaseModel]] = [Spec]
+    models: list[type[Model]] = [Spec]
     for part in path:
         fields = [m.model_fields[part] for m in models if part in m.model_fields]
         if not fields:

@@ -173,7 +173,7 @@ class PlantInitial(Model):
     omega: float = _num("ω(0) [rad/s]")
 
 
-def initial_type() -> type[Model]:
+def initial_type() -> type[PlantInitial]:
     """The spec's ``initial``: the plant's five, then the keys each registered observer
     starts from, each optional here (the spec's observer requires its own,
     :meth:`Spec._observer_initial`)."""
@@ -191,8 +191,12 @@ def initial_type() -> type[Model]:
     return create_model("Initial", __base__=PlantInitial, **fields)
 
 
-Initial = initial_type()
-Observer = observer_type()
+if typing.TYPE_CHECKING:  # built from the registry at import: to mypy, the models they extend
+    Initial = PlantInitial
+    Observer = ObserverSpec
+else:
+    Initial = initial_type()
+    Observer = observer_type()
 
 
 class Spec(Model):
@@ -263,7 +267,7 @@ class Spec(Model):
         """The friction the observer (and the controller's compensation) believes in: its
         ``friction``, the plant's if it has none or says ``plant``."""
         belief = getattr(self.observer, "friction", "plant")
-        return self.friction if belief == "plant" else belief
+        return self.friction if belief == "plant" else belief  # type: ignore[return-value]  # a Friction
 
 
 def kind_keys(key: str, kind: Any) -> set[str] | None:

@@ -248,7 +248,7 @@ def _setting(kind, patch, marks, study, base, where, filename, loaded) -> Settin
         data = patched(data, key, value, where)
     noisy_spec = checked(data)  # the setting as written, before the study's common start
     initial = noisy_spec.initial
-    common = {
+    common: dict[str, Any] = {
         "observer.initial_estimate": {
             "v": float(initial.v) + study.start.v,
             "omega": float(initial.omega) + study.start.omega,
