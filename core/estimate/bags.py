@@ -29,8 +29,8 @@ import yaml
 import zstandard
 
 from ..errors import InputFileError
-from ..record.indexed import open_indexed
-from ..record.read import check_mcap_file, read_mcap
+from ..record.indexed import IndexedFile, open_indexed
+from ..record.read import Contents, check_mcap_file, read_mcap
 from ..record.scan import MCAP_MAGIC
 from .part_readers import IndexedReader, PartReader, Read, RosbagsReader, ScannedReader
 
@@ -61,7 +61,7 @@ class Part:
     truncated: str | None = None  # how a cut MCAP ends (the messages up to the cut are read)
     library: str = ""  # the MCAP header's library and profile
     profile: str = ""
-    _reader: PartReader | None = field(default=None, repr=False)
+    _reader: PartReader = field(repr=False, kw_only=True)
     _decompress_messages: bool = False
 
     def read(self, topics: list[str]) -> dict[str, Read]:
@@ -144,16 +144,17 @@ def _head(path: Path) -> bytes:
 def _mcap_part(path: Path, wanted: Wanted, decompress_messages: bool = False) -> Part:
     """An MCAP file, through its indexes, else scanned (keeping the messages of the channels
     ``wanted`` accepts: an unindexed file is read once)."""
-    reader = open_indexed(path)
+    indexed = open_indexed(path)
     truncated = None
-    if reader is None:
+    reader: IndexedFile | Contents
+    if indexed is None:
         accept = None if wanted is None else (
             lambda channel, schema: wanted(channel.message_encoding, schema.name if schema else "")
         )  # fmt: skip
         reader, truncated = read_mcap(path, times=True, wanted=accept)
         part_reader: PartReader = ScannedReader(reader)
     else:
-        part_reader = IndexedReader(path, reader)
+        reader, part_reader = indexed, IndexedReader(path, indexed)
     connections = {}
     for channel in sorted(reader.channels.values(), key=lambda c: c.id):
         if channel.topic in connections:
@@ -184,7 +185,7 @@ def _rosbags_part(path: Path, ros1: bool, decompress_messages: bool = False) -> 
     if ros1:
         from rosbags.rosbag1 import Reader
     else:
-        from rosbags.rosbag2 import Reader
+        from rosbags.rosbag2 import Reader  # type: ignore[assignment]  # as rosbag1's
     what = "ROS 1 bag" if ros1 else "sqlite3 bag"
     try:
         reader = Reader(path)
@@ -202,7 +203,7 @@ def _rosbags_part(path: Path, ros1: bool, decompress_messages: bool = False) -> 
         if c.msgdef.data.strip():
             definition = ("ros1msg" if ros1 else f"ros2{c.msgdef.format.name.lower()}",
                           c.msgdef.data)  # fmt: skip
-        count = c.msgcount + (known.count if known else 0)
+        count = c.msgcount + (known.count if known else 0)  # type: ignore[operator]  # a bag's: int
         connections[c.topic] = Connection(
             c.topic, c.msgtype, "ros1" if ros1 else _serialization(c), definition, count
         )

@@ -80,7 +80,7 @@ def plan_estimate(
     warnings = got.warnings()
     if inputs.covered is not None and not inputs.covered.all():
         warnings.append(
-            f"{rec.path}: the truth {truth.topic} spans {inputs.covered.sum()} of the "
+            f"{rec.path}: the truth {truth.topic} spans {inputs.covered.sum()} of the "  # type: ignore[union-attr]  # a truth
             f"{inputs.n_ticks} log ticks: /robot/state, /observer/error and the metrics "
             "cover those only"
         )
@@ -136,11 +136,11 @@ def run_estimate(
         )
     plan.record["sha256"] = plan.digest.result()
     spec, inputs = plan.loaded.spec, plan.inputs
-    whole_truth = inputs.truth is not None and (inputs.covered is None or inputs.covered.all())
+    whole_truth = inputs.truth is not None and bool(inputs.covered is None or inputs.covered.all())
     duration = (inputs.n_ticks - 1) * inputs.tick_ns / 1e9
     smoothed, unsmoothed = None, None
     if smooth:  # the smoother's pass first, so that the file's messages stay in time order
-        truth = np.nan_to_num(inputs.truth) if whole_truth else None
+        truth = np.nan_to_num(inputs.truth) if whole_truth else None  # type: ignore[arg-type]
         smoothed, unsmoothed = smoothing_pass(plan, Path(out), truth, duration, should_stop,
                                               progress)  # fmt: skip
         progress = None if progress is None else _second_half(progress)

@@ -66,4 +66,5 @@ def initial_state(spec, inputs: Inputs) -> tuple[float, ...]:
     """The observer's initial state, from the spec and the first measurement: the pose
     sample held at t = 0, as a run's observer starts from z_m(0), θ_m(0)."""
     first = int(np.searchsorted(inputs.pose_t, 0, side="right")) - 1
-    return tuple(observer_of(spec).start(spec, tuple(float(v) for v in inputs.pose[first])))
+    pose = tuple(float(v) for v in inputs.pose[first])
+    return tuple(observer_of(spec).start(spec, pose))  # type: ignore[arg-type]  # x, y, θ

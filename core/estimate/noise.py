@@ -45,7 +45,7 @@ def resolve_noise(
     update: dict = {}
     sources: dict[str, str] = {}
     path = str(rec.path)
-    if o.measurements.pose and o.measurement_noise == "auto":
+    if o.measurements.pose and o.measurement_noise == "auto":  # type: ignore[attr-defined]  # a filter: it has both
         try:
             update["measurement_noise"], sources["pose"] = _pose_noise(
                 spec, rec, pose_topic, variances

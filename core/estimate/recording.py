@@ -242,7 +242,7 @@ class Digest(threading.Thread):
             raise InputFileError(
                 str(self._error.filename), f"cannot read it ({self._error.strerror})"
             )
-        return self._value
+        return self._value  # type: ignore[return-value]  # set unless the read failed
 
 
 def ros_type(schema_name: str) -> str:

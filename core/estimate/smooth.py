@@ -98,7 +98,7 @@ class SmoothedRows:
         if self._truth is not None:
             rows[:, COL["v_bar"]] = part[:, 3] - self._truth[first : first + len(part), 3]
             rows[:, COL["omega_bar"]] = part[:, 4] - self._truth[first : first + len(part), 4]
-            self._stats.add(rows)
+            self._stats.add(rows)  # type: ignore[union-attr]  # kept with a truth
         return rows
 
     def summary(self) -> dict:

@@ -142,7 +142,7 @@ def _planar(rec, topic, stamps, rows, time, extra=None) -> Series:
     """x, y, yaw (and ``extra`` columns) of (x, y, qx, qy, qz, qw) rows."""
     a = np.asarray(rows, dtype=float).reshape(-1, 6)
     columns = [a[:, 0], a[:, 1], yaw(a[:, 2], a[:, 3], a[:, 4], a[:, 5])]
-    names = POSE_FIELDS
+    names: tuple[str, ...] = POSE_FIELDS
     if extra is not None:
         columns += list(np.asarray(extra, dtype=float).reshape(-1, 2).T)
         names = TRUTH_FIELDS

@@ -55,7 +55,7 @@ def channel_fit(speed: np.ndarray, accel: np.ndarray, torque: np.ndarray) -> tup
     so the start's friction dissipates and output error's first simulation stays bounded."""
     scale = float(np.sqrt(np.mean(speed**2))) or 1.0
     alphas = np.geomspace(0.1 / scale, 1e4 / scale, 5 * ALPHAS_PER_DECADE + 1)
-    best = (np.inf, (0.0, 0.0, 0.0, alphas[0]))
+    best: tuple[float, tuple[float, ...]] = (np.inf, (0.0, 0.0, 0.0, alphas[0]))
     scales = np.array([np.std(torque) or 1.0, scale, 1.0])
     for alpha in alphas:
         a = np.column_stack([torque, -speed, -np.tanh(alpha * speed)])

@@ -327,7 +327,7 @@ def _diagnostics(log: Log, result: Fit) -> list[ChannelDiagnostics]:
         speed = states[0][:, column] if states is not None else np.zeros(1)
         beyond = (float(np.mean(speed > zone)), float(np.mean(speed < -zone)))
         q = tuple(float(x) for x in np.quantile(speed, (0.05, 0.5, 0.95)))
-        found.append(ChannelDiagnostics(name, unit, reversals(speed, zone), beyond, q, zone))
+        found.append(ChannelDiagnostics(name, unit, reversals(speed, zone), beyond, q, zone))  # type: ignore[arg-type]  # q: three
     return found
 
 

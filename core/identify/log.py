@@ -74,4 +74,4 @@ def noise_sigma(pose: np.ndarray) -> tuple[np.ndarray, tuple[bool, bool, bool]]:
     sigma = 1.4826 * mad / np.sqrt(6.0)
     floor = 1e-9 * np.maximum(np.ptp(pose, axis=0), 1.0)
     floored = tuple(bool(x) for x in sigma < floor)
-    return np.maximum(sigma, floor), floored
+    return np.maximum(sigma, floor), floored  # type: ignore[return-value]  # three channels

@@ -68,11 +68,11 @@ class _Problem:
             else:
                 states, sens = out
                 r = (log.pose - states[:, :3]) * self.weight
-                sens = sens[:, :, self.free] if not self.free.all() else sens
+                sens = sens[:, :, self.free] if not self.free.all() else sens  # type: ignore[index]  # asked for
                 sens *= -self.weight[None, :, None]
                 jac = sens.reshape(-1, sens.shape[2])
             self._key, self._value = key, (r, jac)
-        return self._value
+        return self._value  # type: ignore[return-value]  # set with _key
 
     def residuals(self, x: np.ndarray) -> np.ndarray:
         return self._evaluate(x)[0].ravel()

@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.optimize import minimize
@@ -87,7 +88,7 @@ def knobs_of(plan: Plan) -> tuple[Knob, ...]:
 
 
 def _value(spec: Spec, key: str) -> float:
-    node = spec
+    node: Any = spec
     for part in key.split("."):
         node = getattr(node, part)
     return float(node)
@@ -169,7 +170,8 @@ def run_tune(
     low = np.log10([k.low for k in knobs])
     high = np.log10([k.high for k in knobs])
     start = np.clip(np.log10([_value(spec, k.keys[0]) for k in knobs]), low, high)
-    count, best = [0], [PENALTY, start]
+    count: list[int] = [0]
+    best: list[Any] = [PENALTY, start]  # the lowest score, and its x
 
     def spec_at(x: np.ndarray) -> Spec:
         values = {key: 10.0**xi for knob, xi in zip(knobs, x, strict=True) for key in knob.keys}

@@ -95,7 +95,8 @@ def tuned_yaml(result: Tuning, extends: str, source: str, overrides: tuple[str, 
 
 def _comment(lines: list[str], tuned: dict) -> list[str]:
     """The dumped patch with ``# tuned, was …`` on the line of each tuned value."""
-    out, path = [], []
+    out: list[str] = []
+    path: list[str] = []
     for line in lines:
         indent = (len(line) - len(line.lstrip())) // 2
         key = line.strip().split(":", 1)[0]
