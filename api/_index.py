@@ -106,10 +106,10 @@ class ExperimentIndex:
             return of_variant[0]
         where = self.folder / "index.json"
         if of_variant:
-            files = ", ".join(str(row.get("file")) for row in of_variant[:5])
+            named = ", ".join(str(row.get("file")) for row in of_variant[:5])
             raise KeyError(
                 f"{where}: variant {run!r} has {len(of_variant)} runs; name one by its file "
-                f"({files}{', …' if len(of_variant) > 5 else ''})."
+                f"({named}{', …' if len(of_variant) > 5 else ''})."
             )
         files = [str(row.get("file")) for row in self.rows if row.get("file")]
         close = difflib.get_close_matches(str(run), files, n=1)

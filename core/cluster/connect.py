@@ -126,7 +126,7 @@ def connect(target: Target):
                 silence_logs=40,  # logging.ERROR: the command's own output stays readable
             )
             client = Client(cluster)
-            client._diffobs_cluster = cluster  # closed with the client (see close)
+            client._diffobs_cluster = cluster  # type: ignore[attr-defined]  # closed with it (see close)
             return client
         if target.file:
             return Client(scheduler_file=target.file, timeout="20s")

@@ -261,7 +261,9 @@ class _Job:
             raise
         rows = self._mc_rows(chunks, metas, kept)
         ok = whole and all(r["status"] == "ok" for r in rows)
-        statistics_path = stats_file.finish(rows) if ok else stats_file.discard()
+        statistics_path = stats_file.finish(rows) if ok else None
+        if not ok:
+            stats_file.discard()
         write_index(self.folder, experiment, rows, self.cluster_record(), statistics_path)
         if self.report:
             for done, row in enumerate(rows, start=1):

@@ -86,7 +86,8 @@ def mc_group(source, indices: range, signals, length: int, ranges, stop: str) ->
     parts = [np.empty((hi - lo, len(signals), len(indices))) for lo, hi in ranges]
     buffer = np.zeros((length, N_COLUMNS))  # every run's blocks, in turn: no fresh pages a run
     runs = planned(source, indices)
-    summaries, short = [], False
+    summaries: list[dict | None] = []
+    short = False
     for k, run in enumerate(runs):
         if should_stop():
             summaries.append(None)

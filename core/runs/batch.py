@@ -20,6 +20,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import orjson
 
@@ -135,17 +136,17 @@ def _run_locked(
         finished(todo[k], row)
 
     map_in_pool(run_planned, args, landed, workers, lambda: full or should_stop())
-    rows = _filled(rows, planned, "not-run")
+    filled = _filled(rows, planned, "not-run")
     try:
-        write_index(folder, experiment, rows)
+        write_index(folder, experiment, filled)
     except OSError as exc:
-        kept = sum(row["status"] not in ("failed", "not-run") for row in rows)
+        n_kept = sum(row["status"] not in ("failed", "not-run") for row in filled)
         raise WriteError(
             str(folder / "index.json"),
-            f"cannot write the index ({exc.strerror or exc}); the {kept} runs finished are "
+            f"cannot write the index ({exc.strerror or exc}); the {n_kept} runs finished are "
             "kept in their files",
         ) from None
-    return BatchResult(folder, rows)
+    return BatchResult(folder, filled)
 
 
 def _filled(rows: list[dict | None], planned: list[PlannedRun], status: str) -> list[dict]:
@@ -175,7 +176,7 @@ def not_run_row(run: PlannedRun, status: str = "not-run") -> dict:
 def map_in_pool(
     function: Callable,
     args: Sequence[tuple],
-    on_result: Callable[[int, object], None],
+    on_result: Callable[[int, Any], None],
     workers: int,
     should_stop: Callable[[], bool],
 ) -> None:
@@ -214,7 +215,8 @@ def map_in_pool(
 
 
 _WORKER_STOP = None  # the parent's stop Event, in a worker process
-_INLINE_STOP = None  # the caller's should_stop, when tasks run in this process
+# the caller's should_stop, when tasks run in this process
+_INLINE_STOP: Callable[[], bool] | None = None
 
 
 def _init_worker(stop) -> None:

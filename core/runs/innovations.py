@@ -141,8 +141,9 @@ class InnovationTally:
                 "within": bool(low <= mean <= high),
             }  # fmt: skip
             pairs = zip(self._components[kind], self._whiteness[kind], strict=True)
-            rhos = {c: acf.result() for c, acf in pairs}
-            if any(rho is None for rho in rhos.values()):
+            results = {c: acf.result() for c, acf in pairs}
+            rhos = {c: rho for c, rho in results.items() if rho is not None}
+            if len(rhos) < len(results):
                 continue
             bound = 1.96 / math.sqrt(n)
             outside = sum(int((np.abs(rho) > bound).sum()) for rho in rhos.values())

@@ -37,7 +37,7 @@ class RunningStats:
         )  # fmt: skip
         self._count += len(rows)
 
-    def result(self) -> dict[str, dict[str, float]]:
+    def result(self) -> dict[str, dict[str, float | None]]:
         """{signal: {initial, final, peak, t_peak, rms, late_rms}}; empty when nothing was
         added; ``late_rms`` None for a run that stopped before its second half."""
         if self._count == 0:

@@ -24,6 +24,7 @@ import json
 import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -130,7 +131,8 @@ def run_monte_carlo(
                 return _kept_whole(experiment, folder, whole, resumed, report, note)
             kept = resumed.rows
             if note:
-                kept_of = f"{len(kept)} of the {experiment.monte_carlo.keep} runs written whole"
+                keep = experiment.monte_carlo.keep  # type: ignore[union-attr]  # a Monte Carlo's
+                kept_of = f"{len(kept)} of the {keep} runs written whole"
                 note(f"resume: kept {kept_of}; all {len(runs)} runs run again for the statistics")
         if on_start:
             on_start()
@@ -213,7 +215,9 @@ def _run_locked(
         rows.append({**row, "kept": False})
     whole = not runner.broken and all(r["status"] == "ok" for r in rows)
     try:
-        statistics_path = stats_file.finish(rows) if whole else stats_file.discard()
+        statistics_path = stats_file.finish(rows) if whole else None
+        if not whole:
+            stats_file.discard()
     except OSError:
         stats_file.discard()
         raise
@@ -289,14 +293,14 @@ class StatisticsFile:
         self.path, self.tick_ns = path, tick_ns
         self.part = part_of(path)
         self._stream = open_exclusive(self.part, path)  # locked, errors said as a run's
-        channels = _channels(signals, experiment.monte_carlo.runs)
+        channels = _channels(signals, experiment.monte_carlo.runs)  # type: ignore[union-attr]  # a Monte Carlo's
         self._writer = writer = FastRunWriter(self._stream, channels, version("diffobs"))
         created = created_ns()
         loaded = experiment.base
         for name, text in loaded.sources or ((loaded.path.name, loaded.text),):
             writer.add_attachment(name, "application/yaml", text.encode(), created)
         record = spec_record(loaded, "monte-carlo")
-        record["monte_carlo"] = experiment.monte_carlo.model_dump_json()
+        record["monte_carlo"] = experiment.monte_carlo.model_dump_json()  # type: ignore[union-attr]  # as above
         writer.add_metadata("diffobs.spec", record)
         writer.add_metadata("diffobs.provenance", provenance(command, created))
         self._ticks = 0
@@ -308,7 +312,7 @@ class StatisticsFile:
     def finish(self, rows: list[dict]) -> Path:
         writer = self._writer
         failed = [r for r in rows if row_failed(r)]
-        summary = {
+        summary: dict[str, Any] = {
             "status": "ok" if not failed else "failed",
             "kind": "monte-carlo",
             "runs": len(rows),
@@ -351,8 +355,8 @@ def spread(rows: list[dict]) -> dict[str, dict[str, dict[str, float]]]:
     signals = dict.fromkeys(name for row in rows for name in row.get("metrics", {}))
     for name in signals:
         for metric in ("late_rms", "peak"):
-            values = [row["metrics"][name][metric] for row in rows if name in row["metrics"]]
-            values = np.array([v for v in values if v is not None], dtype=float)
+            given = [row["metrics"][name][metric] for row in rows if name in row["metrics"]]
+            values = np.array([v for v in given if v is not None], dtype=float)
             if len(values):
                 p05, p95 = np.percentile(values, [5, 95])
                 out.setdefault(name, {})[metric] = {
@@ -366,7 +370,7 @@ def _channels(signals, n_runs: int) -> list[ChannelDef]:
     channels = []
     for topic, entries in mc_fields(signals).items():
         names = ["t"] + [name for name, _, _ in entries]
-        schema = {
+        schema: dict[str, Any] = {
             "title": "diffobs" + topic.replace("/", "."),
             "description": f"Monte Carlo statistics over {n_runs} runs, per log tick",
             "type": "object",

@@ -60,7 +60,7 @@ class PosePrediction:
         self._sums = np.zeros((len(self.steps), 3))
         self._counts = np.zeros(len(self.steps), dtype=np.int64)
         self._tail = np.zeros((0, len(_COLUMNS) + 1))
-        self._last_pose = None
+        self._last_pose: np.ndarray | None = None
         self._fresh = 0
         self._since = since
 

@@ -146,5 +146,5 @@ def monte_carlo_done(folder: Path, experiment: Experiment, resumed: Resumed) -> 
     if records is None:
         return None
     expected = spec_record(experiment.base, "monte-carlo")
-    expected["monte_carlo"] = experiment.monte_carlo.model_dump_json()
+    expected["monte_carlo"] = experiment.monte_carlo.model_dump_json()  # type: ignore[union-attr]  # a Monte Carlo's
     return rows if records.get("diffobs.spec") == expected else None

@@ -65,7 +65,7 @@ def run_spec(
             opening=[(INFO, start_text(spec, variant))],
             command=command,
             where=where,
-            target=spec.controller.target.model_dump() if has_target(spec) else None,
+            target=spec.controller.target.model_dump() if has_target(spec) else None,  # type: ignore[union-attr]  # has_target
         )
         for first, rows in sim:
             record.block(first, rows)

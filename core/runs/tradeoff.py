@@ -149,6 +149,7 @@ def run_tradeoff(
     ``out_dir/<name>/tradeoff.csv`` and ``tradeoff.json``; raise :class:`TradeoffStopped` (nothing
     written) if ``should_stop()`` turned true first."""
     plan = experiment.tradeoff
+    assert plan is not None  # a trade-off experiment's
     folder = Path(out_dir) / experiment.name
     with folder_lock(folder):
         if on_start:
@@ -170,9 +171,10 @@ def run_tradeoff(
         map_in_pool(_row_of, [(s, window) for s in plan.settings], finished, workers, should_stop)
         if should_stop() or any(row is None for row in rows):
             raise TradeoffStopped
-        checks = [judge(check, rows) for check in plan.study.checks]
-        write_study(folder, plan, rows, checks)
-    return TradeoffResult(folder, rows, checks)
+        found = [row for row in rows if row is not None]  # every row, as checked
+        checks = [judge(check, found) for check in plan.study.checks]
+        write_study(folder, plan, found, checks)
+    return TradeoffResult(folder, found, checks)
 
 
 def pareto_front(points: Sequence[tuple[float, float]]) -> list[int]:
@@ -215,7 +217,7 @@ def judge(check: FrontierCheck | RankCheck, rows: Sequence[dict]) -> dict:
         )
         comparator = "≤"
     else:
-        threshold, kind = check.late_rms_at_least, "late_rms_at_least"
+        threshold, kind = check.late_rms_at_least, "late_rms_at_least"  # type: ignore[assignment]  # one is given
         passed, comparator = math.isfinite(value) and value >= threshold, "≥"
     what = f"late RMS of {check.signal} at t_s ≤ {check.settles_within:g} s"
     detail = (
@@ -263,7 +265,7 @@ def csv_text(rows: Sequence[dict]) -> str:
 
 def write_study(folder: Path, plan: TradeoffPlan, rows: list[dict], checks: list[dict]) -> None:
     marks = {i: list(s.marks) for i, s in enumerate(plan.settings) if s.marks}
-    fronts = {}
+    fronts: dict[str, dict] = {}
     for kind in dict.fromkeys(r["estimator"] for r in rows):
         index = [i for i, r in enumerate(rows) if r["estimator"] == kind]
         for key in ("v", "omega"):

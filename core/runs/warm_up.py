@@ -4,6 +4,7 @@ will load it from its cache or compile it."""
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Sequence
+from functools import partial
 
 import numpy as np
 from numba.core import event
@@ -118,7 +119,7 @@ def warm_ups(
             work = lambda s=spec: _estimate(s, estimate)  # noqa: E731
             works.append((f"the {kind} observer's estimate", about, work))
         else:
-            works.append((f"the {kind} observer's simulation", about, lambda s=spec: warm_up(s)))
+            works.append((f"the {kind} observer's simulation", about, partial(warm_up, spec)))
     if monte_carlo:
         works.append(("the Monte Carlo statistics", STATISTICS_S, group_stats.load_compiled))
     return works
