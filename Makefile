@@ -88,9 +88,10 @@ bench: $(BENCH_VENV)/.installed  ## every speed target as a ratio measured in on
 	$(BENCH_VENV)/bin/pip install --quiet --no-deps --force-reinstall .
 	$(BENCH_VENV)/bin/python benchmarks/run.py
 
-lint: $(STAMP)
+lint: $(STAMP)  ## ruff, then mypy on core/ and api/ (docs/design.md §Type checking)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
+	$(BIN)/mypy
 
 format: $(STAMP)
 	$(BIN)/ruff format .
