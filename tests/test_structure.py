@@ -116,6 +116,8 @@ FORBIDDEN = [
     ("diffobs.core.runs", "diffobs.core.identify"),
     ("diffobs.core.spec", "diffobs.core.identify"),
     ("diffobs.core.record", "diffobs.core.identify"),
+    ("diffobs.core.runs", "diffobs.core.orchestrate"),
+    ("diffobs.core.cluster", "diffobs.core.orchestrate"),
     ("diffobs.core.signals", "diffobs.core."),
     ("diffobs.core.errors", "diffobs.core."),
 ]

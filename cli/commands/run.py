@@ -156,7 +156,7 @@ def run(
 
 
 def _run_many(experiment, out_dir: Path, quiet: bool, target=None, resume=False) -> None:
-    from diffobs.core import run_experiment, run_monte_carlo, run_on_cluster
+    from diffobs.core import run_experiment
 
     bar = ProgressBar(not quiet and sys.stderr.isatty(), experiment.name)
     monte_carlo = experiment.monte_carlo is not None
@@ -184,42 +184,21 @@ def _run_many(experiment, out_dir: Path, quiet: bool, target=None, resume=False)
             say(line)
 
     stop = StopOnSignal()
+    if target is not None and not quiet:
+        click.echo(f"on the Dask cluster {target.label}", err=True)
     with stop, bar:
-        if target is not None:
-            if not quiet:
-                click.echo(f"on the Dask cluster {target.label}", err=True)
-            result = run_on_cluster(
-                experiment,
-                out_dir,
-                target,
-                report=report,
-                progress=progress if monte_carlo else None,
-                command=command,
-                should_stop=stop.requested,
-            )
-        elif monte_carlo:
-            result = run_monte_carlo(
-                experiment,
-                out_dir,
-                report=report,
-                progress=progress,
-                command=command,
-                should_stop=stop.requested,
-                on_start=start,
-                resume=resume,
-                note=note,
-            )
-        else:
-            result = run_experiment(
-                experiment,
-                out_dir,
-                report=report,
-                command=command,
-                should_stop=stop.requested,
-                on_start=start,
-                resume=resume,
-                note=note,
-            )
+        result = run_experiment(
+            experiment,
+            out_dir,
+            target=target,
+            report=report,
+            progress=progress,  # a Monte Carlo's slabs; runs are told by report
+            command=command,
+            should_stop=stop.requested,
+            on_start=start if target is None else None,  # a cluster's workers compile their own
+            resume=resume,
+            note=note,
+        )
     if not live:  # on a terminal (after the bar) or quiet: the failures now
         for row in result.failed:
             if _said_as_it_ends(row) and not (monte_carlo and _stopped_unkept(row)):

@@ -59,7 +59,7 @@ def workers_for(n_runs: int) -> int:
     return max(1, min(n_runs, os.cpu_count() or 1))
 
 
-def run_experiment(
+def run_batch(
     experiment: Experiment,
     out_dir: Path,
     *,
@@ -100,7 +100,7 @@ def _run_locked(
     should_stop: Callable[[], bool],
     kept: dict[int, dict],
 ) -> BatchResult:
-    """:func:`run_experiment` in its locked folder, the ``kept`` rows (by plan index) as
+    """:func:`run_batch` in its locked folder, the ``kept`` rows (by plan index) as
     they are."""
     planned = list(experiment.runs)
     rows: list[dict | None] = [kept.get(i) for i in range(len(planned))]

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from diffobs.core import load_experiment
 from diffobs.core.cluster import tasks
-from diffobs.core.cluster.experiment import TASKS_PER_WORKER, chunks, source
+from diffobs.core.cluster.on_cluster import TASKS_PER_WORKER, chunks, source
 from diffobs.core.spec.experiment import plan_experiment
 from diffobs.core.spec.load import read_document
 from distributed.protocol.pickle import dumps, loads

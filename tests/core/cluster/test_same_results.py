@@ -8,13 +8,7 @@ import json
 from pathlib import Path
 
 import pytest
-from diffobs.core import (
-    cluster_target,
-    load_experiment,
-    run_experiment,
-    run_monte_carlo,
-    run_on_cluster,
-)
+from diffobs.core import cluster_target, load_experiment, run_experiment, run_monte_carlo
 from mcap.reader import make_reader
 
 EXPERIMENTS = Path(__file__).resolve().parents[3] / "experiments"
@@ -59,7 +53,7 @@ def test_a_sweep_gives_the_local_files_and_index(tmp_path, cluster):
     experiment = load_experiment(EXPERIMENTS / "noise_sweep.yaml", ["duration=2"])
     run_experiment(experiment, tmp_path / "local")
     target = cluster_target(None, str(cluster.file))
-    result = run_on_cluster(experiment, tmp_path / "remote", target)
+    result = run_experiment(experiment, tmp_path / "remote", target=target)
     local, remote = tmp_path / "local" / "noise-sweep", tmp_path / "remote" / "noise-sweep"
     _compare(local, remote)
     assert result.exit_code == 0
@@ -78,7 +72,7 @@ def test_a_monte_carlo_gives_the_local_statistics_bit_for_bit(tmp_path, cluster)
     experiment = load_experiment(tmp_path / "mc.yaml")
     local = run_monte_carlo(experiment, tmp_path / "local")
     target = cluster_target(None, str(cluster.file))
-    remote = run_on_cluster(experiment, tmp_path / "remote", target)
+    remote = run_experiment(experiment, tmp_path / "remote", target=target)
     assert local.statistics is not None and remote.statistics is not None
     assert messages(local.statistics) == messages(remote.statistics)
     _compare(local.folder, remote.folder)
@@ -128,7 +122,9 @@ def test_a_worker_that_plans_other_runs_is_refused(tmp_path, cluster):
     assert other.data["seed"] != experiment.base.spec.seed
     tampered = dataclasses.replace(experiment, document=other)
     with pytest.raises(ClusterError) as caught:
-        run_on_cluster(tampered, tmp_path / "remote", cluster_target(None, str(cluster.file)))
+        run_experiment(
+            tampered, tmp_path / "remote", target=cluster_target(None, str(cluster.file))
+        )
     assert caught.value.exit_code == 1
     assert str(caught.value).startswith("a worker planned run ")
     assert "is the same diffobs installed on every worker?" in str(caught.value)
