@@ -75,5 +75,5 @@ def tune(
         score=_scores(result),
         diagnostics=(result.before, result.after),
         since=result.since,
-        table=core.tune_table(result, plan.record["recording"]),
+        table=core.tune_table(result, plan.estimate_entry["recording"]),
     )

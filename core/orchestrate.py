@@ -17,7 +17,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from .cluster.connect import Target
+from .cluster.connect import ClusterTarget
 from .cluster.on_cluster import run_on_cluster
 from .errors import DiffobsError
 from .runs.batch import BatchResult, Report, run_batch
@@ -29,7 +29,7 @@ def run_experiment(
     experiment: Experiment,
     out_dir: Path,
     *,
-    target: Target | None = None,
+    target: ClusterTarget | None = None,
     workers: int | None = None,
     report: Report | None = None,
     progress: Progress | None = None,

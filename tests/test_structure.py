@@ -3,7 +3,7 @@ imports included; one import direction, cli and api → reports → core (nothin
 Python API, api/), and inside core runs → sim →
 spec, record → errors, signals (the spec reads the observers' declarations, sim/observers/,
 and nothing else of sim); the numba plumbing imports nothing of diffobs; one writer of whole
-files; small files."""
+files; no name defined twice across core; small files."""
 
 from __future__ import annotations
 
@@ -191,6 +191,33 @@ def test_one_writer_of_whole_files():
                 right = node.right
                 made = isinstance(right, ast.Constant) and str(right.value).endswith(".part")
                 assert not made, (name, node.lineno)
+
+
+OBSERVER_MODULES = "diffobs.core.sim.observers."
+
+
+def _public_definitions(path: Path) -> set[str]:
+    """The public classes and functions ``path`` defines at its top level."""
+    tree = ast.parse(path.read_text("utf-8"))
+    kinds = (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)
+    return {n.name for n in tree.body if isinstance(n, kinds) and not n.name.startswith("_")}
+
+
+def test_no_name_defined_twice_across_core():
+    """One name, one thing: no public class or function is defined by two modules of core,
+    except the observer contract's stages (``rates``, ``measure``, …), which every module
+    of sim/observers/ defines for itself (§Observers)."""
+    where: dict[str, list[str]] = {}
+    for name, path in MODULES.items():
+        if name.startswith("diffobs.core."):
+            for defined in _public_definitions(path):
+                where.setdefault(defined, []).append(name)
+    twice = {
+        defined: modules
+        for defined, modules in where.items()
+        if len(modules) > 1 and not all(m.startswith(OBSERVER_MODULES) for m in modules)
+    }
+    assert not twice, twice
 
 
 @pytest.mark.parametrize("name", sorted(MODULES))

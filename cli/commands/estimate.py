@@ -134,7 +134,7 @@ def estimate(
     for warning in plan.warnings:
         click.echo(f"warning: {warning}", err=True)
     if not quiet:
-        unused = ", ".join(u.split(" (")[0] for u in plan.record["unused"])
+        unused = ", ".join(u.split(" (")[0] for u in plan.estimate_entry["unused"])
         click.echo(f"note: not used from {loaded.path.name}: {unused}", err=True)
         for note in [*loaded.notes, *plan.notes]:
             click.echo(f"note: {note}", err=True)

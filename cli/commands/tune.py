@@ -134,5 +134,5 @@ def tune(
         click.echo("", err=True)
     write_tuned(result, plan, out)
     if not quiet:
-        click.echo(tune_table(result, plan.record["recording"]))
+        click.echo(tune_table(result, plan.estimate_entry["recording"]))
         click.echo(f"wrote {out}")

@@ -30,7 +30,7 @@ class ClusterError(DiffobsError):
 
 
 @dataclass(frozen=True)
-class Target:
+class ClusterTarget:
     """Where to run: ``address`` (tcp://…), ``file`` (a scheduler file) or ``local`` workers."""
 
     address: str | None = None
@@ -44,7 +44,7 @@ class Target:
         return self.address or f"scheduler file {self.file}"
 
 
-def cluster_target(scheduler: str | None, scheduler_file: str | None) -> Target | None:
+def cluster_target(scheduler: str | None, scheduler_file: str | None) -> ClusterTarget | None:
     """The cluster the options (or DASK_SCHEDULER_ADDRESS) name; None: run on this machine.
     A cluster needs dask.distributed: without it, one line says what to install."""
     target = _target(scheduler, scheduler_file)
@@ -58,25 +58,25 @@ def cluster_target(scheduler: str | None, scheduler_file: str | None) -> Target 
     return target
 
 
-def _target(scheduler: str | None, scheduler_file: str | None) -> Target | None:
+def _target(scheduler: str | None, scheduler_file: str | None) -> ClusterTarget | None:
     if scheduler and scheduler_file:
         raise ClusterError("give --scheduler or --scheduler-file, not both")
     if scheduler_file:
-        return Target(file=scheduler_file)
+        return ClusterTarget(file=scheduler_file)
     if scheduler is None:
         address = _configured_address()
-        return Target(address=address) if address else None
+        return ClusterTarget(address=address) if address else None
     match = _LOCAL.match(scheduler)
     if match:
         n = int(match.group(1)) if match.group(1) else None
         if n == 0:
             raise ClusterError("--scheduler local:N needs N ≥ 1 worker processes")
-        return Target(local=n if n is not None else _cores())
+        return ClusterTarget(local=n if n is not None else _cores())
     if "://" not in scheduler and ":" not in scheduler:
         raise ClusterError(
             f"--scheduler {scheduler}: give tcp://HOST:PORT, local or local:N processes"
         )
-    return Target(address=scheduler)
+    return ClusterTarget(address=scheduler)
 
 
 def _cores() -> int:
@@ -100,7 +100,7 @@ def _configured_address() -> str | None:
     return dask.config.get("scheduler-address", None) or None
 
 
-def connect(target: Target):
+def connect(target: ClusterTarget):
     """A ``distributed.Client`` of ``target`` (and its LocalCluster, closed with it)."""
     try:
         from distributed import Client, LocalCluster

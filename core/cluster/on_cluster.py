@@ -39,7 +39,7 @@ from ..runs.montecarlo import StatisticsFile, slab_length
 from ..sim.timing import timing
 from ..spec.experiment import Experiment
 from . import tasks
-from .connect import ClusterError, Target, close, connect
+from .connect import ClusterError, ClusterTarget, close, connect
 
 TASKS_PER_WORKER = 4  # enough to balance uneven runs; few enough that overhead stays small
 STATS_TICKS = 4096  # at most this many ticks per statistics task of a Monte Carlo
@@ -49,7 +49,7 @@ Progress = Callable[[int, int], None]
 def run_on_cluster(
     experiment: Experiment,
     out_dir: Path,
-    target: Target,
+    target: ClusterTarget,
     *,
     report: Report | None = None,
     progress: Progress | None = None,

@@ -21,7 +21,7 @@ from ..record.foxglove import INFO, WARNING
 from ..runs.channels import estimate_layout
 from ..runs.frame import run_file
 from ..runs.metrics import RunningStats
-from ..runs.record import RunRecord, spec_record
+from ..runs.output import RunOutput, spec_record
 from ..runs.run import RunResult
 from ..runs.tally import RunTally
 from ..signals import ERROR_SIGNALS, N_COLUMNS
@@ -32,7 +32,7 @@ from ..spec.load import LoadedSpec
 from ..spec.model import NoNoise
 from .feeds import FLAGS
 from .forward import NO_STEPS, forward_pass
-from .inputs import Inputs, prepare
+from .inputs import Inputs, inputs_on_clock
 from .noise import resolve_noise
 from .recorded import Sources, read_recording
 from .recording import Digest
@@ -53,7 +53,7 @@ class Plan:
 
     loaded: LoadedSpec  # its spec with the recording's noise where it said auto
     inputs: Inputs
-    record: dict  # the recording, topics, time sources and hold, for diffobs.spec
+    estimate_entry: dict  # diffobs.spec's estimate: the recording, topics, time sources, hold
     warnings: list[str]
     notes: list[str]  # what the reader of the recording assumed
     digest: Digest  # the recording's SHA-256, hashed while the estimate gets ready
@@ -76,7 +76,9 @@ def plan_estimate(
         )
         digest = Digest(rec.bag.files)
     loaded = replace(loaded, spec=spec)
-    inputs = prepare(str(rec.path), spec, pose, effort, truth, timing(spec).tick_ns, measured)
+    inputs = inputs_on_clock(
+        str(rec.path), spec, pose, effort, truth, timing(spec).tick_ns, measured
+    )
     warnings = got.warnings()
     if inputs.covered is not None and not inputs.covered.all():
         warnings.append(
@@ -134,7 +136,7 @@ def run_estimate(
         raise ValueError(
             f"{plan.loaded.spec.observer.kind} is no Kalman filter: it has no smoother"
         )
-    plan.record["sha256"] = plan.digest.result()
+    plan.estimate_entry["sha256"] = plan.digest.result()
     spec, inputs = plan.loaded.spec, plan.inputs
     whole_truth = inputs.truth is not None and bool(inputs.covered is None or inputs.covered.all())
     duration = (inputs.n_ticks - 1) * inputs.tick_ns / 1e9
@@ -151,14 +153,14 @@ def run_estimate(
     tally = RunTally(spec, layout=layout, label="estimate", missing=MISSING, duration=duration,
                      interval=inputs.pose_interval)  # fmt: skip
     with run_file(out) as stream:
-        record = RunRecord(
+        record = RunOutput(
             stream,
             plan.loaded,
             layout,
             tick_ns=inputs.tick_ns,
             n_ticks=inputs.n_ticks,
             spec_record=estimate_spec_record(plan, layout),
-            opening=[(INFO, start_text(plan))] + [(WARNING, w) for w in plan.warnings],
+            opening=[(INFO, estimate_start_text(plan))] + [(WARNING, w) for w in plan.warnings],
             command=command,
             covered=inputs.covered,
             noun="estimate",
@@ -190,8 +192,8 @@ def _second_half(progress: Callable[[int, int], None]) -> Callable[[int, int], N
 MISSING = "an estimate has no simulated plant, and needs a truth for the errors"
 
 
-def start_text(plan: Plan) -> str:
-    r, spec = plan.record, plan.loaded.spec
+def estimate_start_text(plan: Plan) -> str:
+    r, spec = plan.estimate_entry, plan.loaded.spec
     return (
         f"estimate started: {spec.name}, observer {spec.observer.kind}, over "
         f"{r['recording']} ({read_topics(r)}), {plan.inputs.n_ticks} log ticks; inputs held "
@@ -213,7 +215,7 @@ def estimate_spec_record(plan: Plan, layout) -> dict[str, str]:
     duration = (inputs.n_ticks - 1) * inputs.tick_ns / 1e9
     used = spec.model_copy(update={"duration": duration, "noise": NoNoise(kind="none")})
     record = spec_record(plan.loaded, "estimate", used)
-    estimate = {**plan.record, "channels": layout.topics}
+    estimate = {**plan.estimate_entry, "channels": layout.topics}
     record["estimate"] = json.dumps(estimate, sort_keys=True)
     return record
 

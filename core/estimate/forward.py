@@ -34,7 +34,7 @@ def forward_pass(
 
     q, p = model_of(spec), observer_of(spec).params(spec)
     g = timing(spec)
-    state = initial_state(spec, inputs)
+    state = initial_from_log(spec, inputs)
     truth = np.zeros((0, 5)) if inputs.truth is None else np.nan_to_num(inputs.truth)
     at = np.zeros(4, dtype=np.int64)
     per_block = max(1, min(BLOCK_TICKS, BLOCK_STEPS * g.dt_ns // inputs.tick_ns))
@@ -62,7 +62,7 @@ def forward_pass(
     return status, done
 
 
-def initial_state(spec, inputs: Inputs) -> tuple[float, ...]:
+def initial_from_log(spec, inputs: Inputs) -> tuple[float, ...]:
     """The observer's initial state, from the spec and the first measurement: the pose
     sample held at t = 0, as a run's observer starts from z_m(0), θ_m(0)."""
     first = int(np.searchsorted(inputs.pose_t, 0, side="right")) - 1

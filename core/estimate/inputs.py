@@ -64,7 +64,7 @@ def to_u(spec: Spec, tau1: np.ndarray, tau2: np.ndarray) -> tuple[np.ndarray, np
     return u1, u2
 
 
-def prepare(
+def inputs_on_clock(
     path: str,
     spec: Spec,
     pose: Series | None,

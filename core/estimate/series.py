@@ -70,7 +70,7 @@ def checked(path: str, series: Series) -> Series:
     return series
 
 
-def yaw(qx: np.ndarray, qy: np.ndarray, qz: np.ndarray, qw: np.ndarray) -> np.ndarray:
+def yaw_of(qx: np.ndarray, qy: np.ndarray, qz: np.ndarray, qw: np.ndarray) -> np.ndarray:
     """The heading (rotation about z) of unit quaternions, in (−π, π]: the yaw of the ZYX
     Euler angles, as tf2's getYaw gives it."""
     return np.arctan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz))

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..errors import InputFileError
 from .recording import Recording, Topic, ros_type
-from .series import Series, checked, yaw
+from .series import Series, checked, yaw_of
 
 POSE_TYPES = (
     "geometry_msgs/PoseStamped",
@@ -141,7 +141,7 @@ def pose_series(rec: Recording, spec: str, time: str) -> Series:
 def _planar(rec, topic, stamps, rows, time, extra=None) -> Series:
     """x, y, yaw (and ``extra`` columns) of (x, y, qx, qy, qz, qw) rows."""
     a = np.asarray(rows, dtype=float).reshape(-1, 6)
-    columns = [a[:, 0], a[:, 1], yaw(a[:, 2], a[:, 3], a[:, 4], a[:, 5])]
+    columns = [a[:, 0], a[:, 1], yaw_of(a[:, 2], a[:, 3], a[:, 4], a[:, 5])]
     names: tuple[str, ...] = POSE_FIELDS
     if extra is not None:
         columns += list(np.asarray(extra, dtype=float).reshape(-1, 2).T)
@@ -175,7 +175,7 @@ def _tf_series(rec: Recording, topic: Topic, frames: str, time: str) -> Series:
             f"{', '.join(sorted(seen)) or 'none'} (PARENT:CHILD)",
         )
     a = np.asarray(rows, dtype=float)
-    values = np.column_stack([a[:, 0], a[:, 1], yaw(a[:, 2], a[:, 3], a[:, 4], a[:, 5])])
+    values = np.column_stack([a[:, 0], a[:, 1], yaw_of(a[:, 2], a[:, 3], a[:, 4], a[:, 5])])
     t = np.asarray(log if time == "log" else stamps, dtype=np.int64)
     name = f"{topic.name}:{parent}:{child}"
     return checked(str(rec.path), Series(name, t, values, POSE_FIELDS, time))

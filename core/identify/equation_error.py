@@ -20,13 +20,13 @@ import numpy as np
 from scipy.optimize import nnls
 from scipy.signal import savgol_filter
 
-from .log import Log
+from .log import GridLog
 
 WINDOW_S = 0.25
 ALPHAS_PER_DECADE = 8
 
 
-def velocities(log: Log) -> dict[str, np.ndarray]:
+def velocities(log: GridLog) -> dict[str, np.ndarray]:
     """θ (smoothed), v, v̇, ω, ω̇ and U1, U2 on the grid, all through the same filter."""
     pose = log.on_grid(log.pose)
     n = len(pose)
@@ -67,7 +67,7 @@ def channel_fit(speed: np.ndarray, accel: np.ndarray, torque: np.ndarray) -> tup
     return best[1]
 
 
-def start(log: Log) -> np.ndarray:
+def equation_error_start(log: GridLog) -> np.ndarray:
     """The parameter vector (:data:`.trajectory.NAMES`) equation error gives."""
     d = velocities(log)
     edge = int(d["window"][0]) // 2

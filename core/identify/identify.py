@@ -27,8 +27,8 @@ import numpy as np
 
 from ..errors import DiffobsError
 from . import equation_error
-from .log import Log
-from .output_error import Fit, fit
+from .log import GridLog
+from .output_error import OutputErrorFit, fit
 from .trajectory import NAMES, simulate
 from .uncertainty import CORR_OUT, CORR_WARN, PROFILE_SPAN, Profile, Spread, profile, spread
 
@@ -109,10 +109,10 @@ class ChannelDiagnostics:
 
 @dataclass
 class Identification:
-    log: Log
+    log: GridLog
     geometry: Geometry
     start: np.ndarray
-    result: Fit
+    result: OutputErrorFit
     spread: Spread
     values: list[Value]
     diagnostics: list[ChannelDiagnostics]
@@ -130,7 +130,7 @@ class Identification:
 
 
 def identify(
-    log: Log,
+    log: GridLog,
     geometry: Geometry,
     fixed: dict[str, float] | None = None,
     progress: Callable[[str], None] = lambda stage: None,
@@ -139,7 +139,7 @@ def identify(
     ``progress`` is told each stage as it starts."""
     fixed = dict(fixed or {})
     progress("equation error (the start)")
-    start = equation_error.start(log)
+    start = equation_error.equation_error_start(log)
     free = np.ones(len(NAMES), bool)
     p = start.copy()
     for key, value in fixed.items():
@@ -283,7 +283,7 @@ def _carries(i: int, linear: list[str]) -> bool:
     return any(SPEED_CHANNELS[name][0][1] == i for name in linear)
 
 
-def _refit(log: Log, result: Fit, free: np.ndarray, out: dict, linear: list[str]):
+def _refit(log: GridLog, result: OutputErrorFit, free: np.ndarray, out: dict, linear: list[str]):
     """Output error again with the parameters of ``out`` held (a linear-zone channel's f₂
     at 0, its f₁ free), and the spread of the result."""
     p = result.p.copy()
@@ -319,7 +319,7 @@ def _values(result, sp, geometry, fixed, out, profiles) -> list[Value]:
     return values
 
 
-def _diagnostics(log: Log, result: Fit) -> list[ChannelDiagnostics]:
+def _diagnostics(log: GridLog, result: OutputErrorFit) -> list[ChannelDiagnostics]:
     states = simulate(result.p, log.u, log.h, sensitivities=False)
     found = []
     for column, (name, (idx, _, unit)) in zip((3, 4), SPEED_CHANNELS.items(), strict=True):

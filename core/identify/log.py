@@ -1,7 +1,7 @@
 """A recorded log put on the identification's grid: the torques the model is driven by and
 the pose it is compared with.
 
-The grid is the estimate's (:func:`diffobs.core.estimate.inputs.prepare`): log ticks of the
+The grid is the estimate's (:func:`diffobs.core.estimate.inputs.inputs_on_clock`): log ticks of the
 spec's rate from the time both the pose and the torques cover. The torques are taken as
 linear between their samples (the grid's points and midpoints, where RK4 reads them); the
 pose is compared at its own sample times, the model's pose interpolated linearly between grid
@@ -18,7 +18,7 @@ from ..estimate.inputs import Inputs
 
 
 @dataclass(frozen=True)
-class Log:
+class GridLog:
     h: float  # the grid's step [s]
     n_steps: int
     u: np.ndarray  # (2n + 1, 2): U1 = τ1 + τ2, U2 = τ1 − τ2 at t = 0, h/2, h, …
@@ -47,7 +47,7 @@ class Log:
         return np.column_stack([np.interp(t, self.pose_t, c) for c in values.T])
 
 
-def log_of(inputs: Inputs) -> Log:
+def log_of(inputs: Inputs) -> GridLog:
     h = inputs.tick_ns / 1e9
     n = inputs.n_ticks - 1
     tau1, tau2 = inputs.inputs[:, 2], inputs.inputs[:, 3]
@@ -60,7 +60,7 @@ def log_of(inputs: Inputs) -> Log:
     at = np.minimum((inputs.pose_t[keep] // inputs.tick_ns).astype(np.int64), max(n - 1, 0))
     frac = t / h - at
     sigma, floored = noise_sigma(pose)
-    return Log(h, n, np.ascontiguousarray(u), t, pose, at, frac, sigma, floored)
+    return GridLog(h, n, np.ascontiguousarray(u), t, pose, at, frac, sigma, floored)
 
 
 def noise_sigma(pose: np.ndarray) -> tuple[np.ndarray, tuple[bool, bool, bool]]:

@@ -14,12 +14,12 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
-from .log import Log
+from .log import GridLog
 from .trajectory import N_PARAMS, simulate
 
 
 @dataclass(frozen=True)
-class Fit:
+class OutputErrorFit:
     p: np.ndarray  # every parameter, the held ones included
     free: np.ndarray  # bool per parameter
     residuals: np.ndarray  # (m, 3) weighted
@@ -41,7 +41,7 @@ class Fit:
 class _Problem:
     """The residuals and Jacobian of one log, the trajectory simulated once per p."""
 
-    def __init__(self, log: Log, p: np.ndarray, free: np.ndarray) -> None:
+    def __init__(self, log: GridLog, p: np.ndarray, free: np.ndarray) -> None:
         self.log, self.p0, self.free = log, p.copy(), free.copy()
         self.weight = 1.0 / log.sigma
         self._key: bytes | None = None
@@ -81,7 +81,9 @@ class _Problem:
         return self._evaluate(x)[1]
 
 
-def fit(log: Log, p: np.ndarray, free: np.ndarray | None = None, max_nfev: int = 200) -> Fit:
+def fit(
+    log: GridLog, p: np.ndarray, free: np.ndarray | None = None, max_nfev: int = 200
+) -> OutputErrorFit:
     """Levenberg–Marquardt from ``p`` over the ``free`` parameters (all by default)."""
     free = np.ones(N_PARAMS, bool) if free is None else np.asarray(free, bool)
     problem = _Problem(log, np.asarray(p, float), free)
@@ -91,7 +93,7 @@ def fit(log: Log, p: np.ndarray, free: np.ndarray | None = None, max_nfev: int =
     )  # fmt: skip
     r, jac = problem._evaluate(result.x)
     diverged = problem.diverged  # the trajectory at the result went non-finite: no fit
-    return Fit(
+    return OutputErrorFit(
         p=problem.full(result.x),
         free=free,
         residuals=r,

@@ -12,14 +12,14 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputFileError, SpecError
-from ..estimate.inputs import prepare
+from ..estimate.inputs import inputs_on_clock
 from ..estimate.recorded import Sources, read_recording
 from ..runs.frame import write_whole
 from ..sim.timing import timing
 from ..spec.examples import examples_dir
 from ..spec.load import LoadedSpec
 from .identify import FIXABLE, Geometry, Identification, identify
-from .log import Log, log_of
+from .log import GridLog, log_of
 from .text import fit_yaml
 
 POSITIVE = ("robot.mass", "robot.inertia", "friction.alpha1", "friction.alpha2")
@@ -29,7 +29,7 @@ POSITIVE = ("robot.mass", "robot.inertia", "friction.alpha1", "friction.alpha2")
 class IdentifyPlan:
     loaded: LoadedSpec
     recording: Path
-    log: Log
+    log: GridLog
     geometry: Geometry
     fixed: dict[str, float]
     warnings: list[str]
@@ -67,7 +67,9 @@ def plan_identify(
     read = replace(sources, truth="none", wheel_speeds=None, gyro=None, twist=None)
     with read_recording(recording, read, frozenset({"pose", "torques"}), "identify") as got:
         pass
-    inputs = prepare(str(got.path), spec, got.pose, got.effort, None, timing(spec).tick_ns, {})
+    inputs = inputs_on_clock(
+        str(got.path), spec, got.pose, got.effort, None, timing(spec).tick_ns, {}
+    )
     log = log_of(inputs)
     if len(log.pose) < 50:
         raise InputFileError(
@@ -81,7 +83,7 @@ def plan_identify(
     return IdentifyPlan(loaded, Path(recording), log, geometry, fixed, got.warnings(), got.notes)
 
 
-def _check_excited(path: str, log: Log) -> None:
+def _check_excited(path: str, log: GridLog) -> None:
     """Refuse a log with nothing to identify from: torques that are zero throughout, or a
     pose that moves no more than its noise."""
     if not np.abs(log.u).max() > 0:

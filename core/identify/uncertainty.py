@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .log import Log
-from .output_error import Fit, fit
+from .log import GridLog
+from .output_error import OutputErrorFit, fit
 
 RANK_TOL = 1e-9
 CORR_OUT = 0.999  # |corr| at or above: the two are not separately determined
@@ -50,7 +50,7 @@ class Spread:
             return self.covariance / np.outer(d, d)
 
 
-def spread(result: Fit, names: tuple[str, ...]) -> Spread:
+def spread(result: OutputErrorFit, names: tuple[str, ...]) -> Spread:
     """The rank, condition and χ²ᵣ-scaled covariance of ``result``'s free parameters.
 
     J = Q·R (Householder, only R kept), so J's singular values and (JᵀJ)⁻¹ come from the
@@ -97,10 +97,12 @@ class Profile:
     points: list[tuple[float, float]]  # (ln α, ΔS)
     low: float | None  # the interval's ends [α]; None: open on that side
     high: float | None
-    lower: Fit | None = None  # a refit with a lower S than the fit profiled: a better start
+    lower: OutputErrorFit | None = (
+        None  # a refit with a lower S than the fit profiled: a better start
+    )
 
 
-def profile(log: Log, best: Fit, index: int, name: str, step: float) -> Profile:
+def profile(log: GridLog, best: OutputErrorFit, index: int, name: str, step: float) -> Profile:
     """ln α (parameter ``index``) held at the estimate ± multiples of ``step``, the rest
     refitted from the neighbour's solution, out to where ΔS passes 3.84 on each side."""
     centre = best.p[index]

@@ -77,7 +77,7 @@ def stamp(time_ns: int) -> dict[str, int]:
     return {"sec": sec, "nsec": nsec}
 
 
-def yaw(theta: float) -> dict[str, float]:
+def quaternion_of_yaw(theta: float) -> dict[str, float]:
     """The quaternion of a rotation by θ about z."""
     return {"x": 0.0, "y": 0.0, "z": math.sin(0.5 * theta), "w": math.cos(0.5 * theta)}
 
@@ -227,7 +227,7 @@ def log_message(time_ns: int, level: int, message: str) -> bytes:
 
 
 def _pose(x: float, y: float, theta: float, z: float = 0.0) -> dict:
-    return {"position": {"x": x, "y": y, "z": z}, "orientation": yaw(theta)}
+    return {"position": {"x": x, "y": y, "z": z}, "orientation": quaternion_of_yaw(theta)}
 
 
 def _entity(time_ns: int, entity_id: str, frame: str, label: str) -> dict:

@@ -20,7 +20,7 @@ from ..signals import COL, N_COLUMNS
 from ..sim.simulate import Simulation
 from ..spec.load import LoadedSpec
 from .channels import Fields, run_layout
-from .record import spec_record, summary_record
+from .output import spec_record, summary_record
 from .tally import RunTally
 
 

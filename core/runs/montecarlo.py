@@ -41,7 +41,7 @@ from .channels import ESTIMATE_STATISTICS, mc_signals
 from .folder import experiment_folder
 from .frame import made_whole, open_exclusive, part_of
 from .group_stats import gather_groups, group_statistics
-from .record import spec_record, summary_record
+from .output import spec_record, summary_record
 from .resume import monte_carlo_done, resumable
 from .run import run_spec
 from .slabs import SlabRunner
@@ -320,7 +320,7 @@ class StatisticsFile:
             "t_end": (self._ticks - 1) * self.tick_ns / 1e9,
             "metrics": {},
             "checks": [],
-            "spread": spread(rows),
+            "spread": metric_spread(rows),
         }
         writer.add_metadata("diffobs.summary", summary_record(summary))
         writer.add_metadata("diffobs.mc", mc_record(rows))
@@ -348,7 +348,7 @@ def mc_record(rows: list[dict]) -> dict[str, str]:
     return {"draws": json.dumps([r["overrides"] for r in rows]), "late_rms": json.dumps(late)}
 
 
-def spread(rows: list[dict]) -> dict[str, dict[str, dict[str, float]]]:
+def metric_spread(rows: list[dict]) -> dict[str, dict[str, dict[str, float]]]:
     """Over the runs, the mean, std, p05 and p95 of each signal's ``late_rms`` and ``peak``
     (the runs' own metrics, as the index lists them)."""
     out: dict[str, dict[str, dict[str, float]]] = {}

@@ -27,7 +27,7 @@ from mcap.reader import SeekingReader
 from ..errors import InputFileError
 from ..spec.experiment import Experiment, PlannedRun
 from .folder import INDEX
-from .record import spec_record
+from .output import spec_record
 
 ENDED = ("ok", "diverged")  # a run that ran to its end (or its divergence) is not run again
 

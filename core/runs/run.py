@@ -12,7 +12,7 @@ from ..spec.load import LoadedSpec
 from ..spec.model import Spec
 from .channels import has_target, run_layout
 from .frame import run_file
-from .record import RunRecord, spec_record
+from .output import RunOutput, spec_record
 from .tally import RunTally
 
 Progress = Callable[[int, int], None]  # (ticks done, ticks in all)
@@ -55,14 +55,14 @@ def run_spec(
         if on_start:
             on_start()
         sim = Simulation(spec, should_stop=should_stop or (lambda: False))
-        record = RunRecord(
+        record = RunOutput(
             stream,
             loaded,
             layout,
             tick_ns=sim.grid.tick_ns,
             n_ticks=sim.grid.n_ticks,
             spec_record=spec_record(loaded, variant),
-            opening=[(INFO, start_text(spec, variant))],
+            opening=[(INFO, run_start_text(spec, variant))],
             command=command,
             where=where,
             target=spec.controller.target.model_dump() if has_target(spec) else None,  # type: ignore[union-attr]  # has_target
@@ -77,7 +77,7 @@ def run_spec(
     return RunResult(path=Path(out), status=sim.status, t_reached=sim.t_reached, summary=summary)
 
 
-def start_text(spec: Spec, variant: str) -> str:
+def run_start_text(spec: Spec, variant: str) -> str:
     return (
         f"run started: {spec.name} ({variant}), {spec.duration:g} s, controller "
         f"{spec.controller.kind}, observer {spec.observer.kind}, noise {spec.noise.kind}, "

@@ -50,7 +50,7 @@ def trig(s, p):
 def measurement(s, n, c_th, s_th, c_n, s_n):
     """m = (x_m, y_m, θ_m, cos θ_m, sin θ_m) for the held noise row n, cos θ_m and sin θ_m by
     the angle sum with c_n, s_n = cos n_θ, sin n_θ (exact when n_θ = 0)."""
-    x_m, y_m, th_m = plant.measure(s, n)
+    x_m, y_m, th_m = plant.measured_pose(s, n)
     return x_m, y_m, th_m, c_th * c_n - s_th * s_n, s_th * c_n + c_th * s_n
 
 

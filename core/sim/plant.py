@@ -10,7 +10,7 @@ from .params import TH, X, Y
 
 
 @jit
-def measure(s, n):
+def measured_pose(s, n):
     """z_m = z + n_z, θ_m = θ + n_θ: the pose with the held noise row n added."""
     return s[X] + n[0], s[Y] + n[1], s[TH] + n[2]
 

@@ -193,10 +193,10 @@ def initial_type() -> type[PlantInitial]:
 
 if typing.TYPE_CHECKING:  # built from the registry at import: to mypy, the models they extend
     Initial = PlantInitial
-    Observer = ObserverSpec
+    ObserverUnion = ObserverSpec
 else:
     Initial = initial_type()
-    Observer = observer_type()
+    ObserverUnion = observer_type()
 
 
 class Spec(Model):
@@ -210,7 +210,7 @@ class Spec(Model):
     log: Log
     robot: Robot
     friction: Friction
-    observer: Observer
+    observer: ObserverUnion
     controller: Controller
     noise: Noise
     initial: Initial
@@ -290,10 +290,10 @@ def union_members(annotation: Any) -> list[type[Model]]:
 
 def _rebuild() -> None:
     """Assemble ``observer`` and ``initial`` again from the registry (a new observer)."""
-    global Initial, Observer
-    Initial, Observer = initial_type(), observer_type()
+    global Initial, ObserverUnion
+    Initial, ObserverUnion = initial_type(), observer_type()
     fields = Spec.__pydantic_fields__
-    fields["observer"] = FieldInfo.from_annotation(Observer)
+    fields["observer"] = FieldInfo.from_annotation(ObserverUnion)
     fields["initial"] = FieldInfo.from_annotation(Initial)
     Spec.model_rebuild(force=True)
 

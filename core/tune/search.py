@@ -76,7 +76,7 @@ def knobs_of(plan: Plan) -> tuple[Knob, ...]:
     spec = plan.loaded.spec
     declared = observer_of(spec)
     knobs = declared.tunable
-    if declared.is_filter and plan.record["noise_from"].get("pose") == TUNED_R:
+    if declared.is_filter and plan.estimate_entry["noise_from"].get("pose") == TUNED_R:
         knobs += R_KNOBS
     if not knobs:
         raise InputFileError(
@@ -155,7 +155,7 @@ def run_tune(
     since = span / 2 if since is None else since
     if not 0.0 <= since < span:
         raise InputFileError(
-            str(plan.record["recording"]),
+            str(plan.estimate_entry["recording"]),
             f"--from {since:g} s is outside the log's span [0, {span:g}) s",
         )
     if by not in (None, "likelihood", "prediction"):

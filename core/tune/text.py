@@ -111,7 +111,7 @@ def _comment(lines: list[str], tuned: dict) -> list[str]:
 def write_tuned(result: Tuning, plan, out: Path) -> None:
     """TUNED.yaml at ``out``, whole or not at all (:func:`~..runs.frame.run_file`)."""
     loaded = plan.loaded
-    text = tuned_yaml(result, extends_path(loaded.path, out), plan.record["recording"],
+    text = tuned_yaml(result, extends_path(loaded.path, out), plan.estimate_entry["recording"],
                       tuple(loaded.overrides))  # fmt: skip
     with run_file(out) as stream:
         stream.write(text.encode("utf-8"))

@@ -139,7 +139,7 @@ def test_the_fused_filter_against_an_independent_one(bag, tmp_path):
     path, log = bag
     result, run, plan = _estimate(path, [FUSED], tmp_path, "fused")
     assert result.status == "ok"
-    assert plan.record["used"] == ["pose", "wheel_speeds", "gyro", "twist"]
+    assert plan.estimate_entry["used"] == ["pose", "wheel_speeds", "gyro", "twist"]
     e = run.channel("/observer/estimate")
     spec = plan.loaded.spec
     o = spec.observer
@@ -270,7 +270,7 @@ def test_r_from_the_recording_or_a_refusal(truth, tmp_path):
     run_spec(noisy, tmp_path / "noisy.mcap")
     _, _, plan = _estimate(tmp_path / "noisy.mcap", ["observer.kind=ekf"], tmp_path, "n")
     assert plan.loaded.spec.observer.measurement_noise.x == pytest.approx(0.03)
-    assert plan.record["noise_from"]["pose"] == "the recorded run's noise"
+    assert plan.estimate_entry["noise_from"]["pose"] == "the recorded run's noise"
     with pytest.raises(InputFileError, match="a noise-free run: measurement_noise 'auto'"):
         _estimate(folder / "truth.mcap", ["observer.kind=ekf"], tmp_path, "nf")
 
@@ -303,7 +303,7 @@ def test_wheel_odometry_needs_no_pose(truth, tmp_path):
     path = write_rosbag2(tmp_path / "wheels-only", wheels)
     result, run, plan = _estimate(path, ["observer={kind: wheel-odometry}"], tmp_path, "wo")
     assert result.status == "ok"
-    assert plan.record["pose"] is None and plan.record["torques"] is None
+    assert plan.estimate_entry["pose"] is None and plan.estimate_entry["torques"] is None
     assert "/robot/measurement" not in run.topics and "/control" not in run.topics
     e = run.channel("/observer/estimate")
     assert e["t"][-1] == pytest.approx((log.t_ns["wheel"][-1] - log.t_ns["wheel"][0]) / 1e9)

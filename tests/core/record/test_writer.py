@@ -81,7 +81,7 @@ def _real_channels():
 
 
 def _drive_real(writer, contract, n_ticks: int = 3000, block: int = 500) -> None:
-    """The contract channels, /tf, paths/scene and /log as core/runs/record.py writes them."""
+    """The contract channels, /tf, paths/scene and /log as core/runs/output.py writes them."""
     rng = np.random.default_rng(7)
     tf = TfEncoder()
     scene = PathsAndScene(TICK_NS, n_ticks, None)

@@ -114,7 +114,7 @@ def test_a_run_and_the_estimate_over_its_log_agree(tmp_path, observer, within):
     run = run_spec(load_spec(SPEC, sets), tmp_path / "run.mcap")
     assert run.status == "ok"
     plan = plan_estimate(load_spec(SPEC, sets, recording=True), run.path, Sources())
-    assert {"wheel_speeds"} <= set(plan.record["used"])
+    assert {"wheel_speeds"} <= set(plan.estimate_entry["used"])
     estimate = run_estimate(plan, tmp_path / "estimate.mcap")
     a = load(run.path).channel("/observer/estimate")
     b = load(estimate.path).channel("/observer/estimate")

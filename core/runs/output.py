@@ -34,7 +34,7 @@ from .checks import CheckResult
 END_TEXT = {"ok": "finished", "interrupted": "interrupted", "diverged": "diverged"}
 
 
-class RunRecord:
+class RunOutput:
     """One output file's records, streamed to ``stream`` (from :func:`~.frame.run_file`).
 
     ``spec_record`` is ``diffobs.spec``, ``where`` is added to ``diffobs.provenance``;
