@@ -21,13 +21,11 @@ from mcap.data_stream import ReadDataStream
 from mcap.opcode import Opcode
 from mcap.records import Statistics
 
-from ..errors import InputFileError
-from .read import Contents, check_mcap_file, read_mcap
+from .read import Contents, check_mcap_file, read_mcap, read_whole
 from .scan import (
     MCAP_MAGIC,
     PARSED,
     RECORD,
-    Corrupt,
     Truncated,
     chunk_records,
     has_magic,
@@ -42,10 +40,8 @@ def file_summary(path: str | Path) -> tuple[Contents, str | None]:
     fails its CRC or does not decompress is a corrupt file (exit 2)."""
     path = Path(path)
     check_mcap_file(path)
-    try:
+    with read_whole(path):
         contents = _from_statistics(path)
-    except Corrupt as exc:
-        raise InputFileError(str(path), f"corrupt MCAP: {exc}") from None
     if contents is not None:
         return contents, None
     return read_mcap(path, wanted=lambda *_: False)
