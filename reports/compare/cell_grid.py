@@ -43,12 +43,13 @@ def place_cells(
     ``xlabel`` below it. Sets the figure's height; no layout engine is left on it."""
     fig.set_layout_engine("none")
     cols = max(len(row) for row in grid)
+    y_ticks = {ax: _tick_labels(ax.yaxis) for row in grid for ax in row if ax is not None}
     left = [0.0] * cols
     for row in grid:
         for c, ax in enumerate(row):
             if ax is not None:
-                left[c] = max(left[c], _left(ax))
-    raised = {ax: _offset_room(ax) for row in grid for ax in row if ax is not None}
+                left[c] = max(left[c], _left(ax, y_ticks[ax][0]))
+    raised = {ax: _offset_room(offset) for ax, (_, offset) in y_ticks.items()}
     tops = [max((_top(ax) + raised[ax] for ax in row if ax is not None), default=0.0)
             for row in grid]  # fmt: skip
     bottoms = [ROW_GAP + max((_bottom(ax) for ax in row if ax is not None), default=0.0)
@@ -140,9 +141,10 @@ def _ticks_out(which: str) -> float:
     return size + rcParams[f"{which}tick.major.pad"]
 
 
-def _left(ax) -> float:
-    """Points left of ``ax``'s frame its y tick labels and y label take."""
-    labels, _ = _tick_labels(ax.yaxis) if ax.yaxis.get_tick_params()["labelleft"] else ([], "")
+def _left(ax, labels: list[str]) -> float:
+    """Points left of ``ax``'s frame its y tick ``labels`` (if drawn) and y label take."""
+    if not ax.yaxis.get_tick_params()["labelleft"]:
+        labels = []
     size = rcParams["ytick.labelsize"]
     room = max((_label_width(s, size) for s in labels), default=0.0) + _ticks_out("y")
     ylabel = ax.get_ylabel()
@@ -157,9 +159,8 @@ def _top(ax) -> float:
     return _text(title.get_text(), title.get_fontsize())[1] + TITLE_PAD
 
 
-def _offset_room(ax) -> float:
-    """Points ``ax``'s y offset text takes above its frame, 0 without one."""
-    _, offset = _tick_labels(ax.yaxis)
+def _offset_room(offset: str) -> float:
+    """Points a y axis' ``offset`` text takes above its frame, 0 without one."""
     return _text(offset, rcParams["ytick.labelsize"])[1] + 2.0 if offset else 0.0
 
 
