@@ -134,6 +134,7 @@ def _late_rms(path: Path) -> np.ndarray:
     return np.array([np.sqrt(np.mean(e[k][late] ** 2)) for k in ("v_bar", "omega_bar")])
 
 
+@pytest.mark.slow
 def test_the_loop_closes(run, fitted, tmp_path):
     """The observer over the log with FIT.yaml: late errors within 1.2× of the truth's."""
     true_out, fit_out = tmp_path / "true.mcap", tmp_path / "fit.mcap"

@@ -141,7 +141,9 @@ def _measure(page: Path, tmp_path: Path) -> list[dict]:
     return json.loads(html.unescape(found.group(1)))
 
 
-@pytest.mark.parametrize("n", [2, 7, pytest.param(20, marks=pytest.mark.slow)])
+@pytest.mark.parametrize(
+    "n", [2, pytest.param(7, marks=pytest.mark.slow), pytest.param(20, marks=pytest.mark.slow)]
+)
 def test_comparison_pages_render_every_figure_uncut(tmp_path, comparisons, n):
     runs = [open_run(path) for path in comparisons[n]]
     page = render_report(runs, tmp_path / f"compare-{n}.html")
@@ -165,6 +167,7 @@ def test_comparison_pages_render_every_figure_uncut(tmp_path, comparisons, n):
     assert wide == (set() if n == 2 else multiples | {"figA1_path"}), wide
 
 
+@pytest.mark.slow
 def test_a_tradeoff_page_renders_every_study_uncut(tmp_path, experiments):
     """Two short studies (the friction known, and 50 % low) on one page: each figure drawn,
     its labels and legend inside it, the console silent."""

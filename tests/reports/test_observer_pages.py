@@ -152,6 +152,7 @@ def toy_with_a_figure():
     assert toy_observer.KIND not in OBSERVERS and "toy_theta" not in OBSERVER_FIGURES
 
 
+@pytest.mark.slow
 def test_a_plug_in_that_declares_a_figure_gets_it(
     tmp_path, toy_with_a_figure, paper_open_loop_path
 ):

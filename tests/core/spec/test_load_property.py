@@ -152,6 +152,7 @@ def test_random_documents_raise_only_spec_errors(tmp_path_factory, document):
     _random_document(tmp_path_factory, document)
 
 
+@pytest.mark.slow
 @FAST
 @given(base=st.sampled_from(SHIPPED), key=st.sampled_from(KEYS), value=documents)
 def test_mutated_shipped_specs_raise_only_spec_errors(tmp_path_factory, base, key, value):

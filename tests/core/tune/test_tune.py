@@ -108,6 +108,7 @@ def test_nothing_to_tune_and_nothing_to_read_are_one_line(noisy_run, tmp_path):
     assert bad.exit_code == 2 and "outside the log's span" in bad.output
 
 
+@pytest.mark.slow
 def test_an_r_the_log_does_not_give_is_tuned_too(tmp_path):
     """A pose without covariance (an Odometry whose covariance is 0) and R 'auto': the
     estimate refuses it, tune searches σ_x = σ_y and σ_θ with q and finds the noise drawn

@@ -80,6 +80,7 @@ def test_the_toy_agrees_with_its_definition_solved_by_dop853(toy, paper_open_loo
     assert rows[0, COL["v_hat"]] == 0.0  # η starts at 0
 
 
+@pytest.mark.slow
 def test_every_command_takes_the_toy(toy, tmp_path, paper_open_loop_path):
     run = tmp_path / "toy.mcap"
     result = _invoke("run", paper_open_loop_path, *sum((["--set", s] for s in TOY), []),
