@@ -77,6 +77,7 @@ class ScannedReader:
         self.ids = {c.topic: c.id for c in contents.channels.values()}
 
     def read(self, topics: list[str]) -> dict[str, Read]:
+        assert self.contents.times is not None  # read with times=True (bags._mcap_part)
         out = {}
         for t in topics:
             i = self.ids[t]
@@ -89,6 +90,7 @@ class ScannedReader:
 
     def time_range(self) -> tuple[int, int] | None:
         c = self.contents
+        assert c.times is not None  # read with times=True (bags._mcap_part)
         times = [t for ts in c.times.values() for t in ts]
         if c.first_time is not None:
             times += [c.first_time, c.last_time]

@@ -14,6 +14,7 @@ a time.
 from __future__ import annotations
 
 import struct
+from typing import cast
 
 import numpy as np
 from mcap.opcode import Opcode
@@ -26,9 +27,10 @@ _FIELDS = MESSAGE_HEAD - 9  # of a message record's length, what precedes its da
 def by_index(records: bytes, indexes: list[bytes]) -> dict[int, list[bytes]] | None:
     """Each channel's message data in file order; None unless the message index records
     ``indexes`` (their bodies) tile ``records``."""
-    entries = [index_entries(body) for body in indexes]
-    if not entries or any(e is None for e in entries):
+    parsed = [index_entries(body) for body in indexes]
+    if not parsed or any(e is None for e in parsed):
         return None
+    entries = cast("list[tuple[int, np.ndarray]]", parsed)  # none is None (checked above)
     ids = [channel_id for channel_id, _ in entries]
     if len(set(ids)) != len(ids):
         return None
@@ -68,7 +70,9 @@ def index_entries(body: bytes) -> tuple[int, np.ndarray] | None:
     return channel_id, entries.reshape(-1, 2)
 
 
-def message_records(raw: np.ndarray, offsets: np.ndarray):
+def message_records(
+    raw: np.ndarray, offsets: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """The opcode, channel id and end of the records at ``offsets`` of a chunk's records
     ``raw``, read as Message records; None if one is cut by the chunk's end or is shorter
     than a message's header."""

@@ -22,8 +22,9 @@ import io
 import os
 import struct
 import zlib
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
+from typing import Any, BinaryIO, Protocol
 
 import lz4.frame
 import zstandard
@@ -37,7 +38,16 @@ MCAP_MAGIC = b"\x89MCAP0\r\n"
 RECORD = struct.Struct("<BQ")  # opcode, record length
 _MESSAGE = struct.Struct("<HIQQ")  # channel_id, sequence, log_time, publish_time
 CHUNK_HEADER = struct.Struct("<QQQI")  # a chunk's start and end time, uncompressed size, CRC
-PARSED = {
+
+
+class _Parsed(Protocol):
+    """A record class of ``mcap.records``, read by its static ``read`` (unannotated in mcap)."""
+
+    @staticmethod
+    def read(stream: ReadDataStream) -> Any: ...
+
+
+PARSED: dict[int, _Parsed] = {
     Opcode.HEADER: Header,
     Opcode.FOOTER: Footer,
     Opcode.SCHEMA: Schema,
@@ -117,12 +127,12 @@ def scan(path: Path, on_record: Callable[[object], None], into: Scan) -> Scan:
     return into
 
 
-def has_magic(stream) -> bool:
+def has_magic(stream: BinaryIO) -> bool:
     """Whether the open file ``stream`` starts with the MCAP magic (read past it)."""
     return stream.read(len(MCAP_MAGIC)) == MCAP_MAGIC
 
 
-def top_records(stream) -> Iterator[tuple[int, int]]:
+def top_records(stream: BinaryIO) -> Iterator[tuple[int, int]]:
     """The ``(opcode, length)`` of each top-level record of the open file ``stream``, from
     just past its magic, the stream at the record's body; the next is found from the
     record's length, whatever the caller read of the body. A record cut by the file's end
@@ -142,7 +152,9 @@ def top_records(stream) -> Iterator[tuple[int, int]]:
         pos = end
 
 
-def _chunk_done(pending: tuple[bytes, list[bytes]] | None, on_record, into: Scan) -> None:
+def _chunk_done(
+    pending: tuple[bytes, list[bytes]] | None, on_record: Callable[[object], None], into: Scan
+) -> None:
     """Read the chunk ``pending`` holds, with the message indexes that followed it, if any,
     and hand it to ``on_chunk``."""
     if pending is None:
@@ -191,7 +203,7 @@ def metadata_of(path: Path) -> dict[str, dict[str, str]] | None:
     return found
 
 
-def parse_record(opcode: int, body: bytes):
+def parse_record(opcode: int, body: bytes) -> Any:
     return PARSED[opcode].read(ReadDataStream(io.BytesIO(body)))
 
 
@@ -240,7 +252,9 @@ def chunk_records(data: bytes, body: int, end: int) -> bytes:
     return records
 
 
-def _read_chunk(chunk: bytes, on_record, into: Scan, indexes: list[bytes] = ()) -> None:
+def _read_chunk(
+    chunk: bytes, on_record: Callable[[object], None], into: Scan, indexes: Sequence[bytes] = ()
+) -> None:
     """The chunk record's body ``chunk``: its schemas and channels to ``on_record``, its
     messages into ``into``: cut out where its message ``indexes`` say, when they tile it
     and nothing but the messages is asked for (:mod:`.chunk_index`), else walked."""
@@ -268,7 +282,9 @@ def _read_chunk(chunk: bytes, on_record, into: Scan, indexes: list[bytes] = ()) 
             into.first_time = t if into.first_time is None else min(into.first_time, t)
             into.last_time = max(into.last_time, t)
         elif opcode == Opcode.MESSAGE and into.sink is not None:
-            into.sink((*_MESSAGE.unpack_from(records, pos + header), records[pos + fields : stop]))
+            # A Message, which struct's tuple[Any, ...] does not show mypy; ignored, as a cast
+            # would be one more call a message (here and for `ordered` below).
+            into.sink((*_MESSAGE.unpack_from(records, pos + header), records[pos + fields : stop]))  # type: ignore[arg-type]
             into.last_time = max(into.last_time, _LOG_TIME.unpack_from(records, pos)[0])
         elif opcode == Opcode.MESSAGE:
             entries = store.get(channel_id)
@@ -280,7 +296,7 @@ def _read_chunk(chunk: bytes, on_record, into: Scan, indexes: list[bytes] = ()) 
                 times.setdefault(channel_id, []).append(_LOG_TIME.unpack_from(records, pos)[0])
             if into.ordered is not None:
                 into.ordered.append(
-                    (*_MESSAGE.unpack_from(records, pos + header), records[pos + fields : stop])
+                    (*_MESSAGE.unpack_from(records, pos + header), records[pos + fields : stop])  # type: ignore[arg-type]
                 )
         elif opcode in PARSED:
             on_record(parse_record(opcode, records[pos + header : stop]))

@@ -30,7 +30,7 @@ import struct
 import zlib
 from collections.abc import Sequence
 from io import BufferedWriter, RawIOBase
-from typing import BinaryIO
+from typing import BinaryIO, cast
 
 import numpy as np
 import zstandard
@@ -80,8 +80,8 @@ class FastRunWriter:
         self._stream = BufferedWriter(stream) if self._wrapped else stream
         self._offset = self._stream.tell()  # file offsets as mcap's Writer takes them (tell())
         self._compressor = zstandard.ZstdCompressor(level=ZSTD_LEVEL)
-        self._pending: tuple[Compression, dict[int, list[int]]] | None = None
-
+        self._pending: tuple[Compression, dict[int, list[tuple[np.ndarray, np.ndarray]]]] | None
+        self._pending = None
         self._schemas: list[Schema] = []
         self._channels: list[Channel] = []
         self._ids: dict[str, int] = {}
@@ -176,8 +176,8 @@ class FastRunWriter:
             raise ValueError("_add: ids, times and datas differ in length")
         if n == 0:
             return
-        ids = np.asarray(ids, dtype=np.int64)
-        times = np.asarray(times, dtype=np.int64)
+        ids64 = np.asarray(ids, dtype=np.int64)
+        times64 = np.asarray(times, dtype=np.int64)
         lengths = np.fromiter(map(len, datas), dtype=np.int64, count=n)
         records = lengths + MESSAGE_HEADER
         total = np.cumsum(records)  # total[i]: the bytes of messages 0 … i
@@ -189,7 +189,7 @@ class FastRunWriter:
             last = int(np.searchsorted(total, CHUNK_SIZE - self._size + before, side="right"))
             stop = min(last + 1, n)
             part = slice(start, stop)
-            self._append(ids[part], times[part], datas[part], lengths[part], records[part])
+            self._append(ids64[part], times64[part], datas[part], lengths[part], records[part])
             if last < n:
                 self._end_chunk()
             start = stop
@@ -218,7 +218,7 @@ class FastRunWriter:
         size = MESSAGE_HEADER
         pieces[0::2] = [heads[i : i + size] for i in range(0, len(heads), size)]
         pieces[1::2] = datas
-        self._parts.append(b"".join(pieces))
+        self._parts.append(b"".join(cast("list[bytes]", pieces)))  # every slot filled above
         self._size += int(records.sum())
 
     # --- chunks
@@ -239,7 +239,7 @@ class FastRunWriter:
     def _write_pending(self) -> None:
         if self._pending is None:
             return
-        job, index = self._pending
+        job, pieces_by_channel = self._pending
         self._pending = None
         compressed, crc = job.result()
         uncompressed_size = len(job.data)
@@ -248,7 +248,7 @@ class FastRunWriter:
                 np.concatenate([times for times, _ in pieces]),
                 np.concatenate([offsets for _, offsets in pieces]),
             )
-            for channel_id, pieces in index.items()
+            for channel_id, pieces in pieces_by_channel.items()
         }
         start = int(min(times.min() for times, _ in index.values()))
         end = int(max(times.max() for times, _ in index.values()))

@@ -155,7 +155,9 @@ class Observer:
                 f"must be {self.params_type.__module__}.{self.params_type.__qualname__}, so "
                 "that numba's cache finds it again (name the namedtuple as its variable)"
             )
-        kind = self.spec.model_fields["kind"].annotation.__args__
+        annotation = self.spec.model_fields["kind"].annotation
+        assert annotation is not None  # a pydantic field is annotated
+        kind = annotation.__args__
         if kind != (self.kind,):
             raise ValueError(f"observer {self.kind!r}: its spec's kind is Literal{list(kind)}")
 

@@ -97,7 +97,8 @@ def update(p, o, m):
     """The state corrected by the measurement m, and whether the correction succeeded (the
     state unchanged, and true, for an observer that does not correct)."""
     observer = by_params(type(p))
-    return observer.update(p, o, m) if observer.is_filter else (o, True)
+    # is_filter is `update is not None`, which mypy does not see through the property
+    return observer.update(p, o, m) if observer.is_filter else (o, True)  # type: ignore[misc]
 
 
 @by_type(_compiled)

@@ -33,12 +33,12 @@ after a correction).
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Any, Literal, cast
 
 import numpy as np
 from pydantic import Field
 
-from ...signals import ROW
+from ...signals import ROW as _ROW
 from ...spec.fields import InitialEstimate, Model, ObserverSpec, num
 from ..numba_jit import jit
 from .base import Knob, Observer
@@ -57,6 +57,10 @@ from .kalman_algebra import (
     wrap,
 )
 from .measurements import MEASUREMENT_FIELDS, Measurements, measure, measurement_params
+
+# `signals.ROW` is a namedtuple made at import from the column list: to mypy a plain tuple,
+# without the column names, so Any here.
+ROW: Any = _ROW
 
 NIS = TAIL_AT  # index of the held NIS in the state tuple
 STATES = (
@@ -138,7 +142,8 @@ def measurement_sigma(spec) -> tuple[tuple[float, float, float], bool]:
         return (given.x, given.y, given.theta), given.shared
     noise = spec.noise
     sigma = noise.sigma
-    return tuple(sigma if t in noise.targets else 0.0 for t in ("x", "y", "theta")), noise.shared
+    sigmas = tuple(sigma if t in noise.targets else 0.0 for t in ("x", "y", "theta"))
+    return cast("tuple[float, float, float]", sigmas), noise.shared
 
 
 def pose_dof(spec) -> int:

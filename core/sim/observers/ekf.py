@@ -51,7 +51,8 @@ class EkfSpec(FilterSpec):
     process_noise: ProcessNoise = process_noise_field(PROCESS_NOISE)
 
 
-EkfParams = namedtuple(
+# mypy reads a namedtuple's fields only from a literal, not from *NOISE_FIELDS
+EkfParams = namedtuple(  # type: ignore[misc]
     "EkfParams", ("fv1", "fv2", "alpha1", "fw1", "fw2", "alpha2", *NOISE_FIELDS)
 )  # the friction belief, then Q_c and the measurements' R
 

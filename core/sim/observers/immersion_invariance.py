@@ -25,11 +25,11 @@ from __future__ import annotations
 
 import math
 from collections import namedtuple
-from typing import Literal
+from typing import Any, Final, Literal
 
 from pydantic import Field
 
-from ...signals import ROW
+from ...signals import ROW as _ROW
 from ...spec.fields import (
     Angle,
     FrictionBelief,
@@ -42,7 +42,11 @@ from ...spec.fields import (
 from ..numba_jit import jit
 from .base import Knob, Observer
 
-KIND = "immersion-invariance"
+# `signals.ROW` is a namedtuple made at import from the column list: to mypy a plain tuple,
+# without the column names, so Any here.
+ROW: Any = _ROW
+
+KIND: Final = "immersion-invariance"
 VI, WI, THH, RV = range(4)  # the observer's state tuple
 
 

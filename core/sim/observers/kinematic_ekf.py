@@ -47,7 +47,8 @@ class KinematicEkfSpec(FilterSpec):
     process_noise: ProcessNoise = process_noise_field(PROCESS_NOISE)
 
 
-KinematicEkfParams = namedtuple("KinematicEkfParams", NOISE_FIELDS)
+# mypy reads a namedtuple's fields only from a literal, not from NOISE_FIELDS
+KinematicEkfParams = namedtuple("KinematicEkfParams", NOISE_FIELDS)  # type: ignore[misc]
 
 
 def params(spec) -> KinematicEkfParams:
