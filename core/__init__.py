@@ -95,6 +95,8 @@ _EXPORTS = {
 }
 
 __all__ = sorted([*_EXPORTS, "Timing", "timing"])
+# Rebound when an observer declares fields (signals.declare_fields): read anew each time.
+_REBOUND = frozenset({"COLUMNS"})
 
 
 def __getattr__(name: str):
@@ -102,7 +104,8 @@ def __getattr__(name: str):
     if module is None:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
     value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
+    if name not in _REBOUND:
+        globals()[name] = value
     return value
 
 

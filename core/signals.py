@@ -8,11 +8,17 @@ field of a channel: ``x_est``, ``y_est``, ``theta_est``, the estimated pose that
 draws as ``base_link_est`` (the measured pose unless the observer has its own); the
 ``innovation_*`` and ``corrections`` columns, a filter's latest correction, which the
 innovation tests read (:mod:`diffobs.core.runs.innovations`).
+
+An observer may declare fields of its own (docs/design.md §Declared fields): registering it
+appends their columns after these and their fields to its channels (:func:`declare_fields`),
+so the row's width is :func:`n_columns`, asked when rows are allocated.
 """
 
 from __future__ import annotations
 
+import re
 from collections import namedtuple
+from collections.abc import Mapping
 
 COLUMNS: tuple[str, ...] = (
     "t",
@@ -28,7 +34,7 @@ COLUMNS: tuple[str, ...] = (
     "innovation_kind", "corrections", "innovation_0", "innovation_1", "innovation_2",
     "innovation_nis", "innovation_log_det",
 )  # fmt: skip
-N_COLUMNS = len(COLUMNS)
+N_COLUMNS = len(COLUMNS)  # the row's width; grows by the fields observers declare
 COL = {name: i for i, name in enumerate(COLUMNS)}
 # The column of each signal by name, as a constant the compiled kernel reads: ``out[i, ROW.v_bar]``.
 ROW = namedtuple("Columns", COLUMNS)(*range(N_COLUMNS))
@@ -87,6 +93,46 @@ COMMON_ESTIMATE_FIELDS = frozenset({"t", "v_hat", "omega_hat", "v_bar", "omega_b
 def channel_fields(topic: str, absent: frozenset[str] = frozenset()) -> tuple[tuple[str, str], ...]:
     """The (field, column) pairs ``topic`` carries, less the ``absent`` fields."""
     return tuple((f, c) for f, c in CHANNELS[topic] if f not in absent)
+
+
+# The topics whose fields an observer may add to (docs/design.md §Declared fields).
+DECLARABLE_TOPICS = ("/observer/estimate", "/observer/error")
+_CONTRACT = (COLUMNS, dict(CHANNELS), dict(UNITS))  # the row and channels no observer added to
+_FIELD_NAME = re.compile(r"^[a-z][a-z0-9_]*$")
+
+
+def declare_fields(declared: Mapping[str, tuple[str, str]]) -> None:
+    """The row and channels with the fields observers declare, ``name → (topic, unit)`` in
+    the order declared: each a column after the contract's (:data:`COL` gives it; the
+    contract's columns keep theirs) and a field at the end of its topic's channel, with its
+    unit. Replaces what an earlier call declared (the registry calls this with every
+    registered observer's fields at each registration)."""
+    global COLUMNS, N_COLUMNS
+    columns, channels, units = _CONTRACT
+    for name, (topic, unit) in declared.items():
+        if name in columns:
+            raise ValueError(f"field {name!r} is a contract column already; declare a new name")
+        if not _FIELD_NAME.match(name):
+            raise ValueError(f"field {name!r}: a lowercase name of letters, digits and _")
+        if topic not in DECLARABLE_TOPICS:
+            raise ValueError(f"field {name!r}: its topic is one of {list(DECLARABLE_TOPICS)}")
+        if not isinstance(unit, str) or not unit:
+            raise ValueError(f"field {name!r}: its unit is a non-empty string ('1': none)")
+    COLUMNS = (*columns, *declared)
+    N_COLUMNS = len(COLUMNS)
+    COL.clear()
+    COL.update({name: i for i, name in enumerate(COLUMNS)})
+    for topic, fields in channels.items():
+        added = tuple((name, name) for name, (t, _) in declared.items() if t == topic)
+        CHANNELS[topic] = fields + added
+    UNITS.clear()
+    UNITS.update(units)
+    UNITS.update({name: unit for name, (_, unit) in declared.items()})
+
+
+def n_columns() -> int:
+    """The log row's width: the contract's columns and those declared since."""
+    return N_COLUMNS
 
 
 # The error signals whose final / peak / RMS go into diffobs.summary.

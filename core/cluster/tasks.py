@@ -19,7 +19,7 @@ import numpy as np
 from ..runs.batch import not_run_row, run_planned
 from ..runs.montecarlo import statistics, stats_messages
 from ..runs.tally import RunTally
-from ..signals import COL, N_COLUMNS
+from ..signals import COL, n_columns
 from ..sim.simulate import Simulation
 from ..spec.experiment import PlannedRun, plan_experiment
 
@@ -84,7 +84,7 @@ def mc_group(source, indices: range, signals, length: int, ranges, stop: str) ->
     should_stop = stop_flag(stop)
     columns = np.array([COL[s] for s in signals], dtype=np.int64)
     parts = [np.empty((hi - lo, len(signals), len(indices))) for lo, hi in ranges]
-    buffer = np.zeros((length, N_COLUMNS))  # every run's blocks, in turn: no fresh pages a run
+    buffer = np.zeros((length, n_columns()))  # every run's blocks, in turn: no fresh pages a run
     runs = planned(source, indices)
     summaries: list[dict | None] = []
     short = False

@@ -24,7 +24,7 @@ from ..runs.metrics import RunningStats
 from ..runs.output import RunOutput, spec_record
 from ..runs.run import RunResult
 from ..runs.tally import RunTally
-from ..signals import ERROR_SIGNALS, N_COLUMNS
+from ..signals import ERROR_SIGNALS, n_columns
 from ..sim.observers import observer_of
 from ..sim.params import model_of
 from ..sim.timing import timing
@@ -236,7 +236,7 @@ def warm_up_estimate(spec, smooth: bool = False) -> None:
             np.zeros((1, STEP)), np.zeros(n), np.eye(n), np.zeros(STEP), np.zeros((1, n + 2)), 1
         )
 
-    times, rows = np.array([0, 1], dtype=np.int64), np.zeros((1, N_COLUMNS))
+    times, rows = np.array([0, 1], dtype=np.int64), np.zeros((1, n_columns()))
     observe_ticks(
         tuple(observer_of(spec).start(spec, (0.0, 0.0, 0.0))), 0, 1, 0, 1, 1, times,
         np.zeros((2, 3)), times, np.zeros((2, 4)), np.zeros(0, np.int64),

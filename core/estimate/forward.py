@@ -7,7 +7,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..signals import N_COLUMNS
+from ..signals import n_columns
 from ..sim.observers import observer_of
 from ..sim.params import model_of
 from ..sim.simulate import BLOCK_STEPS, BLOCK_TICKS
@@ -38,7 +38,7 @@ def forward_pass(
     truth = np.zeros((0, 5)) if inputs.truth is None else np.nan_to_num(inputs.truth)
     at = np.zeros(4, dtype=np.int64)
     per_block = max(1, min(BLOCK_TICKS, BLOCK_STEPS * g.dt_ns // inputs.tick_ns))
-    buffer = np.zeros((min(per_block, inputs.n_ticks), N_COLUMNS))
+    buffer = np.zeros((min(per_block, inputs.n_ticks), n_columns()))
     status, done = "ok", 0
     while done < inputs.n_ticks:
         if should_stop and should_stop():

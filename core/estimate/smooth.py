@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from ..runs.metrics import RunningStats
-from ..signals import COL, N_COLUMNS, SMOOTHED_TOPIC
+from ..signals import COL, SMOOTHED_TOPIC, n_columns
 from ..sim.observers.kalman_algebra import N_MEAN, unpack
 from ..sim.smoothing import N_STATE, POSTERIOR, STEP, TICK
 from .forward import forward_pass
@@ -91,7 +91,7 @@ class SmoothedRows:
 
     def rows(self, first: int, n: int) -> np.ndarray:
         part = np.asarray(self._smoothed[first : first + n])
-        rows = np.zeros((len(part), N_COLUMNS))
+        rows = np.zeros((len(part), n_columns()))
         rows[:, COL["t"]] = np.arange(first, first + len(part)) * self._tick_ns / 1e9
         for j, name in enumerate(_SMOOTHED):
             rows[:, COL[name]] = part[:, j]

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..signals import COL, N_COLUMNS
+from ..signals import COL, n_columns
 from ..sim.simulate import Simulation
 from ..spec.load import LoadedSpec
 from .channels import Fields, run_layout
@@ -33,7 +33,7 @@ class RunArrays:
     spec: dict
     summary: dict
     channels: dict[str, Fields]
-    columns: np.ndarray  # (N_COLUMNS, ticks)
+    columns: np.ndarray  # (n_columns(), ticks)
 
     @property
     def ticks(self) -> int:
@@ -47,7 +47,7 @@ class RunArrays:
 def run_in_memory(
     loaded: LoadedSpec, *, variant: str = "base", should_stop: Callable[[], bool] | None = None
 ) -> RunArrays:
-    """Simulate ``loaded.spec`` and keep every signal: ``N_COLUMNS`` floats per log tick.
+    """Simulate ``loaded.spec`` and keep every signal: ``n_columns()`` floats per log tick.
 
     A run that diverges keeps the ticks it logged; one that ``should_stop`` ends is
     ``interrupted``, as its file would say."""
@@ -55,7 +55,7 @@ def run_in_memory(
     layout = run_layout(spec)
     tally = RunTally(spec, variant, layout)
     sim = Simulation(spec, should_stop=should_stop or (lambda: False))
-    columns = np.empty((N_COLUMNS, sim.grid.n_ticks))
+    columns = np.empty((n_columns(), sim.grid.n_ticks))
     for first, rows in sim:
         columns[:, first : first + len(rows)] = rows.T
         tally.add(rows)

@@ -31,7 +31,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from ..signals import COL, N_COLUMNS
+from ..signals import COL, n_columns
 from ..sim.simulate import Simulation
 from ..spec.experiment import PlannedRun
 from .group_stats import scatter_runs
@@ -76,7 +76,7 @@ class SlabRunner:
         self._n_pieces = [len(p) for p in pieces]
         # A thread advances a group each run into rows of its own, then copies the group
         # into the slab together (group_stats.scatter_runs).
-        self._rows = [np.zeros((GROUP, length, N_COLUMNS)) for _ in range(threads)]
+        self._rows = [np.zeros((GROUP, length, n_columns())) for _ in range(threads)]
         blocks = -(-length // 8)  # the layout of group_stats.scatter_runs
         self._arrays = [np.empty((len(signals), blocks, n, 8)) for _ in range(2)]
         # The first touch of the second array (page faults, pages zeroed) on a thread of its

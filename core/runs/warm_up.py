@@ -9,7 +9,7 @@ from functools import partial
 import numpy as np
 from numba.core import event
 
-from ..signals import ERROR_SIGNALS, N_COLUMNS
+from ..signals import ERROR_SIGNALS, n_columns
 from ..sim.observers import observer_of
 from ..sim.simulate import Simulation
 from ..spec.model import Spec
@@ -136,5 +136,5 @@ def _tally(spec: Spec) -> None:
     its longest horizon, so its compiled sums load too."""
     longest = max(spec.diagnostics.horizons, default=1) * pose_interval(spec)
     tally = RunTally(spec.model_copy(update={"duration": 0.0}))
-    tally.add(np.zeros((round(longest * spec.log.rate_hz) + 2, N_COLUMNS)))
+    tally.add(np.zeros((round(longest * spec.log.rate_hz) + 2, n_columns())))
     tally.diagnostics()

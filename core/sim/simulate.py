@@ -8,7 +8,7 @@ from types import ModuleType
 
 import numpy as np
 
-from ..signals import N_COLUMNS
+from ..signals import n_columns
 from ..spec.model import Spec
 from . import kernel as compiled
 from .noise import NoiseSource
@@ -27,7 +27,7 @@ class Simulation:
     """Iterate to get ``(first_tick, rows)`` blocks; afterwards ``status`` says how it ended.
 
     ``rows`` is a view of a buffer reused by the next block: consume it before advancing.
-    ``buffer`` (``(block_ticks, N_COLUMNS)`` of finite values, zeros made at the first block
+    ``buffer`` (``(block_ticks, n_columns())`` of finite values, zeros made at the first block
     if not given: the columns the observer does not fill keep what it holds) may be changed
     between blocks: runs that advance in turn (a Monte Carlo's) then share a few.
     ``kernel`` is the module whose ``run_ticks`` integrates (the compiled
@@ -71,7 +71,7 @@ class Simulation:
         noise = NoiseSource(self.spec.noise, self.spec.seed)
         sp, gyro = sensor_params(self.spec), GyroNoise(self.spec)
         if self.buffer is None:
-            self.buffer = np.zeros((self.block_ticks, N_COLUMNS))
+            self.buffer = np.zeros((self.block_ticks, n_columns()))
         self.status = "running"
         while self.ticks_done < n_ticks:
             if self.should_stop():
@@ -117,11 +117,11 @@ def update_steps(spec: Spec, grid: Timing) -> int:
 
 
 def simulate_arrays(spec: Spec, kernel: ModuleType | None = None) -> np.ndarray:
-    """The whole run as one (n_ticks, N_COLUMNS) array; for tests and short runs.
+    """The whole run as one (n_ticks, n_columns()) array; for tests and short runs.
 
     A diverged run gives the rows it logged."""
     sim = Simulation(spec, kernel=kernel)
-    rows = np.zeros((sim.grid.n_ticks, N_COLUMNS))
+    rows = np.zeros((sim.grid.n_ticks, n_columns()))
     for first, block in sim:  # one copy per block, into place
         rows[first : first + len(block)] = block
     return rows if sim.ticks_done == len(rows) else rows[: sim.ticks_done].copy()

@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from ...signals import declare_fields
 from . import ekf, finite_difference, immersion_invariance, kinematic_ekf, wheel_odometry
 from .base import OPTIONAL_FIELDS, Observer
 
@@ -38,6 +39,15 @@ def register(observer: Observer) -> None:
                     f"observer {observer.kind!r}: initial.{key} is {other.kind!r}'s, of "
                     "another type"
                 )
+    for other in OBSERVERS.values():
+        for field_name in observer.declares.keys() & other.declares.keys():
+            if observer.declares[field_name] != other.declares[field_name]:
+                topic, unit = other.declares[field_name]
+                raise ValueError(
+                    f"observer {observer.kind!r}: field {field_name!r} is declared by observer "
+                    f"{other.kind!r} already, on {topic} in [{unit}]"
+                )
+    declare_fields(_declared([*OBSERVERS.values(), observer]))  # before it is registered
     OBSERVERS[observer.kind] = observer
     _BY_PARAMS[observer.params_type] = observer
     _BY_PARAMS_NAME[name] = observer
@@ -51,8 +61,14 @@ def unregister(kind: str) -> None:
     observer = OBSERVERS.pop(kind)
     _BY_PARAMS.pop(observer.params_type, None)
     _BY_PARAMS_NAME.pop(observer.params_type.__name__, None)
+    declare_fields(_declared(OBSERVERS.values()))
     for listener in _listeners:
         listener()
+
+
+def _declared(observers) -> dict[str, tuple[str, str]]:
+    """The fields ``observers`` declare beyond the contract's, in registration order."""
+    return {name: where for o in observers for name, where in o.declares.items()}
 
 
 def on_register(listener: Callable[[], None]) -> None:

@@ -46,7 +46,15 @@ from ...spec.fields import ObserverSpec
 OBSERVER_TOPICS = tuple(t for t in CHANNELS if t.startswith("/observer/"))
 OPTIONAL_FIELDS = frozenset(
     f for t in OBSERVER_TOPICS for f, _ in CHANNELS[t] if f not in COMMON_ESTIMATE_FIELDS
-)
+)  # the contract's (docs/mcap.md)
+
+
+def optional_fields() -> frozenset[str]:
+    """:data:`OPTIONAL_FIELDS` and the fields the registered observers declare."""
+    return frozenset(
+        f for t in OBSERVER_TOPICS for f, _ in CHANNELS[t] if f not in COMMON_ESTIMATE_FIELDS
+    )
+
 
 Measured = tuple[float, float, float]  # x_m, y_m, θ_m
 # A Kalman filter's figures and Foxglove plots: v̂, ω̂ with ±2σ over the truth, NIS, NEES.
@@ -134,13 +142,19 @@ class Observer:
     figures: tuple[str, ...] = ()
     plots: tuple[str, ...] = ()
     paper: bool = False
+    # Output fields of its own, beyond the contract's: name → (topic, unit), the topic one of
+    # signals.DECLARABLE_TOPICS. Registering adds each to the row and its channel; its ``log``
+    # writes them at the columns signals.COL gives when a run starts (docs/design.md
+    # §Declared fields). They count as filled: no need to list them in ``fields``.
+    declares: dict[str, tuple[str, str]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        unknown = self.fields - OPTIONAL_FIELDS
+        unknown = self.fields - optional_fields() - self.declares.keys()
         if unknown:
             raise ValueError(
-                f"observer {self.kind!r} declares fields no channel has: {sorted(unknown)}; "
-                f"the optional fields are {sorted(OPTIONAL_FIELDS)}"
+                f"observer {self.kind!r} fills fields no channel has: {sorted(unknown)}; "
+                f"the optional fields are {sorted(optional_fields())} (a field of its own "
+                "is declared in declares)"
             )
         parts = (self.update, self.update_hz, self.transition, self.filter_state)
         if len({part is None for part in parts}) > 1:
@@ -173,7 +187,7 @@ class Observer:
     @property
     def absent(self) -> frozenset[str]:
         """The output fields this observer does not fill: a run of it does not log them."""
-        return OPTIONAL_FIELDS - self.fields
+        return optional_fields() - self.fields - self.declares.keys()
 
     @property
     def is_filter(self) -> bool:
