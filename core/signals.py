@@ -19,6 +19,7 @@ from __future__ import annotations
 import re
 from collections import namedtuple
 from collections.abc import Mapping
+from typing import Any
 
 COLUMNS: tuple[str, ...] = (
     "t",
@@ -37,7 +38,8 @@ COLUMNS: tuple[str, ...] = (
 N_COLUMNS = len(COLUMNS)  # the row's width; grows by the fields observers declare
 COL = {name: i for i, name in enumerate(COLUMNS)}
 # The column of each signal by name, as a constant the compiled kernel reads: ``out[i, ROW.v_bar]``.
-ROW = namedtuple("Columns", COLUMNS)(*range(N_COLUMNS))
+# Any to a type checker, which cannot see the names of a namedtuple made from a list.
+ROW: Any = namedtuple("Columns", COLUMNS)(*range(N_COLUMNS))
 
 # topic -> ((field, column), ...) in the contract's field order (docs/mcap.md).
 CHANNELS: dict[str, tuple[tuple[str, str], ...]] = {

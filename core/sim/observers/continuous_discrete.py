@@ -33,12 +33,12 @@ after a correction).
 from __future__ import annotations
 
 import math
-from typing import Any, Literal, cast
+from typing import Literal, cast
 
 import numpy as np
 from pydantic import Field
 
-from ...signals import ROW as _ROW
+from ...signals import ROW
 from ...spec.fields import InitialEstimate, Model, ObserverSpec, num
 from ..numba_jit import jit
 from .base import Knob, Observer
@@ -57,10 +57,6 @@ from .kalman_algebra import (
     wrap,
 )
 from .measurements import MEASUREMENT_FIELDS, Measurements, measure, measurement_params
-
-# `signals.ROW` is a namedtuple made at import from the column list: to mypy a plain tuple,
-# without the column names, so Any here.
-ROW: Any = _ROW
 
 NIS = TAIL_AT  # index of the held NIS in the state tuple
 STATES = (

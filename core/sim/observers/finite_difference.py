@@ -12,18 +12,14 @@ from __future__ import annotations
 
 import math
 from collections import namedtuple
-from typing import Any, Literal
+from typing import Literal
 
 from pydantic import Field
 
-from ...signals import ROW as _ROW
+from ...signals import ROW
 from ...spec.fields import InitialEstimate, ObserverSpec, initial_estimate_field
 from ..numba_jit import jit
 from .base import Knob, Observer
-
-# `signals.ROW` is a namedtuple made at import from the column list: to mypy a plain tuple,
-# without the column names, so Any here.
-ROW: Any = _ROW
 
 KIND = "finite-difference"
 QX, QY, QTH = range(3)

@@ -25,11 +25,11 @@ from __future__ import annotations
 
 import math
 from collections import namedtuple
-from typing import Any, Final, Literal
+from typing import Final, Literal
 
 from pydantic import Field
 
-from ...signals import ROW as _ROW
+from ...signals import ROW
 from ...spec.fields import (
     Angle,
     FrictionBelief,
@@ -41,10 +41,6 @@ from ...spec.fields import (
 )
 from ..numba_jit import jit
 from .base import Knob, Observer
-
-# `signals.ROW` is a namedtuple made at import from the column list: to mypy a plain tuple,
-# without the column names, so Any here.
-ROW: Any = _ROW
 
 KIND: Final = "immersion-invariance"
 VI, WI, THH, RV = range(4)  # the observer's state tuple

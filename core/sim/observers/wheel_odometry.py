@@ -16,20 +16,16 @@ where the recording has none). A simulated run gives it its wheel encoders
 from __future__ import annotations
 
 from collections import namedtuple
-from typing import Any, Literal
+from typing import Literal
 
 from pydantic import Field
 
-from ...signals import ROW as _ROW
+from ...signals import ROW
 from ...spec.fields import InitialEstimate, ObserverSpec
 from ..numba_jit import jit
 from .base import Observer
 from .continuous_discrete import estimate, prepare  # cos θ̂, sin θ̂; v̂, ω̂ = o[3], o[4]
 from .measurements import WHEEL_SPEEDS
-
-# `signals.ROW` is a namedtuple made at import from the column list: to mypy a plain tuple,
-# without the column names, so Any here.
-ROW: Any = _ROW
 
 KIND = "wheel-odometry"
 
