@@ -80,6 +80,7 @@ def test_a_signal_stops_the_run_and_finishes_its_file(tmp_path, signum, code):
     assert _strict_json(last_log)["message"].startswith("run interrupted at t = ")
 
 
+@pytest.mark.slow
 def test_kill_9_leaves_a_part_that_info_report_and_recover_read(tmp_path):
     out = tmp_path / "run.mcap"
     part = out.with_name("run.mcap.part")

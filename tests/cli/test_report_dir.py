@@ -62,6 +62,7 @@ def test_an_experiments_folder_gets_its_pages_and_its_index(pair, tmp_path):
     assert len(again.stderr.splitlines()) == 2  # the comparison and the index, drawn again
 
 
+@pytest.mark.slow
 def test_a_folder_of_experiments_gets_an_index_of_indexes(pair, tmp_path):
     shutil.copytree(pair, tmp_path / "pair")
     shutil.copy(pair / "base.mcap", tmp_path / "single.mcap")

@@ -108,6 +108,7 @@ def test_a_held_parameter_is_held():
     assert result.value("friction.fv2").status == "identified"
 
 
+@pytest.mark.slow
 def test_a_channel_never_excited_is_not_identified():
     """No torque difference: ω ≡ 0, and nothing of the rotation channel is seen."""
     inputs, p, _ = make_log(duration=30.0, rms=(0.3, 0.0))

@@ -278,7 +278,7 @@ def test_write_ticks_edge_cases():
     assert out[RunWriter] == out[FastRunWriter]
 
 
-@pytest.mark.skipif(not NODE_READY, reason="tests/node/node_modules not installed")
+@pytest.mark.skipif(not NODE_READY, reason="Node packages not installed (cd tests/node && npm ci)")
 @pytest.mark.parametrize("which", ["synthetic", "real"])
 def test_node_checker_accepts_fast_files(which, request):
     path = request.getfixturevalue(which)["FastRunWriter"]
