@@ -35,16 +35,21 @@ def declaring() -> Iterator[str]:
         unregister(declaring_observer.KIND)
 
 
-def _channels(path: Path) -> dict[str, tuple[bytes, list[dict]]]:
-    """topic → (its schema's bytes, its messages as JSON) of a run's contract channels."""
+def _raw_channels(path: Path) -> dict[str, tuple[bytes, list[bytes]]]:
+    """topic → (its schema's bytes, its messages' bytes) of a run's contract channels."""
     with open(path, "rb") as stream:
         reader = make_reader(stream)
-        out: dict[str, tuple[bytes, list[dict]]] = {}
+        out: dict[str, tuple[bytes, list[bytes]]] = {}
         for schema, channel, message in reader.iter_messages():
             if schema is not None and schema.name.startswith("diffobs."):
-                entry = out.setdefault(channel.topic, (schema.data, []))
-                entry[1].append(json.loads(message.data))
+                out.setdefault(channel.topic, (schema.data, []))[1].append(message.data)
     return out
+
+
+def _channels(path: Path) -> dict[str, tuple[bytes, list[dict]]]:
+    """topic → (its schema's bytes, its messages as JSON) of a run's contract channels."""
+    return {t: (schema, [json.loads(m) for m in messages])
+            for t, (schema, messages) in _raw_channels(path).items()}  # fmt: skip
 
 
 def test_a_declared_field_is_a_new_column_and_channel_field(declaring):
@@ -92,7 +97,7 @@ def test_other_observers_runs_are_unchanged_byte_for_byte(tmp_path, paper_open_l
             run_spec(load_spec(paper_open_loop_path, [*spec, f"observer.kind={kind}"]), beside)
         finally:
             unregister(declaring_observer.KIND)
-        assert _channels(beside) == _channels(alone), kind
+        assert _raw_channels(beside) == _raw_channels(alone), kind
 
 
 def test_removing_the_plug_in_restores_the_contract(declaring):
