@@ -38,10 +38,9 @@ def task_overhead() -> float:
 def start_up() -> None:
     """A local cluster of WORKERS processes started as the command starts it, every worker
     up, then closed."""
-    from diffobs.core.cluster.connect import Target as Where
-    from diffobs.core.cluster.connect import close, connect
+    from diffobs.core.cluster.connect import ClusterTarget, close, connect
 
-    client = connect(Where(local=WORKERS))
+    client = connect(ClusterTarget(local=WORKERS))
     try:
         client.wait_for_workers(WORKERS, timeout=60)
     finally:
