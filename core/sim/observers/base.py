@@ -44,16 +44,16 @@ from ...spec.fields import ObserverSpec
 # the estimate v̂, ω̂ and its errors, which every observer has. An observer's absent fields
 # (logged as absent, never as NaN) are these less its own.
 OBSERVER_TOPICS = tuple(t for t in CHANNELS if t.startswith("/observer/"))
-OPTIONAL_FIELDS = frozenset(
-    f for t in OBSERVER_TOPICS for f, _ in CHANNELS[t] if f not in COMMON_ESTIMATE_FIELDS
-)  # the contract's (docs/mcap.md)
 
 
 def optional_fields() -> frozenset[str]:
-    """:data:`OPTIONAL_FIELDS` and the fields the registered observers declare."""
+    """The optional fields now: the contract's and those the registered observers declare."""
     return frozenset(
         f for t in OBSERVER_TOPICS for f, _ in CHANNELS[t] if f not in COMMON_ESTIMATE_FIELDS
     )
+
+
+OPTIONAL_FIELDS = optional_fields()  # the contract's (docs/mcap.md): none declared at import
 
 
 Measured = tuple[float, float, float]  # x_m, y_m, θ_m
